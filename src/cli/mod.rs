@@ -1,0 +1,83 @@
+//! The headless subcommands of the `bluenoise` binary. `main` wraps [`run`], printing an error
+//! once, as one line, with its causes.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub mod analyze;
+pub mod bench;
+pub mod generate;
+pub mod render;
+pub mod report;
+pub mod stability;
+
+/// Command-line interface of `bluenoise`. With no subcommand it opens the explorer.
+#[derive(Parser, Debug)]
+#[command(name = "bluenoise", version, about = "Blue-noise dithered sampling: masks, analysis, rendering")]
+pub struct Cli {
+    /// What to do; the explorer opens when none is given.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Generate a mask and write it with a JSON sidecar.
+    Generate(generate::Args),
+    /// Print size, energy and spectral figures of a mask file.
+    Analyze(analyze::Args),
+    /// Render a scene with a mask and write a PNG.
+    Render(render::Args),
+    /// Error against run time for several masks: CSV, plots and images.
+    Report(report::Args),
+    /// The numerical-stability sweep.
+    Stability(stability::Args),
+    /// Throughput and convergence benchmarks, printed as a table.
+    Bench(bench::Args),
+    /// Open the explorer (the default).
+    Explore,
+}
+
+/// Parses the arguments and runs the chosen subcommand.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Some(Command::Generate(a)) => generate::run(a),
+        Some(Command::Analyze(a)) => analyze::run(a),
+        Some(Command::Render(a)) => render::run(a),
+        Some(Command::Report(a)) => report::run(a),
+        Some(Command::Stability(a)) => stability::run(a),
+        Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Explore) | None => explore(),
+    }
+}
+
+#[cfg(feature = "gui")]
+fn explore() -> anyhow::Result<()> {
+    crate::app::run()
+}
+
+#[cfg(not(feature = "gui"))]
+fn explore() -> anyhow::Result<()> {
+    anyhow::bail!("this build has no explorer (built without the `gui` feature); see `bluenoise --help`")
+}
+
+/// Entry point of the binary: errors are printed once with their causes and exit code 1.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
+            let _ = e.print();
+            return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! # bluenoise
+//!
+//! Blue-noise dithered sampling (Georgiev & Fajardo 2016): build blue-noise sample masks by
+//! simulated annealing, analyse their spectra, and render with them.
+//!
+//! The core modules ([`mask`], [`spectrum`], [`sampling`], [`render`], [`io`]) are synchronous
+//! and step-wise; they never use threads of their own, channels or egui. The `app` module (the
+//! egui explorer, feature `gui`) and [`cli`] drive them.
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
+pub mod error;
+pub mod io;
+pub mod mask;
+pub mod render;
+pub mod rng;
+pub mod sampling;
+pub mod spectrum;
+
+#[cfg(feature = "gui")]
+pub mod app;
+pub mod cli;
+
+pub use error::{Error, Result};
+pub use mask::{EnergyParams, Init, Mask, SampleDistance};
