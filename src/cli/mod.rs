@@ -14,7 +14,11 @@ pub mod stability;
 
 /// Command-line interface of `bluenoise`. With no subcommand it opens the explorer.
 #[derive(Parser, Debug)]
-#[command(name = "bluenoise", version, about = "Blue-noise dithered sampling: masks, analysis, rendering")]
+#[command(
+    name = "bluenoise",
+    version,
+    about = "Blue-noise dithered sampling: masks, analysis, rendering"
+)]
 pub struct Cli {
     /// What to do; the explorer opens when none is given.
     #[command(subcommand)]
@@ -60,7 +64,9 @@ fn explore() -> anyhow::Result<()> {
 
 #[cfg(not(feature = "gui"))]
 fn explore() -> anyhow::Result<()> {
-    anyhow::bail!("this build has no explorer (built without the `gui` feature); see `bluenoise --help`")
+    anyhow::bail!(
+        "this build has no explorer (built without the `gui` feature); see `bluenoise --help`"
+    )
 }
 
 /// Entry point of the binary: errors are printed once with their causes and exit code 1.

@@ -52,13 +52,25 @@ pub struct Mask {
 /// Checks a mask shape against the limits, naming the bad value.
 pub fn check_shape(width: usize, height: usize, dim: usize) -> Result<()> {
     if width == 0 || width > MAX_SIDE {
-        return Err(Error::invalid("width", width, format!("must be between 1 and {MAX_SIDE}")));
+        return Err(Error::invalid(
+            "width",
+            width,
+            format!("must be between 1 and {MAX_SIDE}"),
+        ));
     }
     if height == 0 || height > MAX_SIDE {
-        return Err(Error::invalid("height", height, format!("must be between 1 and {MAX_SIDE}")));
+        return Err(Error::invalid(
+            "height",
+            height,
+            format!("must be between 1 and {MAX_SIDE}"),
+        ));
     }
     if dim == 0 || dim > MAX_DIM {
-        return Err(Error::invalid("dim", dim, format!("must be between 1 and {MAX_DIM}")));
+        return Err(Error::invalid(
+            "dim",
+            dim,
+            format!("must be between 1 and {MAX_DIM}"),
+        ));
     }
     Ok(())
 }
@@ -76,7 +88,11 @@ impl Mask {
                 format!("a {width}x{height} mask with d = {dim} needs {expected}"),
             ));
         }
-        if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !(0.0..1.0).contains(*v)) {
+        if let Some((i, v)) = values
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(0.0..1.0).contains(*v))
+        {
             let (pixel, k) = (i / dim, i % dim);
             return Err(Error::invalid(
                 "value",
@@ -97,7 +113,13 @@ impl Mask {
     }
 
     /// A starting mask drawn from `seed` as `init` says.
-    pub fn from_init(init: Init, width: usize, height: usize, dim: usize, seed: u64) -> Result<Self> {
+    pub fn from_init(
+        init: Init,
+        width: usize,
+        height: usize,
+        dim: usize,
+        seed: u64,
+    ) -> Result<Self> {
         match init {
             Init::White => Self::white(width, height, dim, seed),
             Init::Stratified => Self::stratified(width, height, dim, seed),
@@ -138,7 +160,9 @@ impl Mask {
                 }
                 k += 2;
             } else {
-                let mut ranks: Vec<f32> = (0..n).map(|i| unit_f32((i as f64 + 0.5) / n as f64)).collect();
+                let mut ranks: Vec<f32> = (0..n)
+                    .map(|i| unit_f32((i as f64 + 0.5) / n as f64))
+                    .collect();
                 rng.shuffle(&mut ranks);
                 for i in 0..n {
                     values[i * dim + k] = ranks[i];
@@ -207,7 +231,12 @@ impl Mask {
 
     /// Dimension `k` of every pixel, row-major.
     pub fn channel(&self, k: usize) -> Vec<f32> {
-        self.values.iter().skip(k).step_by(self.dim).copied().collect()
+        self.values
+            .iter()
+            .skip(k)
+            .step_by(self.dim)
+            .copied()
+            .collect()
     }
 
     /// Consumes the mask and returns its values.
@@ -221,7 +250,7 @@ impl Mask {
 fn multi_jittered(n: usize, rng: &mut Rng) -> (Vec<f32>, Vec<f32>) {
     // a columns, b rows, a * b = n, a the largest divisor ≤ sqrt(n).
     let mut a = (n as f64).sqrt() as usize;
-    while a > 1 && n % a != 0 {
+    while a > 1 && !n.is_multiple_of(a) {
         a -= 1;
     }
     let a = a.max(1);
@@ -326,7 +355,9 @@ mod tests {
         assert!(e.contains("width = 0"), "{e}");
         let e = Mask::white(4, 4, 9, 0).unwrap_err().to_string();
         assert!(e.contains("dim = 9"), "{e}");
-        let e = Mask::new(2, 1, 1, vec![0.5, f32::NAN]).unwrap_err().to_string();
+        let e = Mask::new(2, 1, 1, vec![0.5, f32::NAN])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("NaN") && e.contains("pixel (1, 0)"), "{e}");
         let e = Mask::new(2, 1, 1, vec![0.5, 1.0]).unwrap_err().to_string();
         assert!(e.contains("[0, 1)"), "{e}");

@@ -57,7 +57,10 @@ pub const MAX_SIGMA: f64 = 1e6;
 impl EnergyParams {
     /// Checks both σ's are finite and within [`MIN_SIGMA`, `MAX_SIGMA`].
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("sigma_i", self.sigma_image), ("sigma_s", self.sigma_sample)] {
+        for (name, v) in [
+            ("sigma_i", self.sigma_image),
+            ("sigma_s", self.sigma_sample),
+        ] {
             check_positive(name, v)?;
             if !(MIN_SIGMA..=MAX_SIGMA).contains(&v) {
                 return Err(Error::invalid(
