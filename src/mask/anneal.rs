@@ -1,0 +1,431 @@
+//! The simulated annealer: swaps pixel values to lower the energy, one budget at a time.
+
+use std::time::{Duration, Instant};
+
+use crate::error::{Error, Result};
+use crate::mask::config::{AnnealConfig, Budget, Proposal, Schedule, StepStats};
+use crate::mask::delta::{delta_fused, delta_two_pass, wrap_offset, LocalTables};
+use crate::mask::energy::{estimate, planes_energy, planes_padding, EnergyEstimate};
+use crate::mask::grid::Mask;
+use crate::mask::kernel::ImageKernel;
+use crate::mask::params::{EnergyParams, SampleDistance};
+use crate::mask::planes::Planes;
+use crate::mask::terms::dispatch;
+use crate::rng::{derive_seed, Rng};
+
+/// The temperature is held for blocks of this many attempts (so it depends only on the attempt
+/// index, not on how the work is split into steps).
+const TEMPERATURE_BLOCK: u64 = 1024;
+/// Stream of the calibration's random choices.
+const CALIBRATION_STREAM: u64 = 0xCA1B;
+
+/// The energy machinery for one set of parameters.
+#[derive(Clone, Debug)]
+struct Model {
+    params: EnergyParams,
+    kernel: ImageKernel,
+    local: LocalTables,
+    planes: Planes,
+    inv_s2: f32,
+    toroidal: bool,
+}
+
+impl Model {
+    fn new(mask: &Mask, params: &EnergyParams, tolerance: f64, proposal: Proposal) -> Result<Self> {
+        params.validate()?;
+        let radius = match proposal {
+            Proposal::Local { radius } => radius,
+            // Global partners that happen to be close still use the one-pass form.
+            Proposal::Global => 3,
+        };
+        let kernel = ImageKernel::with_margin(
+            mask.width(),
+            mask.height(),
+            params.sigma_image,
+            tolerance,
+            radius,
+        )?;
+        let local = LocalTables::new(&kernel, radius);
+        let (left, right) = planes_padding(&kernel, radius);
+        let planes = Planes::new(mask, left, right);
+        Ok(Model {
+            params: *params,
+            kernel,
+            local,
+            planes,
+            inv_s2: (1.0 / (params.sigma_sample * params.sigma_sample)) as f32,
+            toroidal: params.sample_distance == SampleDistance::Toroidal,
+        })
+    }
+
+    fn energy(&self, dim: usize) -> f64 {
+        planes_energy(&self.planes, &self.kernel, &self.params, dim)
+    }
+}
+
+/// Simulated annealing of a mask (Georgiev & Fajardo 2016), driven step by step.
+///
+/// Each attempt picks a pixel a uniformly and a partner b (anywhere, or within a radius),
+/// computes ΔE of swapping their values in O(window) and accepts it by the Metropolis rule at
+/// the schedule's temperature. The running energy is checked against a full recompute every
+/// 32 attempts per pixel; the relative drift is reported and the running value reset.
+#[derive(Clone, Debug)]
+pub struct Annealer {
+    mask: Mask,
+    config: AnnealConfig,
+    model: Model,
+    rng: Rng,
+    energy: f64,
+    start_temperature: f64,
+    attempts: u64,
+    accepted: u64,
+    schedule_attempts: u64,
+    next_recompute: u64,
+    drift: f64,
+    degenerate: bool,
+    scratch: Vec<f32>,
+}
+
+impl Annealer {
+    /// An annealer starting from `mask`. Fails on invalid parameters, on a kernel too large for
+    /// the mask, and with [`Error::Degenerate`] when the energy is 0 (every term underflows, or
+    /// the mask has a single pixel).
+    pub fn new(mask: Mask, config: AnnealConfig) -> Result<Self> {
+        config.validate()?;
+        let model = Model::new(&mask, &config.params, config.tolerance, config.proposal)?;
+        let energy = model.energy(mask.dim());
+        check_energy(energy, &config.params, &mask)?;
+        let schedule_attempts = schedule_length(&config.schedule, mask.pixel_count());
+        let mut annealer = Annealer {
+            rng: Rng::new(config.seed),
+            mask,
+            config,
+            model,
+            energy,
+            start_temperature: 0.0,
+            attempts: 0,
+            accepted: 0,
+            schedule_attempts,
+            next_recompute: 0,
+            drift: 0.0,
+            degenerate: false,
+            scratch: Vec::new(),
+        };
+        annealer.next_recompute = annealer.recompute_interval();
+        annealer.calibrate();
+        Ok(annealer)
+    }
+
+    /// The current mask.
+    pub fn mask(&self) -> &Mask {
+        &self.mask
+    }
+
+    /// Consumes the annealer, returning its mask.
+    pub fn into_mask(self) -> Mask {
+        self.mask
+    }
+
+    /// The configuration in use (with the current energy parameters).
+    pub fn config(&self) -> &AnnealConfig {
+        &self.config
+    }
+
+    /// The running energy (truncated at the configured tolerance).
+    pub fn energy(&self) -> f64 {
+        self.energy
+    }
+
+    /// The running energy with the bounds of its difference from the exact energy.
+    pub fn estimate(&self) -> EnergyEstimate {
+        estimate(self.energy, &self.model.kernel, self.mask.pixel_count())
+    }
+
+    /// The calibrated start temperature T₀.
+    pub fn start_temperature(&self) -> f64 {
+        self.start_temperature
+    }
+
+    /// Swap attempts made so far.
+    pub fn attempts(&self) -> u64 {
+        self.attempts
+    }
+
+    /// Swaps accepted so far.
+    pub fn accepted(&self) -> u64 {
+        self.accepted
+    }
+
+    /// Length of the schedule, in swap attempts.
+    pub fn schedule_attempts(&self) -> u64 {
+        self.schedule_attempts
+    }
+
+    /// Changes the schedule's length to `attempts` swap attempts (e.g. to fit a time budget).
+    pub fn set_schedule_attempts(&mut self, attempts: u64) {
+        self.schedule_attempts = attempts.max(1);
+    }
+
+    /// Whether the schedule is complete.
+    pub fn converged(&self) -> bool {
+        self.degenerate || self.attempts >= self.schedule_attempts
+    }
+
+    /// Continues from the current mask under new energy parameters: the kernel is rebuilt, the
+    /// energy recomputed and the start temperature recalibrated; the schedule's progress stays.
+    pub fn set_params(&mut self, params: EnergyParams) -> Result<()> {
+        let model = Model::new(
+            &self.mask,
+            &params,
+            self.config.tolerance,
+            self.config.proposal,
+        )?;
+        let energy = model.energy(self.mask.dim());
+        check_energy(energy, &params, &self.mask)?;
+        self.model = model;
+        self.energy = energy;
+        self.config.params = params;
+        self.drift = 0.0;
+        self.calibrate();
+        Ok(())
+    }
+
+    /// The temperature at the current attempt.
+    pub fn temperature(&self) -> f64 {
+        temperature_at(
+            self.attempts,
+            self.schedule_attempts,
+            self.start_temperature,
+            &self.config.schedule,
+        )
+    }
+
+    /// Recomputes the energy from scratch, resets the running value and returns the relative
+    /// drift (running − recomputed) / recomputed.
+    pub fn recompute(&mut self) -> f64 {
+        let fresh = self.model.energy(self.mask.dim());
+        self.drift = (self.energy - fresh) / fresh;
+        self.energy = fresh;
+        self.drift
+    }
+
+    /// ΔE of swapping the values of pixels `a` and `b` now (the swap is not made).
+    pub fn swap_delta(&mut self, a: usize, b: usize) -> f64 {
+        let n = self.mask.pixel_count();
+        if a == b || a >= n || b >= n {
+            return 0.0;
+        }
+        let dim = self.mask.dim();
+        let tor = self.model.toroidal;
+        let (model, scratch) = (&self.model, &mut self.scratch);
+        dispatch!(dim, tor, delta(model, scratch, a, b))
+    }
+
+    /// Runs swap attempts for `budget`. Returns at once when the energy is degenerate.
+    pub fn step(&mut self, budget: Budget) -> StepStats {
+        let start = Instant::now();
+        let (count, deadline) = match budget {
+            Budget::Swaps(n) => (n, None),
+            Budget::Seconds(s) => {
+                let s = if s.is_finite() && s > 0.0 {
+                    s.min(1e9)
+                } else {
+                    0.0
+                };
+                (u64::MAX, Some(start + Duration::from_secs_f64(s)))
+            }
+        };
+        let (tried, accepted) = if self.degenerate || count == 0 {
+            (0, 0)
+        } else {
+            let dim = self.mask.dim();
+            let tor = self.model.toroidal;
+            dispatch!(dim, tor, run_attempts(self, count, deadline))
+        };
+        StepStats {
+            swaps_tried: tried,
+            swaps_accepted: accepted,
+            total_swaps: self.attempts,
+            energy: self.energy,
+            elapsed_seconds: start.elapsed().as_secs_f64(),
+            temperature: self.temperature(),
+            drift: self.drift,
+            converged: self.converged(),
+            degenerate: self.degenerate,
+            progress: (self.attempts as f64 / self.schedule_attempts as f64).min(1.0),
+        }
+    }
+
+    fn recompute_interval(&self) -> u64 {
+        (32 * self.mask.pixel_count() as u64).max(1 << 16)
+    }
+
+    /// Sets T₀ from the mean positive ΔE of sampled proposals (not applied).
+    fn calibrate(&mut self) {
+        let seed = derive_seed(self.config.seed ^ self.attempts, CALIBRATION_STREAM);
+        let dim = self.mask.dim();
+        let tor = self.model.toroidal;
+        let (sum, count) = dispatch!(dim, tor, sample_uphill(self, seed));
+        self.degenerate = count == 0;
+        self.start_temperature = match self.config.schedule {
+            Schedule::Geometric {
+                start_acceptance, ..
+            } if count > 0 => (sum / count as f64) / (1.0 / start_acceptance).ln(),
+            _ => 0.0,
+        };
+    }
+}
+
+fn check_energy(energy: f64, params: &EnergyParams, mask: &Mask) -> Result<()> {
+    if energy > 0.0 && energy.is_finite() {
+        return Ok(());
+    }
+    Err(Error::Degenerate(format!(
+        "the energy of this {}x{} mask is {energy} with sigma_i = {}, sigma_s = {}: every term \
+         underflows (or there are no pixel pairs), so there is nothing to optimise",
+        mask.width(),
+        mask.height(),
+        params.sigma_image,
+        params.sigma_sample
+    )))
+}
+
+fn schedule_length(schedule: &Schedule, pixels: usize) -> u64 {
+    ((schedule.swaps_per_pixel() * pixels as f64).round() as u64).max(1)
+}
+
+/// T at attempt `t`: geometric from T₀ to end_ratio·T₀ over the schedule, held per block.
+fn temperature_at(t: u64, total: u64, t0: f64, schedule: &Schedule) -> f64 {
+    match *schedule {
+        Schedule::Geometric { end_ratio, .. } if t < total && t0 > 0.0 => {
+            let block = t - t % TEMPERATURE_BLOCK;
+            t0 * end_ratio.powf(block as f64 / total as f64)
+        }
+        _ => 0.0,
+    }
+}
+
+/// Draws a swap proposal (a, b), a ≠ b, or `None` when the drawn partner is `a` itself.
+#[inline(always)]
+fn propose(rng: &mut Rng, proposal: Proposal, w: usize, h: usize) -> Option<(usize, usize)> {
+    let n = w * h;
+    let a = rng.index(n);
+    let b = match proposal {
+        Proposal::Global => {
+            let b = rng.index(n - 1);
+            if b >= a {
+                b + 1
+            } else {
+                b
+            }
+        }
+        Proposal::Local { radius } => {
+            let side = 2 * radius + 1;
+            let centre = side * side / 2;
+            let mut k = rng.index(side * side - 1);
+            if k >= centre {
+                k += 1;
+            }
+            let ox = (k % side) as i64 - radius as i64;
+            let oy = (k / side) as i64 - radius as i64;
+            let bx = ((a % w) as i64 + ox).rem_euclid(w as i64) as usize;
+            let by = ((a / w) as i64 + oy).rem_euclid(h as i64) as usize;
+            by * w + bx
+        }
+    };
+    (a != b).then_some((a, b))
+}
+
+/// ΔE of swapping a and b in the current state.
+#[inline(always)]
+fn delta<const D: usize, const TOR: bool>(
+    model: &Model,
+    scratch: &mut Vec<f32>,
+    a: usize,
+    b: usize,
+) -> f64 {
+    let (w, h) = (model.kernel.width(), model.kernel.height());
+    let (pa, pb) = ((a % w, a / w), (b % w, b / w));
+    let sa: [f32; D] = std::array::from_fn(|k| model.planes.get(k, pa.0, pa.1));
+    let sb: [f32; D] = std::array::from_fn(|k| model.planes.get(k, pb.0, pb.1));
+    let (ox, oy) = (wrap_offset(pa.0, pb.0, w), wrap_offset(pa.1, pb.1, h));
+    match model.local.get(ox, oy) {
+        Some(table) => delta_fused::<D, TOR>(&model.planes, table, pa, &sa, &sb, model.inv_s2),
+        None => delta_two_pass::<D, TOR>(
+            &model.planes,
+            &model.kernel,
+            pa,
+            pb,
+            &sa,
+            &sb,
+            model.inv_s2,
+            scratch,
+        ),
+    }
+}
+
+fn sample_uphill<const D: usize, const TOR: bool>(ann: &mut Annealer, seed: u64) -> (f64, u64) {
+    let mut rng = Rng::new(seed);
+    let (w, h) = (ann.mask.width(), ann.mask.height());
+    let samples = ann.mask.pixel_count().clamp(256, 4096);
+    let (mut sum, mut count) = (0.0, 0u64);
+    for _ in 0..samples {
+        if let Some((a, b)) = propose(&mut rng, ann.config.proposal, w, h) {
+            let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, a, b);
+            if d > 0.0 {
+                sum += d;
+                count += 1;
+            }
+        }
+    }
+    (sum, count)
+}
+
+fn run_attempts<const D: usize, const TOR: bool>(
+    ann: &mut Annealer,
+    count: u64,
+    deadline: Option<Instant>,
+) -> (u64, u64) {
+    let (w, h) = (ann.mask.width(), ann.mask.height());
+    let proposal = ann.config.proposal;
+    let mut temperature = ann.temperature();
+    let (mut tried, mut accepted) = (0u64, 0u64);
+    while tried < count {
+        if let Some(end) = deadline {
+            if tried.is_multiple_of(128) && Instant::now() >= end {
+                break;
+            }
+        }
+        let t = ann.attempts;
+        if t.is_multiple_of(TEMPERATURE_BLOCK) || t == ann.schedule_attempts {
+            temperature = ann.temperature();
+        }
+        if t == ann.next_recompute || t == ann.schedule_attempts {
+            ann.recompute();
+            if t == ann.next_recompute {
+                ann.next_recompute += ann.recompute_interval();
+            }
+        }
+        ann.attempts += 1;
+        tried += 1;
+        let Some((a, b)) = propose(&mut ann.rng, proposal, w, h) else {
+            continue;
+        };
+        let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, a, b);
+        let accept = if d < 0.0 {
+            true
+        } else if temperature > 0.0 {
+            ann.rng.next_f64() < (-d / temperature).exp()
+        } else {
+            false
+        };
+        if accept {
+            ann.model.planes.swap(a, b);
+            ann.mask.swap_pixels(a, b);
+            ann.energy += d;
+            accepted += 1;
+        }
+    }
+    ann.accepted += accepted;
+    (tried, accepted)
+}

@@ -1,0 +1,318 @@
+//! Integration tests of the mask core: energy evaluators, ΔE against recomputes, the annealer's
+//! determinism and progress, the baselines and `generate`.
+
+use bluenoise::mask::{
+    energy_exact, energy_fast, generate, swap_delta_scalar, AnnealConfig, Annealer, Budget,
+    EnergyParams, FastEnergy, GenerateSpec, ImageKernel, Init, Mask, Method, Proposal,
+    SampleDistance, Schedule,
+};
+use bluenoise::rng::Rng;
+use bluenoise::Error;
+
+fn sorted_values(mask: &Mask) -> Vec<f32> {
+    let mut v = mask.values().to_vec();
+    v.sort_by(f32::total_cmp);
+    v
+}
+
+#[test]
+fn fast_energy_brackets_the_exact_energy_on_many_shapes() {
+    let shapes = [(8, 8), (12, 7), (9, 9), (1, 17), (17, 1), (31, 5), (20, 20)];
+    for distance in [SampleDistance::Plain, SampleDistance::Toroidal] {
+        let params = EnergyParams {
+            sample_distance: distance,
+            ..EnergyParams::default()
+        };
+        for (i, &(w, h)) in shapes.iter().enumerate() {
+            for d in 1..=4 {
+                let mask = Mask::white(w, h, d, (i * 10 + d) as u64).unwrap();
+                let exact = energy_exact(&mask, &params);
+                for tol in [1e-12, 1e-4] {
+                    let est = FastEnergy::new(w, h, d, &params, tol)
+                        .unwrap()
+                        .evaluate(&mask)
+                        .unwrap();
+                    let (lo, hi) = est.interval();
+                    assert!(
+                        lo <= exact && exact <= hi,
+                        "{w}x{h} d={d} {distance} tol {tol}: exact {exact} not in [{lo}, {hi}]"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn energy_scales_with_sigma_and_exponent_as_the_formula_says() {
+    // A 1x2 torus with values 0 and 0.25 (d = 1): E = 2 exp(-1/σ_i² - 0.25^{1/2}/σ_s²).
+    let mask = Mask::new(2, 1, 1, vec![0.0, 0.25]).unwrap();
+    for (si, ss) in [(2.1, 1.0), (1.0, 0.5), (3.0, 2.0)] {
+        let params = EnergyParams {
+            sigma_image: si,
+            sigma_sample: ss,
+            ..EnergyParams::default()
+        };
+        let want = 2.0 * (-1.0 / (si * si) - 0.5 / (ss * ss)).exp();
+        let got = energy_exact(&mask, &params);
+        assert!(
+            (got - want).abs() < 1e-12 * want,
+            "σ {si},{ss}: {got} vs {want}"
+        );
+        let fast = energy_fast(&mask, &params).unwrap();
+        assert!((fast.value - want).abs() <= fast.rounding_bound + fast.neglected_bound);
+    }
+    // d = 4: the exponent d/2 = 2 on the norm, i.e. the squared norm itself.
+    let mask = Mask::new(2, 1, 4, vec![0.0, 0.0, 0.0, 0.0, 0.5, 0.5, 0.5, 0.5]).unwrap();
+    let want = 2.0 * (-1.0 / (2.1f64 * 2.1) - 1.0).exp();
+    let got = energy_exact(&mask, &EnergyParams::default());
+    assert!((got - want).abs() < 1e-12 * want);
+}
+
+#[test]
+fn fast_and_scalar_delta_agree_with_the_exact_energy_change() {
+    let params = EnergyParams::default();
+    let mut mask = Mask::white(14, 11, 2, 5).unwrap();
+    let kernel = ImageKernel::new(14, 11, params.sigma_image, 1e-12).unwrap();
+    let mut rng = Rng::new(9);
+    for _ in 0..20 {
+        let (a, b) = (rng.index(154), rng.index(154));
+        let before = energy_exact(&mask, &params);
+        let d = swap_delta_scalar(&mask, &kernel, &params, a, b);
+        mask.swap_pixels(a, b);
+        let after = energy_exact(&mask, &params);
+        // Truncation at 1e-12 changes each of the ≤ 2·154 affected terms by < 1e-12.
+        assert!(
+            (after - before - d).abs() < 1e-9,
+            "{} vs {d}",
+            after - before
+        );
+    }
+}
+
+#[test]
+fn running_energy_matches_a_full_recompute_after_thousands_of_swaps() {
+    for (d, proposal, distance) in [
+        (1, Proposal::Local { radius: 3 }, SampleDistance::Plain),
+        (2, Proposal::Global, SampleDistance::Plain),
+        (3, Proposal::Local { radius: 2 }, SampleDistance::Toroidal),
+        (4, Proposal::Local { radius: 5 }, SampleDistance::Plain),
+    ] {
+        let config = AnnealConfig {
+            proposal,
+            params: EnergyParams {
+                sample_distance: distance,
+                ..EnergyParams::default()
+            },
+            // A hot schedule accepts most swaps: thousands of energy updates.
+            schedule: Schedule::Geometric {
+                swaps_per_pixel: 1e6,
+                start_acceptance: 0.9,
+                end_ratio: 1.0,
+            },
+            seed: d as u64,
+            ..AnnealConfig::default()
+        };
+        let mask = Mask::white(32, 24, d, 3).unwrap();
+        let values = sorted_values(&mask);
+        let mut annealer = Annealer::new(mask, config).unwrap();
+        let stats = annealer.step(Budget::Swaps(8000));
+        assert!(
+            stats.swaps_accepted > 3000,
+            "d={d}: only {} accepted",
+            stats.swaps_accepted
+        );
+        let drift = annealer.recompute();
+        assert!(drift.abs() <= 1e-9, "d={d} {proposal:?}: drift {drift}");
+        // Swaps permute: the multiset of values is kept.
+        assert_eq!(sorted_values(annealer.mask()), values);
+        // The recomputed energy is the fast energy of the mask.
+        let fresh = FastEnergy::new(32, 24, d, &config.params, config.tolerance)
+            .unwrap()
+            .evaluate(annealer.mask())
+            .unwrap();
+        assert!((fresh.value - annealer.energy()).abs() <= 1e-12 * fresh.value);
+    }
+}
+
+#[test]
+fn same_seed_same_mask_and_step_splitting_does_not_matter() {
+    let config = AnnealConfig {
+        seed: 77,
+        ..AnnealConfig::default()
+    };
+    let run = |chunks: &[u64]| {
+        let mut a = Annealer::new(Mask::stratified(24, 24, 2, 1).unwrap(), config).unwrap();
+        for &c in chunks {
+            a.step(Budget::Swaps(c));
+        }
+        (a.mask().clone(), a.energy())
+    };
+    let (m1, e1) = run(&[20_000]);
+    let (m2, e2) = run(&[7_000, 1, 12_999]);
+    assert_eq!(m1, m2);
+    assert_eq!(e1.to_bits(), e2.to_bits());
+    let other = Annealer::new(
+        Mask::stratified(24, 24, 2, 1).unwrap(),
+        AnnealConfig { seed: 78, ..config },
+    )
+    .map(|mut a| {
+        a.step(Budget::Swaps(20_000));
+        a.mask().clone()
+    })
+    .unwrap();
+    assert_ne!(m1, other);
+}
+
+#[test]
+fn annealing_lowers_the_energy_and_greedy_never_raises_it() {
+    let mask = Mask::stratified(32, 32, 2, 4).unwrap();
+    let params = EnergyParams::default();
+    let e0 = energy_exact(&mask, &params);
+    let mut greedy = Annealer::new(
+        mask.clone(),
+        AnnealConfig {
+            schedule: Schedule::Greedy {
+                swaps_per_pixel: 50.0,
+            },
+            ..AnnealConfig::default()
+        },
+    )
+    .unwrap();
+    let mut last = greedy.energy();
+    for _ in 0..10 {
+        let s = greedy.step(Budget::Swaps(2000));
+        assert!(
+            s.energy <= last,
+            "greedy raised the energy: {} > {last}",
+            s.energy
+        );
+        assert_eq!(s.temperature, 0.0);
+        last = s.energy;
+    }
+    let spec = GenerateSpec {
+        width: 32,
+        height: 32,
+        dim: 2,
+        seed: 4,
+        ..GenerateSpec::default()
+    };
+    let annealed = generate(&spec).unwrap();
+    let e1 = energy_exact(&annealed, &params);
+    // White/stratified sit at E/E_random ≈ 1, blue masks ≈ 0.97: a 1% drop is far outside noise.
+    assert!(e1 < 0.99 * e0, "{e1} vs start {e0}");
+}
+
+#[test]
+fn degenerate_energies_are_reported_not_spun_on() {
+    let tiny = EnergyParams {
+        sigma_image: 0.05,
+        ..EnergyParams::default()
+    };
+    let r = Annealer::new(
+        Mask::white(16, 16, 1, 1).unwrap(),
+        AnnealConfig {
+            params: tiny,
+            ..AnnealConfig::default()
+        },
+    );
+    assert!(matches!(r, Err(Error::Degenerate(_))), "{r:?}");
+    let r = Annealer::new(Mask::white(1, 1, 2, 1).unwrap(), AnnealConfig::default());
+    assert!(matches!(r, Err(Error::Degenerate(_))));
+    // σ_s tiny: exact ranks 1/256 apart make every sample term underflow.
+    let sharp = EnergyParams {
+        sigma_sample: 1e-3,
+        ..EnergyParams::default()
+    };
+    let r = Annealer::new(
+        Mask::stratified(16, 16, 1, 1).unwrap(),
+        AnnealConfig {
+            params: sharp,
+            ..AnnealConfig::default()
+        },
+    );
+    assert!(matches!(r, Err(Error::Degenerate(_))), "{r:?}");
+    // All values equal: the energy is positive but no swap changes it.
+    let flat = Mask::new(8, 8, 1, vec![0.5; 64]).unwrap();
+    let mut a = Annealer::new(flat, AnnealConfig::default()).unwrap();
+    let s = a.step(Budget::Swaps(1_000_000_000));
+    assert!(s.degenerate && s.converged && s.swaps_tried == 0);
+}
+
+#[test]
+fn set_params_continues_from_the_current_mask_under_the_new_energy() {
+    let mut a = Annealer::new(
+        Mask::stratified(24, 24, 1, 2).unwrap(),
+        AnnealConfig::default(),
+    )
+    .unwrap();
+    a.step(Budget::Swaps(10_000));
+    let before = a.mask().clone();
+    let wide = EnergyParams {
+        sigma_image: 3.0,
+        ..EnergyParams::default()
+    };
+    a.set_params(wide).unwrap();
+    assert_eq!(a.mask(), &before);
+    let fresh = FastEnergy::new(24, 24, 1, &wide, a.config().tolerance)
+        .unwrap()
+        .evaluate(&before)
+        .unwrap();
+    assert!((a.energy() - fresh.value).abs() <= 1e-12 * fresh.value);
+    a.step(Budget::Swaps(5_000));
+    assert!(a.recompute().abs() < 1e-9);
+    let bad = EnergyParams {
+        sigma_sample: f64::NAN,
+        ..EnergyParams::default()
+    };
+    assert!(a
+        .set_params(bad)
+        .unwrap_err()
+        .to_string()
+        .contains("sigma_s"));
+}
+
+#[test]
+fn generate_runs_each_method_and_rejects_bad_specs() {
+    let base = GenerateSpec {
+        width: 16,
+        height: 12,
+        dim: 1,
+        ..GenerateSpec::default()
+    };
+    for method in [Method::Anneal, Method::VoidAndCluster, Method::White] {
+        let m = generate(&GenerateSpec { method, ..base }).unwrap();
+        assert_eq!((m.width(), m.height(), m.dim()), (16, 12, 1));
+        assert_eq!(
+            m,
+            generate(&GenerateSpec { method, ..base }).unwrap(),
+            "{method}"
+        );
+    }
+    // Swaps only permute the stratified start: exact ranks survive annealing.
+    let m = generate(&GenerateSpec {
+        init: Init::Stratified,
+        ..base
+    })
+    .unwrap();
+    let ranks: Vec<usize> = sorted_values(&m)
+        .iter()
+        .map(|&v| (v as f64 * 192.0) as usize)
+        .collect();
+    assert_eq!(ranks, (0..192).collect::<Vec<_>>());
+    let e = generate(&GenerateSpec {
+        method: Method::VoidAndCluster,
+        dim: 2,
+        ..base
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("dim = 2"), "{e}");
+    let e = generate(&GenerateSpec { width: 0, ..base }).unwrap_err();
+    assert!(e.to_string().contains("width = 0"), "{e}");
+    let e = generate(&GenerateSpec {
+        budget: Some(Budget::Seconds(f64::NAN)),
+        ..base
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("seconds"), "{e}");
+}
