@@ -1,10 +1,240 @@
-//! `bluenoise generate`.
+//! `bluenoise generate`: make a mask and write it with its JSON sidecar.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::io::{write_mask, Format, Sidecar};
+use crate::mask::{
+    energy_fast, generate_with_progress, Budget, EnergyParams, GenerateSpec, Init, Method,
+    Proposal, SampleDistance, Schedule, StepStats,
+};
+use crate::spectrum::SpectrumAnalyzer;
 
 /// Arguments of `bluenoise generate`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Width and height in pixels (overridden by --width / --height).
+    #[arg(long, default_value_t = 64)]
+    pub size: usize,
+    /// Width in pixels.
+    #[arg(long)]
+    pub width: Option<usize>,
+    /// Height in pixels.
+    #[arg(long)]
+    pub height: Option<usize>,
+    /// Sample dimension d (1..=8).
+    #[arg(long, default_value_t = 2)]
+    pub dim: usize,
+    /// σ_i, the image-space kernel width in pixels.
+    #[arg(long = "sigma-i", default_value_t = 2.1, allow_negative_numbers = true)]
+    pub sigma_i: f64,
+    /// σ_s, the sample-space kernel width.
+    #[arg(long = "sigma-s", default_value_t = 1.0, allow_negative_numbers = true)]
+    pub sigma_s: f64,
+    /// Measure sample distances on the torus (wrapped) instead of plainly.
+    #[arg(long)]
+    pub toroidal: bool,
+    /// Seed of every random choice.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// How the mask is made.
+    #[arg(long, value_enum, default_value_t = MethodArg::Anneal)]
+    pub method: MethodArg,
+    /// Starting mask of the annealer.
+    #[arg(long, value_enum, default_value_t = InitArg::Stratified)]
+    pub init: InitArg,
+    /// Partner radius of local swaps; 0 picks partners anywhere (the paper).
+    #[arg(long, default_value_t = 3)]
+    pub radius: usize,
+    /// Swap attempts (the schedule is fitted to them). Without --swaps or --seconds the
+    /// annealer runs its default schedule to the end (the convergence rule).
+    #[arg(long, conflicts_with = "seconds")]
+    pub swaps: Option<u64>,
+    /// Wall-time budget in seconds (the schedule is fitted to it).
+    #[arg(long, allow_negative_numbers = true)]
+    pub seconds: Option<f64>,
+    /// Only accept swaps that lower the energy (T = 0).
+    #[arg(long)]
+    pub greedy: bool,
+    /// Output file: .npy (float32, shape (H, W, d)), .png (16-bit) or .exr; the sidecar goes
+    /// beside it with the extension .json.
+    #[arg(long, default_value = "mask.npy")]
+    pub out: PathBuf,
+    /// Replace existing files.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `--method` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodArg {
+    /// Simulated annealing of the paper's energy.
+    Anneal,
+    /// Ulichney's void-and-cluster (d = 1).
+    VoidAndCluster,
+    /// White noise.
+    White,
+}
+
+/// `--init` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitArg {
+    /// Independent uniform values (the paper).
+    White,
+    /// Stratified values, shuffled (exactly uniform marginals).
+    Stratified,
+}
+
+impl Args {
+    /// The generation the flags ask for (validated by the library when it runs).
+    pub fn spec(&self) -> anyhow::Result<GenerateSpec> {
+        let method = match self.method {
+            MethodArg::Anneal => Method::Anneal,
+            MethodArg::VoidAndCluster => Method::VoidAndCluster,
+            MethodArg::White => Method::White,
+        };
+        let budget = match (self.swaps, self.seconds) {
+            (Some(n), _) => Some(Budget::Swaps(n)),
+            (None, Some(s)) => {
+                if !(s.is_finite() && s > 0.0) {
+                    anyhow::bail!("seconds = {s} is invalid: must be a positive number");
+                }
+                Some(Budget::Seconds(s))
+            }
+            (None, None) => None,
+        };
+        let proposal = if self.radius == 0 {
+            Proposal::Global
+        } else {
+            Proposal::Local {
+                radius: self.radius,
+            }
+        };
+        let defaults = Schedule::default();
+        let schedule = if self.greedy {
+            Schedule::Greedy {
+                swaps_per_pixel: defaults.swaps_per_pixel(),
+            }
+        } else {
+            defaults
+        };
+        Ok(GenerateSpec {
+            width: self.width.unwrap_or(self.size),
+            height: self.height.unwrap_or(self.size),
+            dim: self.dim,
+            method,
+            params: EnergyParams {
+                sigma_image: self.sigma_i,
+                sigma_sample: self.sigma_s,
+                sample_distance: if self.toroidal {
+                    SampleDistance::Toroidal
+                } else {
+                    SampleDistance::Plain
+                },
+            },
+            seed: self.seed,
+            init: match self.init {
+                InitArg::White => Init::White,
+                InitArg::Stratified => Init::Stratified,
+            },
+            proposal,
+            schedule,
+            budget,
+            ..GenerateSpec::default()
+        })
+    }
+}
 
 /// Runs `bluenoise generate`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`bluenoise generate` is not built yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let spec = args.spec()?;
+    let format = Format::from_path(&args.out)?;
+    let bar = progress_bar(args.quiet);
+    let generated = generate_with_progress(&spec, |s: &StepStats| {
+        bar.set_position((s.progress * 1000.0) as u64);
+        bar.set_message(format!("E = {:.6e}  T = {:.2e}", s.energy, s.temperature));
+    })?;
+    bar.finish_and_clear();
+    let mask = generated.mask;
+    let energy = energy_fast(&mask, &spec.params)?;
+    let spectra = SpectrumAnalyzer::new().analyze(&mask);
+    let mut sidecar = Sidecar::for_mask(&mask);
+    sidecar.method = Some(spec.method.to_string());
+    sidecar.seed = Some(spec.seed);
+    sidecar.params = Some(spec.params);
+    sidecar.seconds = Some(generated.seconds);
+    sidecar.energy = Some(energy.value);
+    sidecar.low_frequency_power = spectra
+        .dims
+        .iter()
+        .map(|d| d.values.low_frequency_power)
+        .collect();
+    if spec.method == Method::Anneal {
+        let s = &generated.stats;
+        sidecar.init = Some(spec.init);
+        sidecar.swaps = Some(s.total_swaps);
+        sidecar.swaps_accepted = Some(generated.accepted);
+        let extra = serde_json::json!({
+            "proposal": spec.proposal,
+            "schedule": spec.schedule,
+            "tolerance": spec.tolerance,
+            "budget": budget_json(spec.budget),
+            "converged": s.converged,
+            "drift": s.drift,
+            "annealed_energy": s.energy,
+        });
+        if let serde_json::Value::Object(map) = extra {
+            sidecar.extra.extend(map);
+        }
+    } else if spec.method == Method::VoidAndCluster {
+        sidecar
+            .extra
+            .insert("vac_sigma".into(), serde_json::json!(spec.vac_sigma));
+    }
+    sidecar.extra.insert(
+        "energy_bound".into(),
+        serde_json::json!(energy.neglected_bound + energy.rounding_bound),
+    );
+    write_mask(&args.out, &mask, format, &sidecar, args.overwrite)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    if !args.quiet {
+        eprintln!(
+            "wrote {} ({}x{}, d = {}, E = {:.6e}, {:.2} s)",
+            args.out.display(),
+            mask.width(),
+            mask.height(),
+            mask.dim(),
+            energy.value,
+            generated.seconds
+        );
+    }
+    Ok(())
+}
+
+fn budget_json(budget: Option<Budget>) -> serde_json::Value {
+    match budget {
+        None => serde_json::json!("schedule"),
+        Some(Budget::Swaps(n)) => serde_json::json!({ "swaps": n }),
+        Some(Budget::Seconds(s)) => serde_json::json!({ "seconds": s }),
+    }
+}
+
+/// A bar on a terminal, nothing otherwise (or with --quiet).
+fn progress_bar(quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {percent:>3}% {elapsed_precise} {msg}")
+    {
+        bar.set_style(style);
+    }
+    bar
 }

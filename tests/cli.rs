@@ -1,0 +1,148 @@
+//! Integration tests of the `bluenoise` binary's generate and analyze subcommands, run in a
+//! temporary folder.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bluenoise(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bluenoise"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn generate_writes_a_float32_npy_and_a_sidecar_with_every_parameter() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "generate", "--size", "16", "--dim", "2", "--seed", "5", "--swaps", "20000", "--out",
+            "m.npy",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mask = bluenoise::io::read_mask(&dir.path().join("m.npy")).unwrap();
+    assert_eq!((mask.width(), mask.height(), mask.dim()), (16, 16, 2));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("m.json")).unwrap()).unwrap();
+    assert_eq!(json["seed"], 5);
+    assert_eq!(json["method"], "anneal");
+    assert_eq!(json["swaps"], 20000);
+    assert_eq!(json["params"]["sigma_image"], 2.1);
+    assert!(json["energy"].as_f64().unwrap() > 0.0);
+    assert_eq!(json["low_frequency_power"].as_array().unwrap().len(), 2);
+    // The same command gives the same file, bit for bit.
+    let again = bluenoise(
+        dir.path(),
+        &[
+            "generate", "--size", "16", "--dim", "2", "--seed", "5", "--swaps", "20000", "--out",
+            "n.npy",
+        ],
+    );
+    assert!(again.status.success());
+    assert_eq!(
+        std::fs::read(dir.path().join("m.npy")).unwrap(),
+        std::fs::read(dir.path().join("n.npy")).unwrap()
+    );
+    // Quiet when not on a terminal: no progress bar on stderr.
+    assert!(!stderr(&o).contains('%'), "{}", stderr(&o));
+}
+
+#[test]
+fn analyze_reports_energy_and_low_frequency_power_as_text_and_json() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, method) in [("blue.npy", "void-and-cluster"), ("white.npy", "white")] {
+        let o = bluenoise(
+            dir.path(),
+            &[
+                "generate", "--size", "32", "--dim", "1", "--method", method, "--out", name,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = bluenoise(dir.path(), &["analyze", "blue.npy"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("32x32, d = 1") && text.contains("energy") && text.contains("dim 0"),
+        "{text}"
+    );
+    let lf = |name: &str| -> f64 {
+        let o = bluenoise(dir.path(), &["analyze", name, "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["dim"], 1);
+        v["low_frequency_power"][0].as_f64().unwrap()
+    };
+    // White noise's low-frequency power is ~1 (a mean of ~50 exponential bins: sd ~ 0.15);
+    // void-and-cluster's is a small fraction of it.
+    let (blue, white) = (lf("blue.npy"), lf("white.npy"));
+    assert!(
+        white > 0.5 && blue < 0.2 * white,
+        "blue {blue}, white {white}"
+    );
+}
+
+#[test]
+fn invalid_input_exits_non_zero_with_one_line_naming_the_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&["generate", "--sigma-i", "0", "--size", "8"], "sigma_i"),
+        (&["generate", "--sigma-s", "NaN", "--size", "8"], "sigma_s"),
+        (&["generate", "--sigma-i", "-1", "--size", "8"], "sigma_i"),
+        (&["generate", "--dim", "0", "--size", "8"], "dim = 0"),
+        (&["generate", "--size", "0"], "width = 0"),
+        (&["generate", "--size", "5000"], "width = 5000"),
+        (&["generate", "--size", "8", "--seconds", "-2"], "seconds"),
+        (
+            &[
+                "generate",
+                "--size",
+                "8",
+                "--dim",
+                "2",
+                "--method",
+                "void-and-cluster",
+            ],
+            "dim = 2",
+        ),
+        (
+            &["generate", "--size", "8", "--out", "mask.txt"],
+            "mask.txt",
+        ),
+        (&["analyze", "missing.npy"], "missing.npy"),
+    ];
+    std::fs::write(dir.path().join("junk.npy"), b"not a mask").unwrap();
+    for (args, needle) in cases
+        .iter()
+        .copied()
+        .chain([(&["analyze", "junk.npy"][..], "junk.npy")])
+    {
+        let o = bluenoise(dir.path(), args);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn existing_files_are_kept_unless_overwrite_is_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "generate", "--size", "8", "--method", "white", "--out", "w.npy",
+    ];
+    assert!(bluenoise(dir.path(), &args).status.success());
+    let o = bluenoise(dir.path(), &args);
+    assert!(!o.status.success());
+    let mut with = args.to_vec();
+    with.push("--overwrite");
+    assert!(bluenoise(dir.path(), &with).status.success());
+}
