@@ -316,3 +316,45 @@ fn generate_runs_each_method_and_rejects_bad_specs() {
     .unwrap_err();
     assert!(e.to_string().contains("seconds"), "{e}");
 }
+
+#[test]
+fn tiled_parallel_annealing_is_the_same_for_every_thread_count() {
+    let run = |threads: usize, chunks: &[u64]| {
+        let config = AnnealConfig {
+            threads,
+            seed: 5,
+            ..AnnealConfig::default()
+        };
+        let mask = Mask::stratified(64, 48, 2, 3).unwrap();
+        let mut a = Annealer::new(mask, config).unwrap();
+        assert!(a.is_tiled(), "{threads} threads");
+        let e0 = a.energy();
+        for &c in chunks {
+            a.step(Budget::Swaps(c));
+        }
+        assert!(a.energy() < e0);
+        let drift = a.recompute();
+        assert!(drift.abs() <= 1e-9, "tiled drift {drift}");
+        (a.mask().clone(), a.energy(), a.attempts())
+    };
+    let (m2, e2, n2) = run(2, &[100_000]);
+    let (m3, e3, n3) = run(3, &[30_000, 70_000]);
+    assert_eq!(m2, m3);
+    assert_eq!(e2.to_bits(), e3.to_bits());
+    assert_eq!(n2, n3);
+    // Tiles keep swaps inside themselves: values are only permuted.
+    assert_eq!(
+        sorted_values(&m2),
+        sorted_values(&Mask::stratified(64, 48, 2, 3).unwrap())
+    );
+    // Too small to tile: the sequential annealer runs instead.
+    let small = Annealer::new(
+        Mask::stratified(12, 12, 1, 1).unwrap(),
+        AnnealConfig {
+            threads: 2,
+            ..AnnealConfig::default()
+        },
+    )
+    .unwrap();
+    assert!(!small.is_tiled());
+}

@@ -1,10 +1,243 @@
-//! `bluenoise bench`.
+//! `bluenoise bench`: throughput and convergence figures of the annealer, printed as markdown
+//! tables (medians of several runs), the source of BENCHMARKS.md.
+
+use std::time::Instant;
+
+use anyhow::Context;
+
+use crate::mask::converge::{mask_figures, measure_reference, LONG_RUN_FACTOR};
+use crate::mask::{
+    generate_with_progress, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams,
+    GenerateSpec, ImageKernel, Mask, Proposal, Schedule,
+};
+use crate::rng::Rng;
 
 /// Arguments of `bluenoise bench`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// What to measure: `throughput`, `converge` or `all`.
+    #[arg(long, default_value = "all")]
+    pub only: String,
+    /// Mask sides for the throughput table.
+    #[arg(long, value_delimiter = ',', default_value = "64,128,256")]
+    pub sizes: Vec<usize>,
+    /// Sample dimensions for the throughput table.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
+    pub dims: Vec<usize>,
+    /// Thread counts for the throughput table.
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    pub threads: Vec<usize>,
+    /// Runs per figure (the median is printed).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Convergence cases as SIDExD (e.g. 64x1,64x2,128x2,256x2).
+    #[arg(long, value_delimiter = ',', default_value = "64x1,64x2,128x2,256x2")]
+    pub cases: Vec<String>,
+    /// Length of the reference run relative to the default schedule.
+    #[arg(long, default_value_t = LONG_RUN_FACTOR)]
+    pub long_factor: f64,
+}
 
 /// Runs `bluenoise bench`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`bluenoise bench` is not built yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.repeats == 0 {
+        anyhow::bail!("repeats = 0 is invalid: must be at least 1");
+    }
+    println!(
+        "bluenoise {} bench; {}",
+        env!("CARGO_PKG_VERSION"),
+        machine()
+    );
+    match args.only.as_str() {
+        "throughput" => throughput(&args),
+        "converge" => converge(&args),
+        "all" => throughput(&args).and_then(|_| converge(&args)),
+        other => anyhow::bail!("only = {other} is invalid: must be throughput, converge or all"),
+    }
+}
+
+fn machine() -> String {
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!("{cpu}, {cores} logical cores")
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len();
+    if n % 2 == 1 {
+        xs[n / 2]
+    } else {
+        0.5 * (xs[n / 2 - 1] + xs[n / 2])
+    }
+}
+
+/// An annealer a quarter into the default schedule (a typical temperature).
+fn warm_annealer(size: usize, dim: usize, threads: usize) -> anyhow::Result<Annealer> {
+    let config = AnnealConfig {
+        threads,
+        ..AnnealConfig::default()
+    };
+    let mut a = Annealer::new(Mask::stratified(size, size, dim, 1)?, config)?;
+    a.step(Budget::Swaps(a.schedule_attempts() / 4));
+    Ok(a)
+}
+
+/// Swap attempts per second of the annealer, and ΔE evaluations per second of the scalar
+/// baseline over the same kind of local pairs, each the median of `repeats` timings.
+fn throughput(args: &Args) -> anyhow::Result<()> {
+    println!(
+        "\n## Throughput (swap attempts/s, median of {} runs)\n",
+        args.repeats
+    );
+    let mut header = String::from("| mask | d |");
+    let mut rule = String::from("|---|---|");
+    for t in &args.threads {
+        header += &format!(" annealer, {t} thread{} |", if *t == 1 { "" } else { "s" });
+        rule += "---|";
+    }
+    header += " scalar ΔE baseline | ratio (1 thread) |";
+    rule += "---|---|";
+    println!("{header}\n{rule}");
+    for &size in &args.sizes {
+        for &dim in &args.dims {
+            let n = (size * size) as u64;
+            let mut row = format!("| {size}×{size} | {dim} |");
+            let mut single = 0.0;
+            for &threads in &args.threads {
+                let mut a = warm_annealer(size, dim, threads)?;
+                let swaps = (4 * n).max(200_000);
+                let rates: Vec<f64> = (0..args.repeats)
+                    .map(|_| {
+                        let s = a.step(Budget::Swaps(swaps));
+                        s.swaps_tried as f64 / s.elapsed_seconds
+                    })
+                    .collect();
+                let rate = median(rates);
+                if threads == 1 {
+                    single = rate;
+                }
+                row += &format!(" {} |", si(rate));
+            }
+            let scalar = scalar_rate(size, dim, args.repeats)?;
+            row += &format!(" {} | {:.0}× |", si(scalar), single / scalar);
+            println!("{row}");
+        }
+    }
+    Ok(())
+}
+
+fn scalar_rate(size: usize, dim: usize, repeats: usize) -> anyhow::Result<f64> {
+    let params = EnergyParams::default();
+    let a = warm_annealer(size, dim, 1)?;
+    let mask = a.mask().clone();
+    let kernel = ImageKernel::new(size, size, params.sigma_image, a.config().tolerance)?;
+    let mut rng = Rng::new(7);
+    let pairs: Vec<(usize, usize)> = (0..20_000).map(|_| local_pair(&mut rng, size, 3)).collect();
+    let rates = (0..repeats)
+        .map(|_| {
+            let start = Instant::now();
+            let sum: f64 = pairs
+                .iter()
+                .map(|&(p, q)| swap_delta_scalar(&mask, &kernel, &params, p, q))
+                .sum();
+            std::hint::black_box(sum);
+            pairs.len() as f64 / start.elapsed().as_secs_f64()
+        })
+        .collect();
+    Ok(median(rates))
+}
+
+fn local_pair(rng: &mut Rng, size: usize, radius: usize) -> (usize, usize) {
+    let p = rng.index(size * size);
+    loop {
+        let dx = rng.index(2 * radius + 1) as i64 - radius as i64;
+        let dy = rng.index(2 * radius + 1) as i64 - radius as i64;
+        if dx == 0 && dy == 0 {
+            continue;
+        }
+        let qx = ((p % size) as i64 + dx).rem_euclid(size as i64) as usize;
+        let qy = ((p / size) as i64 + dy).rem_euclid(size as i64) as usize;
+        return (p, qy * size + qx);
+    }
+}
+
+fn si(rate: f64) -> String {
+    if rate >= 1e6 {
+        format!("{:.2} M", rate / 1e6)
+    } else {
+        format!("{:.1} k", rate / 1e3)
+    }
+}
+
+/// Time to converge by the rule of `crate::mask::converge`, per case.
+fn converge(args: &Args) -> anyhow::Result<()> {
+    println!(
+        "\n## Convergence (default schedule; reference run {}× longer; median of {} runs)\n",
+        args.long_factor, args.repeats
+    );
+    println!("| mask | d | threads | E_random | E_best | E_best/E_random | LF_best | median time | E/E_random | excess | LF | converged |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for case in &args.cases {
+        let (size, dim) = case
+            .split_once('x')
+            .and_then(|(s, d)| Some((s.parse::<usize>().ok()?, d.parse::<usize>().ok()?)))
+            .with_context(|| format!("case = {case} is invalid: must be SIDExD, e.g. 128x2"))?;
+        let base = GenerateSpec {
+            width: size,
+            height: size,
+            dim,
+            ..GenerateSpec::default()
+        };
+        let reference = measure_reference(&base, args.long_factor, 4)?;
+        for &threads in &args.threads {
+            let mut times = Vec::new();
+            let mut worst = None::<(f64, f64, f64)>;
+            let mut converged = 0;
+            for r in 0..args.repeats {
+                let spec = GenerateSpec {
+                    seed: 1000 + r as u64,
+                    threads,
+                    ..base
+                };
+                let g = generate_with_progress(&spec, |_| {})?;
+                times.push(g.seconds);
+                let f = mask_figures(&g.mask, &spec.params)?;
+                let excess = reference.excess(f.energy);
+                if reference.is_converged(f.energy, f.low_frequency_power) {
+                    converged += 1;
+                }
+                if worst.is_none_or(|w| excess > w.1) {
+                    worst = Some((f.energy / reference.e_random, excess, f.low_frequency_power));
+                }
+            }
+            let (ratio, excess, lf) = worst.unwrap_or_default();
+            println!(
+                "| {size}×{size} | {dim} | {threads} | {:.6e} | {:.6e} | {:.5} | {:.4} | {:.3} s | {ratio:.5} | {:.1}% | {lf:.4} | {converged}/{} |",
+                reference.e_random,
+                reference.e_best,
+                reference.e_best / reference.e_random,
+                reference.lf_best,
+                median(times),
+                100.0 * excess,
+                args.repeats
+            );
+        }
+    }
+    println!(
+        "\n(E/E_random, excess and LF: the worst of the runs. Schedule: {:?}, proposal: {:?})",
+        Schedule::default(),
+        Proposal::default()
+    );
+    Ok(())
 }

@@ -1,5 +1,6 @@
 //! The simulated annealer: swaps pixel values to lower the energy, one budget at a time.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
@@ -8,6 +9,7 @@ use crate::mask::delta::{delta_fused, delta_two_pass, wrap_offset, LocalTables};
 use crate::mask::energy::{estimate, planes_energy, planes_padding, EnergyEstimate};
 use crate::mask::grid::Mask;
 use crate::mask::kernel::ImageKernel;
+use crate::mask::parallel::{PhaseInput, Tiling};
 use crate::mask::params::{EnergyParams, SampleDistance};
 use crate::mask::planes::Planes;
 use crate::mask::terms::dispatch;
@@ -28,10 +30,18 @@ struct Model {
     planes: Planes,
     inv_s2: f32,
     toroidal: bool,
+    /// The parallel tiling, when more than one thread is asked for and the mask can be tiled.
+    tiling: Option<Tiling>,
 }
 
 impl Model {
-    fn new(mask: &Mask, params: &EnergyParams, tolerance: f64, proposal: Proposal) -> Result<Self> {
+    fn new(
+        mask: &Mask,
+        params: &EnergyParams,
+        tolerance: f64,
+        proposal: Proposal,
+        pool: Option<&Arc<rayon::ThreadPool>>,
+    ) -> Result<Self> {
         params.validate()?;
         let radius = match proposal {
             Proposal::Local { radius } => radius,
@@ -48,11 +58,18 @@ impl Model {
         let local = LocalTables::new(&kernel, radius);
         let (left, right) = planes_padding(&kernel, radius);
         let planes = Planes::new(mask, left, right);
+        let tiling = match (proposal, pool) {
+            (Proposal::Local { radius }, Some(pool)) => {
+                Tiling::new(&kernel, &local, radius, pool.clone())
+            }
+            _ => None,
+        };
         Ok(Model {
             params: *params,
             kernel,
             local,
             planes,
+            tiling,
             inv_s2: (1.0 / (params.sigma_sample * params.sigma_sample)) as f32,
             toroidal: params.sample_distance == SampleDistance::Toroidal,
         })
@@ -69,6 +86,11 @@ impl Model {
 /// computes ΔE of swapping their values in O(window) and accepts it by the Metropolis rule at
 /// the schedule's temperature. The running energy is checked against a full recompute every
 /// 32 attempts per pixel; the relative drift is reported and the running value reset.
+///
+/// With `threads > 1` (and local proposals on a mask large enough for two tiles per axis) the
+/// attempts run in parallel tiles (see `parallel`): a different, equally valid sequence of
+/// swaps, the same for every thread count ≥ 2; steps then end on whole phases (about
+/// N/4 attempts), and budgets in swaps are met cumulatively.
 #[derive(Clone, Debug)]
 pub struct Annealer {
     mask: Mask,
@@ -79,6 +101,13 @@ pub struct Annealer {
     start_temperature: f64,
     attempts: u64,
     accepted: u64,
+    /// Attempts asked for by all budgets in swaps so far (tiled steps stop at the first phase
+    /// boundary past it, so how budgets are split does not change the result).
+    requested: u64,
+    /// Tiled phases run so far.
+    phase: u64,
+    end_recomputed: bool,
+    pool: Option<Arc<rayon::ThreadPool>>,
     schedule_attempts: u64,
     next_recompute: u64,
     drift: f64,
@@ -92,7 +121,25 @@ impl Annealer {
     /// the mask has a single pixel).
     pub fn new(mask: Mask, config: AnnealConfig) -> Result<Self> {
         config.validate()?;
-        let model = Model::new(&mask, &config.params, config.tolerance, config.proposal)?;
+        let pool = if config.threads > 1 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(config.threads)
+                .thread_name(|i| format!("bluenoise-anneal-{i}"))
+                .build()
+                .map_err(|e| {
+                    Error::invalid("threads", config.threads, format!("no thread pool: {e}"))
+                })?;
+            Some(Arc::new(pool))
+        } else {
+            None
+        };
+        let model = Model::new(
+            &mask,
+            &config.params,
+            config.tolerance,
+            config.proposal,
+            pool.as_ref(),
+        )?;
         let energy = model.energy(mask.dim());
         check_energy(energy, &config.params, &mask)?;
         let schedule_attempts = schedule_length(&config.schedule, mask.pixel_count());
@@ -105,6 +152,10 @@ impl Annealer {
             start_temperature: 0.0,
             attempts: 0,
             accepted: 0,
+            requested: 0,
+            phase: 0,
+            end_recomputed: false,
+            pool,
             schedule_attempts,
             next_recompute: 0,
             drift: 0.0,
@@ -166,6 +217,11 @@ impl Annealer {
         self.schedule_attempts = attempts.max(1);
     }
 
+    /// Whether the attempts run in parallel tiles.
+    pub fn is_tiled(&self) -> bool {
+        self.model.tiling.is_some()
+    }
+
     /// Whether the schedule is complete.
     pub fn converged(&self) -> bool {
         self.degenerate || self.attempts >= self.schedule_attempts
@@ -179,6 +235,7 @@ impl Annealer {
             &params,
             self.config.tolerance,
             self.config.proposal,
+            self.pool.as_ref(),
         )?;
         let energy = model.energy(self.mask.dim());
         check_energy(energy, &params, &self.mask)?;
@@ -240,7 +297,11 @@ impl Annealer {
         } else {
             let dim = self.mask.dim();
             let tor = self.model.toroidal;
-            dispatch!(dim, tor, run_attempts(self, count, deadline))
+            if self.model.tiling.is_some() {
+                dispatch!(dim, tor, run_tiled(self, count, deadline))
+            } else {
+                dispatch!(dim, tor, run_attempts(self, count, deadline))
+            }
         };
         StepStats {
             swaps_tried: tried,
@@ -350,7 +411,7 @@ fn delta<const D: usize, const TOR: bool>(
     let sb: [f32; D] = std::array::from_fn(|k| model.planes.get(k, pb.0, pb.1));
     let (ox, oy) = (wrap_offset(pa.0, pb.0, w), wrap_offset(pa.1, pb.1, h));
     match model.local.get(ox, oy) {
-        Some(table) => delta_fused::<D, TOR>(&model.planes, table, pa, &sa, &sb, model.inv_s2),
+        Some(table) => delta_fused::<D, TOR, _>(&model.planes, table, pa, &sa, &sb, model.inv_s2),
         None => delta_two_pass::<D, TOR>(
             &model.planes,
             &model.kernel,
@@ -428,4 +489,68 @@ fn run_attempts<const D: usize, const TOR: bool>(
     }
     ann.accepted += accepted;
     (tried, accepted)
+}
+
+fn run_tiled<const D: usize, const TOR: bool>(
+    ann: &mut Annealer,
+    count: u64,
+    deadline: Option<Instant>,
+) -> (u64, u64) {
+    let start_attempts = ann.attempts;
+    let target = match deadline {
+        Some(_) => u64::MAX,
+        None => ann.requested.saturating_add(count),
+    };
+    let mut accepted = 0u64;
+    while ann.attempts < target {
+        if deadline.is_some_and(|end| Instant::now() >= end) {
+            break;
+        }
+        if ann.attempts >= ann.next_recompute {
+            ann.recompute();
+            while ann.next_recompute <= ann.attempts {
+                ann.next_recompute += ann.recompute_interval();
+            }
+        }
+        if ann.attempts >= ann.schedule_attempts && !ann.end_recomputed {
+            ann.recompute();
+            ann.end_recomputed = true;
+        }
+        let model = &ann.model;
+        let radius = match ann.config.proposal {
+            Proposal::Local { radius } => radius,
+            Proposal::Global => 0,
+        };
+        // Invariant: run_tiled is only called when the model has a tiling.
+        let Some(tiling) = model.tiling.as_ref() else {
+            break;
+        };
+        let input = PhaseInput {
+            planes: &model.planes,
+            local: &model.local,
+            radius,
+            inv_s2: model.inv_s2,
+            temperature: ann.temperature(),
+            seed: ann.config.seed,
+            phase: ann.phase,
+        };
+        let outcomes = tiling.run_phase::<D, TOR>(&input);
+        for outcome in outcomes {
+            ann.energy += outcome.delta;
+            ann.attempts += outcome.attempts;
+            accepted += outcome.swaps.len() as u64;
+            for (a, b) in outcome.swaps {
+                ann.model.planes.swap(a, b);
+                ann.mask.swap_pixels(a, b);
+            }
+        }
+        ann.phase += 1;
+    }
+    ann.requested = if deadline.is_some() {
+        ann.attempts
+    } else {
+        target
+    };
+    ann.accepted += accepted;
+    (ann.attempts - start_attempts, accepted)
 }

@@ -4,6 +4,9 @@ use crate::error::{check_positive, Error, Result};
 use crate::mask::kernel::DEFAULT_ANNEAL_TOLERANCE;
 use crate::mask::params::EnergyParams;
 
+/// Most worker threads an annealer may use.
+pub const MAX_THREADS: usize = 64;
+
 /// Largest partner radius of local proposals.
 pub const MAX_LOCAL_RADIUS: usize = 16;
 
@@ -119,6 +122,10 @@ pub struct AnnealConfig {
     /// Image-kernel terms below this are dropped from the annealed energy (see
     /// [`crate::mask::ImageKernel`]).
     pub tolerance: f64,
+    /// Worker threads: 1 runs the plain sequential anneal; more run swaps in non-overlapping
+    /// tiles in parallel (local proposals only), with results that do not depend on the
+    /// thread count.
+    pub threads: usize,
 }
 
 impl Default for AnnealConfig {
@@ -129,6 +136,7 @@ impl Default for AnnealConfig {
             schedule: Schedule::default(),
             seed: 1,
             tolerance: DEFAULT_ANNEAL_TOLERANCE,
+            threads: 1,
         }
     }
 }

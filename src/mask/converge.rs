@@ -12,11 +12,17 @@
 //! fast one at [`crate::mask::DEFAULT_TOLERANCE`], whose bound is far below these margins).
 
 use crate::error::{Error, Result};
+use crate::mask::config::Schedule;
 use crate::mask::energy::FastEnergy;
+use crate::mask::generate::{generate_with_progress, GenerateSpec};
 use crate::mask::grid::Mask;
 use crate::mask::kernel::DEFAULT_TOLERANCE;
 use crate::mask::params::EnergyParams;
-use crate::rng::Rng;
+use crate::rng::{derive_seed, Rng};
+use crate::spectrum::SpectrumAnalyzer;
+
+/// How much longer than the run judged the reference run is.
+pub const LONG_RUN_FACTOR: f64 = 100.0;
 
 /// Largest excess over E_best, as a fraction of E_random − E_best, of a converged mask.
 pub const EXCESS_FRACTION: f64 = 0.02;
@@ -44,6 +50,74 @@ impl ConvergenceReference {
     pub fn is_converged(&self, energy: f64, lf: f64) -> bool {
         self.excess(energy) <= EXCESS_FRACTION && lf <= LF_RATIO * self.lf_best
     }
+}
+
+/// The two figures the rule looks at.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MaskFigures {
+    /// E (fast evaluator at [`DEFAULT_TOLERANCE`]).
+    pub energy: f64,
+    /// Mean low-frequency power over the dimensions (white noise ≈ 1).
+    pub low_frequency_power: f64,
+}
+
+/// The energy and mean low-frequency power of `mask`.
+pub fn mask_figures(mask: &Mask, params: &EnergyParams) -> Result<MaskFigures> {
+    let energy = crate::mask::energy::energy_fast(mask, params)?.value;
+    let spectra = SpectrumAnalyzer::new().analyze(mask);
+    let lf = spectra
+        .dims
+        .iter()
+        .map(|d| d.values.low_frequency_power)
+        .sum::<f64>()
+        / spectra.dims.len() as f64;
+    Ok(MaskFigures {
+        energy,
+        low_frequency_power: lf,
+    })
+}
+
+/// The reference figures for `spec` (an annealing spec without a budget): E_random over
+/// `permutations` shuffles of the starting values, and E_best, LF_best from one run with the
+/// schedule `factor` times longer (use [`LONG_RUN_FACTOR`]). Slow by design.
+pub fn measure_reference(
+    spec: &GenerateSpec,
+    factor: f64,
+    permutations: usize,
+) -> Result<ConvergenceReference> {
+    crate::error::check_positive("factor", factor)?;
+    let start = Mask::from_init(spec.init, spec.width, spec.height, spec.dim, spec.seed)?;
+    let e_random = random_energy(
+        &start,
+        &spec.params,
+        permutations,
+        derive_seed(spec.seed, 0xE4A),
+    )?;
+    let schedule = match spec.schedule {
+        Schedule::Geometric {
+            swaps_per_pixel,
+            start_acceptance,
+            end_ratio,
+        } => Schedule::Geometric {
+            swaps_per_pixel: swaps_per_pixel * factor,
+            start_acceptance,
+            end_ratio,
+        },
+        Schedule::Greedy { swaps_per_pixel } => Schedule::Greedy {
+            swaps_per_pixel: swaps_per_pixel * factor,
+        },
+    };
+    let long = GenerateSpec {
+        schedule,
+        budget: None,
+        ..*spec
+    };
+    let best = mask_figures(&generate_with_progress(&long, |_| {})?.mask, &spec.params)?;
+    Ok(ConvergenceReference {
+        e_best: best.energy,
+        e_random,
+        lf_best: best.low_frequency_power,
+    })
 }
 
 /// The mean energy of `count` uniformly random permutations of `mask`'s pixel values (the

@@ -10,8 +10,8 @@
 use crate::mask::grid::Mask;
 use crate::mask::kernel::{sample_term_f64, ImageKernel, KernelRow, LANES};
 use crate::mask::params::EnergyParams;
-use crate::mask::planes::Planes;
-use crate::mask::terms::row_delta;
+use crate::mask::planes::{Planes, Rows};
+use crate::mask::terms::{lane_sum, row_delta, row_delta_into};
 
 /// The weights of one partner offset over the union of the two windows, row by row.
 #[derive(Clone, Debug, Default)]
@@ -107,31 +107,32 @@ pub(crate) fn wrap_offset(a: usize, b: usize, n: usize) -> i32 {
     }
 }
 
-/// ΔE of the swap a ↔ b through the union table of their offset.
+/// ΔE of the swap a ↔ b through the union table of their offset; `(ax, ay)` is a's position
+/// in `rows`' coordinates.
 #[inline(always)]
-pub(crate) fn delta_fused<const D: usize, const TOR: bool>(
-    planes: &Planes,
+pub(crate) fn delta_fused<const D: usize, const TOR: bool, R: Rows>(
+    rows: &R,
     table: &OffsetTable,
     (ax, ay): (usize, usize),
     sa: &[f32; D],
     sb: &[f32; D],
     inv_s2: f32,
 ) -> f64 {
-    let h = planes.height();
-    let mut total = 0.0f64;
+    let mut acc = [0.0f64; LANES];
     for (row, &start) in table.rows.iter().zip(&table.starts) {
-        let yr = wrap_row(ay, row.dy, h);
-        let x0 = (planes.pad_left as i32 + ax as i32 + row.dx_start) as usize;
-        let rows: [&[f32]; D] = std::array::from_fn(|k| &planes.row(k, yr)[x0..x0 + row.len]);
-        total += row_delta::<D, TOR, f64>(
-            &rows,
+        let x0 = rows.column(ax, row.dx_start);
+        let y = rows.wrap_row(ay, row.dy);
+        let slices: [&[f32]; D] = std::array::from_fn(|k| &rows.row_at(k, y)[x0..x0 + row.len]);
+        row_delta_into::<D, TOR, f64>(
+            &mut acc,
+            &slices,
             &table.weights[start..start + row.len],
             sa,
             sb,
             inv_s2,
         );
     }
-    2.0 * total
+    2.0 * lane_sum(acc)
 }
 
 /// Row y + dy on a torus of height h.
@@ -284,7 +285,7 @@ mod tests {
             );
             let (ox, oy) = (wrap_offset(pa.0, pb.0, w), wrap_offset(pa.1, pb.1, h));
             if let Some(t) = local.get(ox, oy) {
-                let fused = delta_fused::<D, false>(&planes, t, pa, &sa, &sb, inv_s2);
+                let fused = delta_fused::<D, false, _>(&planes, t, pa, &sa, &sb, inv_s2);
                 assert!(
                     (fused - scalar).abs() < scale,
                     "{w}x{h}: fused {fused} vs scalar {scalar}"

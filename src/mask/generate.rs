@@ -71,6 +71,8 @@ pub struct GenerateSpec {
     pub vac_sigma: f64,
     /// The annealer's kernel truncation tolerance.
     pub tolerance: f64,
+    /// The annealer's worker threads.
+    pub threads: usize,
 }
 
 impl Default for GenerateSpec {
@@ -88,6 +90,7 @@ impl Default for GenerateSpec {
             budget: None,
             vac_sigma: DEFAULT_VAC_SIGMA,
             tolerance: DEFAULT_ANNEAL_TOLERANCE,
+            threads: 1,
         }
     }
 }
@@ -101,6 +104,7 @@ impl GenerateSpec {
             schedule: self.schedule,
             seed: self.seed,
             tolerance: self.tolerance,
+            threads: self.threads,
         }
     }
 }

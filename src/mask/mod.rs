@@ -9,13 +9,16 @@ mod energy;
 mod generate;
 mod grid;
 mod kernel;
+mod parallel;
 mod params;
 mod planes;
 mod terms;
 mod void_cluster;
 
 pub use anneal::Annealer;
-pub use config::{AnnealConfig, Budget, Proposal, Schedule, StepStats, MAX_LOCAL_RADIUS};
+pub use config::{
+    AnnealConfig, Budget, Proposal, Schedule, StepStats, MAX_LOCAL_RADIUS, MAX_THREADS,
+};
 pub use delta::swap_delta_scalar;
 pub use energy::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};
 pub use generate::{generate, generate_with_progress, GenerateSpec, Generated, Method};

@@ -4,6 +4,41 @@
 
 use crate::mask::grid::Mask;
 
+/// Where the inner loops read rows: the whole mask's [`Planes`] or a tile's private buffer.
+pub(crate) trait Rows {
+    /// The index of the row `dy` rows from row `cy` (|dy| < the height).
+    fn wrap_row(&self, cy: usize, dy: i32) -> usize;
+    /// The (padded) row `y` of dimension `k`.
+    fn row_at(&self, k: usize, y: usize) -> &[f32];
+    /// The index within a row of the pixel `dx` columns from column `cx`.
+    fn column(&self, cx: usize, dx: i32) -> usize;
+}
+
+impl Rows for Planes {
+    #[inline(always)]
+    fn wrap_row(&self, cy: usize, dy: i32) -> usize {
+        let v = cy as i32 + dy;
+        let h = self.height as i32;
+        (if v < 0 {
+            v + h
+        } else if v >= h {
+            v - h
+        } else {
+            v
+        }) as usize
+    }
+
+    #[inline(always)]
+    fn row_at(&self, k: usize, y: usize) -> &[f32] {
+        self.row(k, y)
+    }
+
+    #[inline(always)]
+    fn column(&self, cx: usize, dx: i32) -> usize {
+        (self.pad_left as i32 + cx as i32 + dx) as usize
+    }
+}
+
 /// Dimension planes with toroidally padded rows.
 #[derive(Clone, Debug)]
 pub(crate) struct Planes {
@@ -46,6 +81,11 @@ impl Planes {
     /// Height in pixels.
     pub fn height(&self) -> usize {
         self.height
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
     }
 
     /// The padded row `y` of dimension `k`.

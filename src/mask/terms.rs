@@ -5,7 +5,7 @@
 //! energy (a sum of ΔE's) and a full recompute are two `f64` evaluations of sums of the same
 //! `f32` terms, and agree to `f64` rounding.
 
-use crate::mask::kernel::{coord_diff, exp_neg, norm_power, LANES};
+use crate::mask::kernel::{coord_diff, exp_neg_lanes, norm_power, LANES};
 
 /// Calls `$f::<D, TOR>(args)` for the run-time `dim` (1..=8) and toroidal flag.
 macro_rules! dispatch {
@@ -41,12 +41,12 @@ fn g_lanes<const D: usize, const TOR: bool>(
     s: &[f32; D],
     inv_s2: f32,
 ) -> [f32; LANES] {
-    let mut out = [0.0f32; LANES];
+    let mut arg = [0.0f32; LANES];
     if D == 1 {
         for l in 0..LANES {
-            out[l] = exp_neg(coord_diff::<TOR>(cols[0][l], s[0]).sqrt() * inv_s2);
+            arg[l] = coord_diff::<TOR>(cols[0][l], s[0]).sqrt() * inv_s2;
         }
-        return out;
+        return exp_neg_lanes(arg);
     }
     let mut n2 = [0.0f32; LANES];
     for k in 0..D {
@@ -56,9 +56,9 @@ fn g_lanes<const D: usize, const TOR: bool>(
         }
     }
     for l in 0..LANES {
-        out[l] = exp_neg(norm_power::<D>(n2[l]) * inv_s2);
+        arg[l] = norm_power::<D>(n2[l]) * inv_s2;
     }
-    out
+    exp_neg_lanes(arg)
 }
 
 /// Loads `LANES` values of every dimension, starting at `at` in each row.
@@ -73,7 +73,7 @@ fn load<const D: usize>(rows: &[&[f32]; D], at: usize) -> [[f32; LANES]; D] {
 
 /// Adds the lanes in a fixed order.
 #[inline(always)]
-fn lane_sum(acc: [f64; LANES]) -> f64 {
+pub(crate) fn lane_sum(acc: [f64; LANES]) -> f64 {
     let mut s = [0.0f64; LANES / 2];
     for l in 0..LANES / 2 {
         s[l] = acc[l] + acc[l + LANES / 2];
@@ -113,6 +113,21 @@ pub(crate) fn row_delta<const D: usize, const TOR: bool, W: Copy + Into<f64>>(
     inv_s2: f32,
 ) -> f64 {
     let mut acc = [0.0f64; LANES];
+    row_delta_into::<D, TOR, W>(&mut acc, rows, w, sa, sb, inv_s2);
+    lane_sum(acc)
+}
+
+/// As [`row_delta`], adding into the lane accumulators `acc` (so that a whole window is summed
+/// with one final [`lane_sum`]).
+#[inline(always)]
+pub(crate) fn row_delta_into<const D: usize, const TOR: bool, W: Copy + Into<f64>>(
+    acc: &mut [f64; LANES],
+    rows: &[&[f32]; D],
+    w: &[W],
+    sa: &[f32; D],
+    sb: &[f32; D],
+    inv_s2: f32,
+) {
     for (c, wc) in w.chunks_exact(LANES).enumerate() {
         let cols = load(rows, c * LANES);
         let ga = g_lanes::<D, TOR>(&cols, sa, inv_s2);
@@ -121,7 +136,6 @@ pub(crate) fn row_delta<const D: usize, const TOR: bool, W: Copy + Into<f64>>(
             acc[l] += wc[l].into() * (gb[l] as f64 - ga[l] as f64);
         }
     }
-    lane_sum(acc)
 }
 
 #[cfg(test)]
