@@ -101,6 +101,10 @@ fn invalid_input_exits_non_zero_with_one_line_naming_the_value() {
         (&["generate", "--size", "5000"], "width = 5000"),
         (&["generate", "--size", "8", "--seconds", "-2"], "seconds"),
         (
+            &["generate", "--size", "8", "--threads", "0"],
+            "threads = 0",
+        ),
+        (
             &[
                 "generate",
                 "--size",

@@ -143,7 +143,7 @@ fn scalar_rate(size: usize, dim: usize, repeats: usize) -> anyhow::Result<f64> {
     let mask = a.mask().clone();
     let kernel = ImageKernel::new(size, size, params.sigma_image, a.config().tolerance)?;
     let mut rng = Rng::new(7);
-    let pairs: Vec<(usize, usize)> = (0..20_000).map(|_| local_pair(&mut rng, size, 3)).collect();
+    let pairs: Vec<(usize, usize)> = (0..5_000).map(|_| local_pair(&mut rng, size, 3)).collect();
     let rates = (0..repeats)
         .map(|_| {
             let start = Instant::now();
@@ -199,7 +199,16 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             dim,
             ..GenerateSpec::default()
         };
-        let reference = measure_reference(&base, args.long_factor, 4)?;
+        // The reference run uses the most threads asked for (it is the slow part).
+        let most = args.threads.iter().copied().max().unwrap_or(1);
+        let reference = measure_reference(
+            &GenerateSpec {
+                threads: most,
+                ..base
+            },
+            args.long_factor,
+            4,
+        )?;
         for &threads in &args.threads {
             let mut times = Vec::new();
             let mut worst = None::<(f64, f64, f64)>;

@@ -56,6 +56,10 @@ pub struct Args {
     /// Wall-time budget in seconds (the schedule is fitted to it).
     #[arg(long, allow_negative_numbers = true)]
     pub seconds: Option<f64>,
+    /// Annealing threads: more than 1 anneals in parallel tiles (the result depends on the
+    /// seed, not on the thread count, for any count ≥ 2).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
     /// Only accept swaps that lower the energy (T = 0).
     #[arg(long)]
     pub greedy: bool,
@@ -146,6 +150,7 @@ impl Args {
             proposal,
             schedule,
             budget,
+            threads: self.threads,
             ..GenerateSpec::default()
         })
     }
@@ -184,6 +189,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "proposal": spec.proposal,
             "schedule": spec.schedule,
             "tolerance": spec.tolerance,
+            "threads": spec.threads,
             "budget": budget_json(spec.budget),
             "converged": s.converged,
             "drift": s.drift,

@@ -162,6 +162,13 @@ impl AnnealConfig {
                 "must be between 0 and 1 (exclusive)",
             ));
         }
+        if !(1..=MAX_THREADS).contains(&self.threads) {
+            return Err(Error::invalid(
+                "threads",
+                self.threads,
+                format!("must be between 1 and {MAX_THREADS}"),
+            ));
+        }
         Ok(())
     }
 }
