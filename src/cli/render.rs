@@ -96,7 +96,7 @@ impl MaskChoice {
                 seed: derive_seed(seed, 0x0FF5),
             },
             MaskChoice::None => Offsets::None,
-            MaskChoice::File(path) => Offsets::Blue(read_mask(path)?),
+            MaskChoice::File(path) => Offsets::Blue(crate::io::read_mask(path)?),
         })
     }
 }
@@ -105,13 +105,6 @@ impl MaskChoice {
 fn blue_mask(dim: usize, side: usize, seed: u64, _cache: &Path) -> anyhow::Result<Mask> {
     // Development stand-in until the annealer's `generate` is available.
     Ok(Mask::stratified(side, side, dim, seed)?)
-}
-
-fn read_mask(path: &Path) -> anyhow::Result<Mask> {
-    bail!(
-        "{}: reading mask files is not available yet",
-        path.display()
-    )
 }
 
 /// A built-in scene by name, or a scene JSON file.

@@ -3,10 +3,9 @@
 //! power spectrum. All are computed in f64 over linear RGB (all three channels) and are finite
 //! for any finite input; non-finite input is rejected, naming the pixel.
 
-use rustfft::{num_complex::Complex, FftPlanner};
-
 use super::image::LinearImage;
 use crate::error::{Error, Result};
+use crate::spectrum::{power_spectrum, radial_profile};
 
 /// Default σ of the low-pass Gaussian, in pixels.
 pub const DEFAULT_LOWPASS_SIGMA: f64 = 1.0;
@@ -124,72 +123,36 @@ pub fn blur_wrapped(values: &mut [f64], width: usize, height: usize, channels: u
     }
 }
 
-/// A radially averaged power spectrum.
+/// A radially averaged power spectrum of an error image, in absolute units.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct RadialSpectrum {
-    /// Bin centre frequencies, cycles per pixel (bin width 1 / min(width, height)).
+    /// Ring centre frequencies, cycles per pixel (rings of [`crate::spectrum::RadialProfile`]:
+    /// width 1 / max(width, height), DC and the corners beyond Nyquist left out).
     pub frequency: Vec<f64>,
-    /// Mean power per bin. Power is |DFT|² / (pixel count), so its mean over all frequencies
-    /// is the error's variance (Parseval): white noise of variance v is flat at v.
+    /// Mean power per ring: [`crate::spectrum::power_spectrum`]'s normalised power times the
+    /// error's variance, so white noise of variance v is flat at v and blue and white errors
+    /// compare on one scale. All zero for a constant error (e.g. a noise-free render).
     pub power: Vec<f64>,
 }
 
 /// The radially averaged power spectrum of the luminance error `image − reference`, mean
-/// removed (the DC bin is 0). Empty bins are dropped.
+/// removed (computed by [`crate::spectrum`]).
 pub fn error_spectrum(image: &LinearImage, reference: &LinearImage) -> Result<RadialSpectrum> {
     error(image, reference)?;
-    let (w, h) = (image.width, image.height);
-    let a = image.luminance();
-    let b = reference.luminance();
-    let mut e: Vec<f64> = a
+    let e: Vec<f32> = image
+        .luminance()
         .iter()
-        .zip(&b)
-        .map(|(&x, &y)| x as f64 - y as f64)
+        .zip(reference.luminance())
+        .map(|(&a, b)| a - b)
         .collect();
-    let mean = e.iter().sum::<f64>() / e.len() as f64;
-    e.iter_mut().for_each(|v| *v -= mean);
-    let mut data: Vec<Complex<f64>> = e.iter().map(|&v| Complex::new(v, 0.0)).collect();
-    let mut planner = FftPlanner::new();
-    let row_fft = planner.plan_fft_forward(w);
-    for row in data.chunks_exact_mut(w) {
-        row_fft.process(row);
-    }
-    let col_fft = planner.plan_fft_forward(h);
-    let mut col = vec![Complex::new(0.0, 0.0); h];
-    for x in 0..w {
-        for y in 0..h {
-            col[y] = data[y * w + x];
-        }
-        col_fft.process(&mut col);
-        for y in 0..h {
-            data[y * w + x] = col[y];
-        }
-    }
-    let n = (w * h) as f64;
-    let side = w.min(h) as f64;
-    let signed = |k: usize, len: usize| {
-        if k <= len / 2 {
-            k as f64
-        } else {
-            k as f64 - len as f64
-        }
-    };
-    let max_bin = ((0.5f64.hypot(0.5)) * side).round() as usize + 1;
-    let mut sum = vec![0.0; max_bin + 1];
-    let mut count = vec![0usize; max_bin + 1];
-    for y in 0..h {
-        for x in 0..w {
-            let f = (signed(x, w) / w as f64).hypot(signed(y, h) / h as f64);
-            let bin = ((f * side).round() as usize).min(max_bin);
-            sum[bin] += data[y * w + x].norm_sqr() / n;
-            count[bin] += 1;
-        }
-    }
-    let (frequency, power) = (0..=max_bin)
-        .filter(|&k| count[k] > 0)
-        .map(|k| (k as f64 / side, sum[k] / count[k] as f64))
-        .unzip();
-    Ok(RadialSpectrum { frequency, power })
+    let n = e.len() as f64;
+    let mean = e.iter().map(|&v| v as f64).sum::<f64>() / n;
+    let variance = e.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / n;
+    let profile = radial_profile(&power_spectrum(&e, image.width, image.height));
+    Ok(RadialSpectrum {
+        frequency: profile.frequency,
+        power: profile.power.iter().map(|p| p * variance).collect(),
+    })
 }
 
 #[cfg(test)]
@@ -241,10 +204,12 @@ mod tests {
         let r = LinearImage::black(32, 32);
         let a = noise_image(32, 32, 5, 1.0);
         let s = error_spectrum(&a, &r).unwrap();
-        assert_eq!(s.power[0], 0.0);
+        assert!(s.power.iter().all(|p| p.is_finite()));
+        let flat = error_spectrum(&r, &r).unwrap();
+        assert!(flat.power.iter().all(|&p| p == 0.0));
         // Luminance variance of iid U(−½, ½) channels: (Σ w²) / 12 with the Rec. 709 weights.
         let var = (0.2126f64.powi(2) + 0.7152f64.powi(2) + 0.0722f64.powi(2)) / 12.0;
-        let mid: Vec<f64> = s.power[4..14].to_vec();
+        let mid: Vec<f64> = s.power[3..13].to_vec();
         let mean = mid.iter().sum::<f64>() / mid.len() as f64;
         assert!((mean / var - 1.0).abs() < 0.25, "{mean} vs {var}");
     }

@@ -19,6 +19,7 @@ use super::image::LinearImage;
 use super::renderer::Renderer;
 use super::scene::Scene;
 use crate::error::{Error, Result};
+use crate::io::write_atomic;
 use crate::rng::derive_seed;
 use crate::sampling::Offsets;
 
@@ -206,8 +207,8 @@ impl ReferenceCache {
         let bytes: Vec<u8> = image.data.iter().flat_map(|v| v.to_le_bytes()).collect();
         let header = serde_json::to_string_pretty(&self.header(scene, w, h, spp, seed))
             .expect("header serialises");
-        write_atomic(&data_path, &bytes)?;
-        write_atomic(&header_path, header.as_bytes())
+        write_atomic(&data_path, &bytes, true)?;
+        write_atomic(&header_path, header.as_bytes(), true)
     }
 
     /// The cached reference, or a fresh render stored for next time. A damaged or mismatched
@@ -228,18 +229,6 @@ impl ReferenceCache {
         self.store(scene, spp, seed, &image)?;
         Ok((image, false))
     }
-}
-
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    let tmp = PathBuf::from(tmp);
-    fs::write(&tmp, bytes).map_err(|e| Error::file(&tmp, e.to_string()))?;
-    fs::rename(&tmp, path).map_err(|e| {
-        let _ = fs::remove_file(&tmp);
-        Error::file(path, e.to_string())
-    })
 }
 
 #[cfg(test)]
