@@ -1,6 +1,71 @@
 //! The egui explorer: the only place with threads and egui.
+//!
+//! Three named worker threads do the work, each driving the synchronous core step by step:
+//! `annealer` (the mask being built), `analysis` (spectra and layers) and `preview` (the
+//! progressive renderer). The UI talks to them over bounded channels, never blocks, and
+//! repaints only when one of them sends something.
+
+use eframe::egui;
+
+mod analysis_worker;
+mod anneal_worker;
+mod explorer;
+mod files;
+mod images;
+mod interim;
+mod panels;
+mod render_worker;
+mod settings;
+mod stats;
+mod ui;
+mod worker;
+
+pub use anneal_worker::{AnnealSnapshot, RunState};
+pub use explorer::Explorer;
+#[doc(hidden)]
+pub use interim::read_mask as read_mask_file;
+pub use settings::{
+    Channel, MaskSource, MethodChoice, OffsetMode, ProposalChoice, ScheduleChoice, Settings, Tab,
+};
 
 /// Opens the explorer window (blocks until it is closed).
+///
+/// Environment: `BLUENOISE_MEASURE_SECONDS=N` repaints continuously for N seconds while
+/// annealing, then closes the window and prints frame-time statistics (used for
+/// BENCHMARKS.md).
 pub fn run() -> anyhow::Result<()> {
-    anyhow::bail!("the explorer is not built yet")
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default()
+            .with_title("bluenoise explorer")
+            .with_inner_size([1400.0, 900.0])
+            .with_min_inner_size([800.0, 560.0]),
+        ..Default::default()
+    };
+    let mut measured = None;
+    let result = eframe::run_native(
+        "bluenoise",
+        options,
+        Box::new(|cc| {
+            let mut app = Explorer::new(cc);
+            app.measure_seconds = std::env::var("BLUENOISE_MEASURE_SECONDS")
+                .ok()
+                .and_then(|s| s.parse().ok());
+            measured = Some(app.frame_report_slot());
+            Ok(Box::new(app))
+        }),
+    );
+    if let Some(slot) = measured {
+        if let Ok(report) = slot.lock() {
+            if let Some(text) = report.as_ref() {
+                println!("{text}");
+            }
+        }
+    }
+    result.map_err(|e| {
+        anyhow::anyhow!(
+            "could not open the explorer window: {e}. It needs a display (X11 or Wayland) \
+             and a GPU or software Vulkan/GL driver; the subcommands (`bluenoise --help`) work without one"
+        )
+    })
 }

@@ -1,0 +1,555 @@
+//! The background annealer: owns the mask being built on the `annealer` thread, steps it in
+//! short chunks between commands, and sends snapshots at a bounded rate.
+
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::interim::{AnnealConfig, Annealer, Budget, Proposal, Schedule};
+use super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
+use super::worker::Worker;
+use crate::mask::{EnergyParams, Mask};
+
+/// Most snapshots per second sent to the UI.
+pub const SNAPSHOT_RATE_HZ: f64 = 20.0;
+/// Target duration of one annealing chunk between command checks.
+const CHUNK_SECONDS: f64 = 0.004;
+
+/// Everything that defines one generation run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunConfig {
+    /// Mask width.
+    pub width: usize,
+    /// Mask height.
+    pub height: usize,
+    /// Sample dimension d.
+    pub dim: usize,
+    /// Seed of the start mask and the annealer.
+    pub seed: u64,
+    /// Energy parameters.
+    pub params: EnergyParams,
+    /// How the mask is made.
+    pub method: MethodChoice,
+    /// Pair proposals.
+    pub proposal: ProposalChoice,
+    /// Radius of local proposals.
+    pub local_radius: usize,
+    /// Cooling schedule.
+    pub schedule: ScheduleChoice,
+    /// Pause after this many swap attempts.
+    pub swap_limit: Option<u64>,
+    /// Void-and-cluster filter σ.
+    pub vac_sigma: f64,
+}
+
+/// Commands to the annealer.
+#[derive(Debug)]
+pub enum AnnealCommand {
+    /// Build the start mask and begin a new run tagged `generation` (Start and Restart).
+    Start {
+        /// Tag of every snapshot of this run.
+        generation: u64,
+        /// What to build.
+        config: RunConfig,
+        /// Begin paused.
+        paused: bool,
+    },
+    /// Continue from the current mask under new energy parameters.
+    SetParams(EnergyParams),
+    /// Stop stepping (the mask is kept).
+    Pause,
+    /// Continue stepping.
+    Resume,
+    /// Makes the worker panic with this message. It exists so that the UI's handling of a
+    /// failed worker can be exercised; nothing in the UI sends it.
+    Fail(String),
+}
+
+/// What the annealer is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunState {
+    /// Stepping.
+    Running,
+    /// Paused by the user.
+    Paused,
+    /// Reached its swap limit.
+    LimitReached,
+    /// The convergence rule stopped it.
+    Converged,
+    /// A one-shot method (void-and-cluster, white) finished.
+    Done,
+}
+
+impl RunState {
+    /// Words for the status bar.
+    pub fn label(self) -> &'static str {
+        match self {
+            RunState::Running => "running",
+            RunState::Paused => "paused",
+            RunState::LimitReached => "swap limit reached",
+            RunState::Converged => "converged",
+            RunState::Done => "done",
+        }
+    }
+}
+
+/// A view of the run, sent at most [`SNAPSHOT_RATE_HZ`] times a second.
+#[derive(Clone, Debug)]
+pub struct AnnealSnapshot {
+    /// Run tag; the UI ignores other generations.
+    pub generation: u64,
+    /// Current state.
+    pub state: RunState,
+    /// The mask now.
+    pub mask: Arc<Mask>,
+    /// The energy parameters in use.
+    pub params: EnergyParams,
+    /// Swap attempts so far.
+    pub swaps_tried: u64,
+    /// Accepted swaps so far.
+    pub swaps_accepted: u64,
+    /// Energy now.
+    pub energy: f64,
+    /// Energy of the start mask (under the parameters in use when the run began).
+    pub start_energy: f64,
+    /// Seconds spent annealing (paused time excluded).
+    pub anneal_seconds: f64,
+    /// Swap attempts per second since the previous snapshot.
+    pub swaps_per_second: f64,
+    /// Accepted / tried since the previous snapshot.
+    pub acceptance: f64,
+    /// Relative difference of the running energy from the last full recompute.
+    pub drift: f64,
+    /// Temperature now.
+    pub temperature: f64,
+}
+
+/// Messages from the annealer.
+#[derive(Debug)]
+pub enum AnnealEvent {
+    /// Progress.
+    Snapshot(AnnealSnapshot),
+    /// A run could not start or continue; the message names the problem.
+    Error {
+        /// Run tag.
+        generation: u64,
+        /// One line.
+        message: String,
+    },
+}
+
+/// Handle of the annealer thread.
+pub type AnnealWorker = Worker<AnnealCommand, AnnealEvent>;
+
+/// Starts the `annealer` thread; `wake` is called whenever something is sent to the UI.
+pub fn spawn(wake: impl Fn() + Send + Sync + 'static) -> anyhow::Result<AnnealWorker> {
+    let wake = Arc::new(wake);
+    let wake_exit = wake.clone();
+    Worker::spawn(
+        "annealer",
+        16,
+        4,
+        move |rx, tx| Annealing::new(tx, wake).run(rx),
+        move || wake_exit(),
+    )
+}
+
+/// A run in progress.
+struct Run {
+    generation: u64,
+    config: RunConfig,
+    annealer: Option<Annealer>,
+    mask: Arc<Mask>,
+    state: RunState,
+    params: EnergyParams,
+    swaps_tried: u64,
+    swaps_accepted: u64,
+    energy: f64,
+    start_energy: f64,
+    anneal_seconds: f64,
+    drift: f64,
+    temperature: f64,
+    chunk: u64,
+    // Counters at the last snapshot, for rates.
+    sent_tried: u64,
+    sent_accepted: u64,
+    sent_seconds: f64,
+}
+
+struct Annealing {
+    tx: SyncSender<AnnealEvent>,
+    wake: Arc<dyn Fn() + Send + Sync>,
+    run: Option<Run>,
+    unsent: bool,
+    last_sent: Instant,
+}
+
+fn anneal_config(c: &RunConfig) -> AnnealConfig {
+    AnnealConfig {
+        params: c.params,
+        proposal: match c.proposal {
+            ProposalChoice::Global => Proposal::Global,
+            ProposalChoice::Local => Proposal::Local {
+                radius: c.local_radius,
+            },
+        },
+        schedule: match c.schedule {
+            ScheduleChoice::Geometric => Schedule::Geometric,
+            ScheduleChoice::Greedy => Schedule::Greedy,
+        },
+        seed: c.seed,
+    }
+}
+
+impl Annealing {
+    fn new(tx: SyncSender<AnnealEvent>, wake: Arc<dyn Fn() + Send + Sync>) -> Self {
+        Annealing {
+            tx,
+            wake,
+            run: None,
+            unsent: false,
+            last_sent: Instant::now(),
+        }
+    }
+
+    fn running(&self) -> bool {
+        self.run
+            .as_ref()
+            .is_some_and(|r| r.state == RunState::Running)
+    }
+
+    /// The loop: commands first, then one chunk of work, then maybe a snapshot. Returns when
+    /// the UI drops its handle (the command channel disconnects).
+    fn run(mut self, rx: Receiver<AnnealCommand>) {
+        loop {
+            // Block for a command when idle; poll when there is work or an unsent snapshot.
+            let first = if self.running() {
+                match rx.try_recv() {
+                    Ok(c) => Some(c),
+                    Err(TryRecvError::Empty) => None,
+                    Err(TryRecvError::Disconnected) => return,
+                }
+            } else if self.unsent {
+                match rx.recv_timeout(Duration::from_millis(20)) {
+                    Ok(c) => Some(c),
+                    Err(RecvTimeoutError::Timeout) => None,
+                    Err(RecvTimeoutError::Disconnected) => return,
+                }
+            } else {
+                match rx.recv() {
+                    Ok(c) => Some(c),
+                    Err(_) => return,
+                }
+            };
+            if let Some(command) = first {
+                self.handle(command);
+                loop {
+                    match rx.try_recv() {
+                        Ok(c) => self.handle(c),
+                        Err(TryRecvError::Empty) => break,
+                        Err(TryRecvError::Disconnected) => return,
+                    }
+                }
+            }
+            if self.running() {
+                self.step();
+            }
+            self.maybe_send();
+        }
+    }
+
+    fn error(&self, generation: u64, message: String) {
+        // Errors are rare and must not be dropped: a blocking send (the UI drains every frame;
+        // it fails only when the UI is gone).
+        let _ = self.tx.send(AnnealEvent::Error {
+            generation,
+            message,
+        });
+        (self.wake)();
+    }
+
+    fn handle(&mut self, command: AnnealCommand) {
+        match command {
+            AnnealCommand::Start {
+                generation,
+                config,
+                paused,
+            } => match start_run(generation, config, paused) {
+                Ok(run) => {
+                    self.run = Some(run);
+                    self.unsent = true;
+                    self.last_sent = Instant::now() - Duration::from_secs(1);
+                }
+                Err(message) => {
+                    self.run = None;
+                    self.error(generation, message);
+                }
+            },
+            AnnealCommand::SetParams(params) => {
+                let Some(run) = &mut self.run else { return };
+                let result = match &mut run.annealer {
+                    Some(a) => a.set_params(params).map(|()| a.energy()),
+                    None => params.validate().map(|()| run.energy),
+                };
+                match result {
+                    Ok(energy) => {
+                        run.params = params;
+                        run.energy = energy;
+                        if run.state == RunState::Converged || run.state == RunState::LimitReached {
+                            run.state = RunState::Running;
+                        }
+                        self.unsent = true;
+                    }
+                    Err(e) => {
+                        let generation = run.generation;
+                        self.error(generation, e.to_string());
+                    }
+                }
+            }
+            AnnealCommand::Pause => {
+                if let Some(run) = self.run.as_mut().filter(|r| r.state == RunState::Running) {
+                    run.state = RunState::Paused;
+                    self.unsent = true;
+                }
+            }
+            AnnealCommand::Resume => {
+                if let Some(run) = self.run.as_mut().filter(|r| r.annealer.is_some()) {
+                    run.state = RunState::Running;
+                    self.unsent = true;
+                }
+            }
+            AnnealCommand::Fail(message) => panic!("{message}"),
+        }
+    }
+
+    fn step(&mut self) {
+        let Some(run) = &mut self.run else { return };
+        let Some(annealer) = &mut run.annealer else {
+            return;
+        };
+        let mut chunk = run.chunk;
+        if let Some(limit) = run.config.swap_limit {
+            chunk = chunk.min(limit.saturating_sub(run.swaps_tried));
+        }
+        if chunk > 0 {
+            let stats = annealer.step(Budget::Swaps(chunk));
+            run.swaps_tried += stats.swaps_tried;
+            run.swaps_accepted += stats.swaps_accepted;
+            run.energy = stats.energy;
+            run.anneal_seconds += stats.elapsed_seconds;
+            run.drift = stats.drift;
+            run.temperature = stats.temperature;
+            if stats.elapsed_seconds > 0.0 {
+                let rate = stats.swaps_tried as f64 / stats.elapsed_seconds;
+                run.chunk = ((rate * CHUNK_SECONDS) as u64).clamp(16, 1 << 22);
+            }
+            if stats.converged {
+                run.state = RunState::Converged;
+            }
+            self.unsent = true;
+        }
+        if run
+            .config
+            .swap_limit
+            .is_some_and(|limit| run.swaps_tried >= limit)
+        {
+            run.state = RunState::LimitReached;
+        }
+    }
+
+    fn maybe_send(&mut self) {
+        if !self.unsent {
+            return;
+        }
+        let Some(run) = &mut self.run else {
+            self.unsent = false;
+            return;
+        };
+        let due = self.last_sent.elapsed().as_secs_f64() >= 1.0 / SNAPSHOT_RATE_HZ;
+        if run.state == RunState::Running && !due {
+            return;
+        }
+        if let Some(a) = &run.annealer {
+            run.mask = Arc::new(a.mask().clone());
+        }
+        let dt = run.anneal_seconds - run.sent_seconds;
+        let tried = run.swaps_tried - run.sent_tried;
+        let accepted = run.swaps_accepted - run.sent_accepted;
+        let snapshot = AnnealSnapshot {
+            generation: run.generation,
+            state: run.state,
+            mask: run.mask.clone(),
+            params: run.params,
+            swaps_tried: run.swaps_tried,
+            swaps_accepted: run.swaps_accepted,
+            energy: run.energy,
+            start_energy: run.start_energy,
+            anneal_seconds: run.anneal_seconds,
+            swaps_per_second: if dt > 0.0 { tried as f64 / dt } else { 0.0 },
+            acceptance: if tried > 0 {
+                accepted as f64 / tried as f64
+            } else {
+                0.0
+            },
+            drift: run.drift,
+            temperature: run.temperature,
+        };
+        // Dropped when the UI has not drained the previous ones; `unsent` stays set and the
+        // next attempt carries newer data.
+        if self.tx.try_send(AnnealEvent::Snapshot(snapshot)).is_ok() {
+            run.sent_tried = run.swaps_tried;
+            run.sent_accepted = run.swaps_accepted;
+            run.sent_seconds = run.anneal_seconds;
+            self.unsent = false;
+            self.last_sent = Instant::now();
+            (self.wake)();
+        }
+    }
+}
+
+/// Builds the start mask (or the finished mask of a one-shot method).
+fn start_run(generation: u64, config: RunConfig, paused: bool) -> Result<Run, String> {
+    config.params.validate().map_err(|e| e.to_string())?;
+    let (w, h, d) = (config.width, config.height, config.dim);
+    let (mask, annealer, state) = match config.method {
+        MethodChoice::Anneal => {
+            let start = Mask::stratified(w, h, d, config.seed).map_err(|e| e.to_string())?;
+            let annealer =
+                Annealer::new(start.clone(), anneal_config(&config)).map_err(|e| e.to_string())?;
+            let state = if paused {
+                RunState::Paused
+            } else {
+                RunState::Running
+            };
+            (start, Some(annealer), state)
+        }
+        MethodChoice::White => {
+            let mask = Mask::white(w, h, d, config.seed).map_err(|e| e.to_string())?;
+            (mask, None, RunState::Done)
+        }
+        MethodChoice::VoidAndCluster => {
+            let mask = Mask::stratified(w, h, d, config.seed).map_err(|e| e.to_string())?;
+            (mask, None, RunState::Done)
+        }
+    };
+    let energy = annealer.as_ref().map_or(0.0, |a| a.energy());
+    Ok(Run {
+        generation,
+        params: config.params,
+        config,
+        annealer,
+        mask: Arc::new(mask),
+        state,
+        swaps_tried: 0,
+        swaps_accepted: 0,
+        energy,
+        start_energy: energy,
+        anneal_seconds: 0.0,
+        drift: 0.0,
+        temperature: 0.0,
+        chunk: 256,
+        sent_tried: 0,
+        sent_accepted: 0,
+        sent_seconds: 0.0,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config() -> RunConfig {
+        RunConfig {
+            width: 16,
+            height: 16,
+            dim: 2,
+            seed: 3,
+            params: EnergyParams::default(),
+            method: MethodChoice::Anneal,
+            proposal: ProposalChoice::Local,
+            local_radius: 3,
+            schedule: ScheduleChoice::Greedy,
+            swap_limit: Some(2000),
+            vac_sigma: 1.5,
+        }
+    }
+
+    /// Waits (bounded) for a snapshot of `generation` satisfying `done`.
+    fn wait_for(
+        w: &mut AnnealWorker,
+        generation: u64,
+        done: impl Fn(&AnnealSnapshot) -> bool,
+    ) -> AnnealSnapshot {
+        for _ in 0..2000 {
+            match w.recv_timeout(Duration::from_millis(10)) {
+                Some(AnnealEvent::Snapshot(s)) if s.generation == generation && done(&s) => {
+                    return s
+                }
+                Some(AnnealEvent::Error { message, .. }) => panic!("worker error: {message}"),
+                _ => {}
+            }
+        }
+        panic!("no matching snapshot");
+    }
+
+    #[test]
+    fn runs_to_the_swap_limit_and_takes_new_params() {
+        let mut w = spawn(|| {}).unwrap();
+        w.send(AnnealCommand::Start {
+            generation: 1,
+            config: config(),
+            paused: false,
+        });
+        let s = wait_for(&mut w, 1, |s| s.state == RunState::LimitReached);
+        assert_eq!(s.swaps_tried, 2000);
+        let params = EnergyParams {
+            sigma_image: 3.0,
+            ..EnergyParams::default()
+        };
+        w.send(AnnealCommand::SetParams(params));
+        let s = wait_for(&mut w, 1, |s| s.params == params);
+        assert_eq!(s.params.sigma_image, 3.0);
+    }
+
+    #[test]
+    fn restart_with_same_seed_gives_the_same_mask_and_stale_runs_are_tagged() {
+        let mut w = spawn(|| {}).unwrap();
+        w.send(AnnealCommand::Start {
+            generation: 1,
+            config: config(),
+            paused: false,
+        });
+        let first = wait_for(&mut w, 1, |s| s.state == RunState::LimitReached);
+        w.send(AnnealCommand::Start {
+            generation: 2,
+            config: config(),
+            paused: false,
+        });
+        let second = wait_for(&mut w, 2, |s| s.state == RunState::LimitReached);
+        assert_eq!(first.mask.values(), second.mask.values());
+    }
+
+    #[test]
+    fn invalid_parameters_are_reported() {
+        let mut w = spawn(|| {}).unwrap();
+        let mut bad = config();
+        bad.params.sigma_image = -1.0;
+        w.send(AnnealCommand::Start {
+            generation: 5,
+            config: bad,
+            paused: false,
+        });
+        for _ in 0..1000 {
+            if let Some(AnnealEvent::Error {
+                generation,
+                message,
+            }) = w.recv_timeout(Duration::from_millis(10))
+            {
+                assert_eq!(generation, 5);
+                assert!(message.contains("sigma_i"), "{message}");
+                return;
+            }
+        }
+        panic!("no error reported");
+    }
+}

@@ -1,0 +1,632 @@
+//! The explorer's state and logic: owns the three workers, drains their messages every frame
+//! (never blocking), keeps the textures and histories the panels draw, and implements the
+//! actions (restart, parameter changes, import, export) that the panels and tests call.
+
+use eframe::egui;
+use std::sync::Arc;
+use std::time::Instant;
+
+use egui::{ColorImage, TextureHandle, TextureOptions};
+
+use super::analysis_worker::{self, Analysis, AnalysisRequest, AnalysisWorker};
+use super::anneal_worker::{
+    self, AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunConfig, RunState,
+};
+use super::render_worker::{
+    self, ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewWorker,
+};
+use super::settings::{MaskSource, OffsetMode, Settings};
+use super::stats::FrameStats;
+use crate::mask::{EnergyParams, Mask, SampleDistance};
+
+/// Most points kept per history line; older points are thinned by half when it is reached.
+const MAX_HISTORY: usize = 4000;
+/// Seconds between automatic preview mask refreshes while annealing runs.
+const AUTO_REFRESH_SECONDS: f64 = 3.0;
+/// Seconds between analysis requests of the annealed mask.
+const ANALYSIS_PERIOD: f64 = 0.1;
+
+/// A (time, value) series, thinned to stay under [`MAX_HISTORY`] points.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    /// The points.
+    pub points: Vec<[f64; 2]>,
+}
+
+impl Series {
+    /// Appends a point if it is finite.
+    pub fn push(&mut self, x: f64, y: f64) {
+        if !(x.is_finite() && y.is_finite()) {
+            return;
+        }
+        if self.points.len() >= MAX_HISTORY {
+            let mut i = 0;
+            self.points.retain(|_| {
+                i += 1;
+                i % 2 == 0
+            });
+        }
+        self.points.push([x, y]);
+    }
+}
+
+/// Textures and figures of one mask (annealed or imported).
+#[derive(Default)]
+pub struct MaskViews {
+    /// The mask.
+    pub mask: Option<Arc<Mask>>,
+    /// Its image in the chosen channel.
+    pub mask_texture: Option<TextureHandle>,
+    /// The single layer at the chosen level.
+    pub layer_texture: Option<TextureHandle>,
+    /// The latest analysis.
+    pub analysis: Option<Analysis>,
+    /// Spectrum images, one per dimension.
+    pub spectrum_textures: Vec<TextureHandle>,
+    /// Layer strip images.
+    pub strip_textures: Vec<TextureHandle>,
+    /// An analysis request is on its way.
+    pub analysis_in_flight: bool,
+    /// The mask changed since the last request.
+    pub analysis_stale: bool,
+    /// The layer or mask image must be rebuilt.
+    pub images_stale: bool,
+    /// Channel, level (bits) and dimension the images were made with.
+    pub image_key: Option<(super::settings::Channel, u32, usize)>,
+}
+
+/// An imported mask.
+pub struct Imported {
+    /// Where it came from.
+    pub path: std::path::PathBuf,
+    /// Its views.
+    pub views: MaskViews,
+}
+
+/// The latest image of one preview accumulation.
+pub struct PreviewSlot {
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Seconds of the last pass.
+    pub pass_seconds: f64,
+    /// Seconds of all passes.
+    pub total_seconds: f64,
+    /// The image.
+    pub texture: TextureHandle,
+}
+
+/// The explorer application.
+pub struct Explorer {
+    /// Persisted settings.
+    pub settings: Settings,
+    pub(super) ctx: egui::Context,
+    pub(super) anneal: Option<AnnealWorker>,
+    pub(super) analysis: Option<AnalysisWorker>,
+    pub(super) preview: Option<PreviewWorker>,
+    pub(super) generation: u64,
+    pub(super) preview_generation: u64,
+    /// The run config of the current generation.
+    pub(super) run_config: Option<RunConfig>,
+    pub(super) status: Option<AnnealSnapshot>,
+    /// Energy / start energy against annealing seconds.
+    pub energy_history: Series,
+    /// Low-frequency power (mean over dimensions) against annealing seconds.
+    pub lf_history: Series,
+    pub(super) annealed: MaskViews,
+    pub(super) imported: Option<Imported>,
+    pub(super) preview_slots: [Option<PreviewSlot>; 3],
+    /// Error against time per offset mode.
+    pub preview_errors: [Vec<ErrorSample>; 3],
+    pub(super) preview_config: Option<PreviewConfig>,
+    pub(super) preview_mask_sent: Option<Instant>,
+    pub(super) errors: Vec<String>,
+    pub(super) notices: Vec<String>,
+    pub(super) failures_seen: [bool; 3],
+    pub(super) last_analysis: Instant,
+    pub(super) frames: FrameStats,
+    pub(super) dialog: Option<std::sync::mpsc::Receiver<super::files::DialogResult>>,
+    /// Measurement mode: repaint continuously and close after this many seconds.
+    pub measure_seconds: Option<f64>,
+    pub(super) started: Instant,
+    pub(super) frame_report: Arc<std::sync::Mutex<Option<String>>>,
+    wake_rx: std::sync::mpsc::Receiver<()>,
+}
+
+impl Explorer {
+    /// The explorer as eframe creates it: settings from eframe storage (defaults if none).
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let settings = cc
+            .storage
+            .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
+            .unwrap_or_default();
+        Self::with_settings(&cc.egui_ctx, settings)
+    }
+
+    /// The explorer with the given settings; starts the workers and the first run.
+    pub fn with_settings(ctx: &egui::Context, settings: Settings) -> Self {
+        // Workers wake the UI (repaint) and anyone waiting in `wait_for_workers`.
+        let (wake_tx, wake_rx) = std::sync::mpsc::sync_channel(1);
+        let mut app = Explorer {
+            settings,
+            ctx: ctx.clone(),
+            anneal: None,
+            analysis: None,
+            preview: None,
+            generation: 0,
+            preview_generation: 0,
+            run_config: None,
+            status: None,
+            energy_history: Series::default(),
+            lf_history: Series::default(),
+            annealed: MaskViews::default(),
+            imported: None,
+            preview_slots: [None, None, None],
+            preview_errors: [Vec::new(), Vec::new(), Vec::new()],
+            preview_config: None,
+            preview_mask_sent: None,
+            errors: Vec::new(),
+            notices: Vec::new(),
+            failures_seen: [false; 3],
+            last_analysis: Instant::now(),
+            frames: FrameStats::default(),
+            dialog: None,
+            measure_seconds: None,
+            started: Instant::now(),
+            frame_report: Arc::default(),
+            wake_rx,
+        };
+        if render_worker::scene_dims(&app.settings.preview.scene).is_none() {
+            app.settings.preview.scene = render_worker::scene_list()
+                .first()
+                .map(|s| s.0.clone())
+                .unwrap_or_default();
+        }
+        let wake = |ctx: &egui::Context| {
+            let ctx = ctx.clone();
+            let wake_tx = wake_tx.clone();
+            move || {
+                ctx.request_repaint();
+                let _ = wake_tx.try_send(());
+            }
+        };
+        match anneal_worker::spawn(wake(ctx)) {
+            Ok(w) => app.anneal = Some(w),
+            Err(e) => app.report(format!("{e:#}")),
+        }
+        match analysis_worker::spawn(wake(ctx)) {
+            Ok(w) => app.analysis = Some(w),
+            Err(e) => app.report(format!("{e:#}")),
+        }
+        match render_worker::spawn(wake(ctx)) {
+            Ok(w) => app.preview = Some(w),
+            Err(e) => app.report(format!("{e:#}")),
+        }
+        app.restart();
+        app.configure_preview();
+        app
+    }
+
+    /// Where the measurement mode leaves its frame-time summary when the window closes.
+    pub fn frame_report_slot(&self) -> Arc<std::sync::Mutex<Option<String>>> {
+        self.frame_report.clone()
+    }
+
+    /// Blocks up to `timeout` until a worker has sent something; true if one did. For tests
+    /// and headless drivers: the UI itself never waits.
+    pub fn wait_for_workers(&self, timeout: std::time::Duration) -> bool {
+        self.wake_rx.recv_timeout(timeout).is_ok()
+    }
+
+    /// Shows an error in the UI (each once, newest last).
+    pub fn report(&mut self, message: String) {
+        if !self.errors.contains(&message) {
+            self.errors.push(message);
+        }
+        self.ctx.request_repaint();
+    }
+
+    /// Errors shown in the UI.
+    pub fn errors(&self) -> &[String] {
+        &self.errors
+    }
+
+    /// True when the annealed mask's spectra and layers are those of the latest snapshot
+    /// (nothing is on its way), so the views show a settled state.
+    pub fn analysis_is_current(&self) -> bool {
+        let v = &self.annealed;
+        match (&self.status, &v.analysis) {
+            (Some(s), Some(a)) => {
+                !v.analysis_in_flight && !v.analysis_stale && Arc::ptr_eq(&s.mask, &a.mask)
+            }
+            _ => false,
+        }
+    }
+
+    /// The latest snapshot of the current run.
+    pub fn status(&self) -> Option<&AnnealSnapshot> {
+        self.status.as_ref()
+    }
+
+    /// The sample dimension d of the next run: the scene's unless set explicitly.
+    pub fn run_dim(&self) -> usize {
+        if self.settings.run.dim_from_scene {
+            render_worker::scene_dims(&self.settings.preview.scene).unwrap_or(self.settings.run.dim)
+        } else {
+            self.settings.run.dim
+        }
+    }
+
+    /// The energy parameters the settings describe.
+    pub fn energy_params(&self) -> EnergyParams {
+        EnergyParams {
+            sigma_image: self.settings.run.sigma_image,
+            sigma_sample: self.settings.run.sigma_sample,
+            sample_distance: if self.settings.run.toroidal_samples {
+                SampleDistance::Toroidal
+            } else {
+                SampleDistance::Plain
+            },
+        }
+    }
+
+    fn run_config(&self) -> RunConfig {
+        let r = &self.settings.run;
+        RunConfig {
+            width: r.width,
+            height: r.height,
+            dim: self.run_dim(),
+            seed: r.seed,
+            params: self.energy_params(),
+            method: r.method,
+            proposal: r.proposal,
+            local_radius: r.local_radius,
+            schedule: r.schedule,
+            swap_limit: r.swap_limit,
+            vac_sigma: r.vac_sigma,
+        }
+    }
+
+    /// Starts a new run from the starting mask with the current settings (Start / Restart).
+    pub fn restart(&mut self) {
+        self.generation += 1;
+        let config = self.run_config();
+        self.run_config = Some(config.clone());
+        self.status = None;
+        self.energy_history = Series::default();
+        self.lf_history = Series::default();
+        if let Some(w) = &mut self.anneal {
+            w.send(AnnealCommand::Start {
+                generation: self.generation,
+                config,
+                paused: false,
+            });
+        }
+    }
+
+    /// Restarts if a setting that defines the run (size, d, seed, method...) changed;
+    /// hands new σ's to the running annealer, which continues from its current mask.
+    pub fn apply_settings(&mut self) {
+        let wanted = self.run_config();
+        let Some(current) = &self.run_config else {
+            self.restart();
+            return;
+        };
+        let same_run = RunConfig {
+            params: current.params,
+            ..wanted.clone()
+        } == *current;
+        if !same_run {
+            self.restart();
+        } else if wanted.params != current.params {
+            if let Some(w) = &mut self.anneal {
+                w.send(AnnealCommand::SetParams(wanted.params));
+            }
+            self.run_config = Some(wanted);
+        }
+    }
+
+    /// Pauses the annealer.
+    pub fn pause(&mut self) {
+        if let Some(w) = &mut self.anneal {
+            w.send(AnnealCommand::Pause);
+        }
+    }
+
+    /// Resumes the annealer.
+    pub fn resume(&mut self) {
+        if let Some(w) = &mut self.anneal {
+            w.send(AnnealCommand::Resume);
+        }
+    }
+
+    /// Makes the annealer thread panic, to show how a failed worker is reported.
+    #[doc(hidden)]
+    pub fn inject_annealer_panic(&mut self, message: &str) {
+        if let Some(w) = &mut self.anneal {
+            w.send(AnnealCommand::Fail(message.to_owned()));
+        }
+    }
+
+    /// (Re)starts the preview for the chosen scene and resolution.
+    pub fn configure_preview(&mut self) {
+        let p = &self.settings.preview;
+        let config = PreviewConfig {
+            scene: p.scene.clone(),
+            resolution: p.resolution,
+            max_spp: p.max_spp,
+            seed: 1,
+        };
+        if self.preview_config.as_ref() == Some(&config) {
+            return;
+        }
+        self.preview_generation += 1;
+        self.preview_config = Some(config.clone());
+        self.preview_slots = [None, None, None];
+        self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
+        let paused = !self.settings.preview.render;
+        if let Some(w) = &mut self.preview {
+            w.send(PreviewCommand::Configure {
+                generation: self.preview_generation,
+                config,
+            });
+            w.send(PreviewCommand::Pause(paused));
+        }
+        self.refresh_preview_mask();
+    }
+
+    /// The mask the views and the blue preview use now.
+    pub fn selected_mask(&self) -> Option<Arc<Mask>> {
+        match self.settings.view.source {
+            MaskSource::Annealed => self.annealed.mask.clone(),
+            MaskSource::Imported => self.imported.as_ref().and_then(|i| i.views.mask.clone()),
+        }
+    }
+
+    /// Hands the selected mask to the preview (restarting only the blue accumulation).
+    pub fn refresh_preview_mask(&mut self) {
+        let dims = render_worker::scene_dims(&self.settings.preview.scene);
+        let mask = self.selected_mask().filter(|m| Some(m.dim()) == dims);
+        self.preview_generation += 1;
+        self.preview_slots[OffsetMode::Blue.index()] = None;
+        self.preview_errors[OffsetMode::Blue.index()].clear();
+        self.preview_mask_sent = Some(Instant::now());
+        if let Some(w) = &mut self.preview {
+            w.send(PreviewCommand::SetMask {
+                generation: self.preview_generation,
+                mask,
+            });
+        }
+    }
+
+    /// Starts or stops adding preview passes (the accumulations are kept).
+    pub fn set_preview_rendering(&mut self, render: bool) {
+        self.settings.preview.render = render;
+        if let Some(w) = &mut self.preview {
+            w.send(PreviewCommand::Pause(!render));
+        }
+    }
+
+    /// The preview mode shown (the toggle), with its spp if an image exists.
+    pub fn preview_shown(&self) -> (OffsetMode, Option<u32>) {
+        let mode = self.settings.preview.mode;
+        (
+            mode,
+            self.preview_slots[mode.index()].as_ref().map(|s| s.spp),
+        )
+    }
+
+    /// Drains every worker (never blocks) and updates textures; called once per frame.
+    pub fn poll_workers(&mut self) {
+        self.poll_annealer();
+        self.poll_analysis();
+        self.poll_preview();
+        self.poll_dialog();
+        let failures = [
+            self.anneal
+                .as_mut()
+                .and_then(|w| w.failure().map(str::to_owned)),
+            self.analysis
+                .as_mut()
+                .and_then(|w| w.failure().map(str::to_owned)),
+            self.preview
+                .as_mut()
+                .and_then(|w| w.failure().map(str::to_owned)),
+        ];
+        for (i, failure) in failures.into_iter().enumerate() {
+            if let Some(message) = failure {
+                if !self.failures_seen[i] {
+                    self.failures_seen[i] = true;
+                    self.report(message);
+                }
+            }
+        }
+    }
+
+    fn poll_annealer(&mut self) {
+        let Some(w) = &mut self.anneal else { return };
+        w.flush();
+        let mut latest = None;
+        let mut errors = Vec::new();
+        while let Some(event) = w.try_recv() {
+            match event {
+                AnnealEvent::Snapshot(s) if s.generation == self.generation => {
+                    let ratio = if s.start_energy > 0.0 {
+                        s.energy / s.start_energy
+                    } else {
+                        f64::NAN
+                    };
+                    self.energy_history.push(s.anneal_seconds, ratio);
+                    latest = Some(s);
+                }
+                AnnealEvent::Snapshot(_) => {} // a run that was replaced
+                AnnealEvent::Error {
+                    generation,
+                    message,
+                } if generation == self.generation => errors.push(message),
+                AnnealEvent::Error { .. } => {}
+            }
+        }
+        for e in errors {
+            self.report(e);
+        }
+        let Some(s) = latest else { return };
+        let was_running = self
+            .status
+            .as_ref()
+            .is_some_and(|p| p.state == RunState::Running);
+        let stopped = s.state != RunState::Running;
+        self.annealed.mask = Some(s.mask.clone());
+        self.annealed.analysis_stale = true;
+        self.annealed.images_stale = true;
+        self.status = Some(s);
+        let source_is_annealed = self.settings.view.source == MaskSource::Annealed;
+        if self.settings.preview.auto_refresh && source_is_annealed {
+            let due = self
+                .preview_mask_sent
+                .is_none_or(|t| t.elapsed().as_secs_f64() > AUTO_REFRESH_SECONDS);
+            if (stopped && (was_running || self.preview_slots[0].is_none())) || (!stopped && due) {
+                self.refresh_preview_mask();
+            }
+        }
+    }
+
+    fn request_analysis(&mut self, source: MaskSource) {
+        let layer_dim = self.settings.view.spectrum_dim;
+        let generation = self.generation;
+        let views = match source {
+            MaskSource::Annealed => &mut self.annealed,
+            MaskSource::Imported => match &mut self.imported {
+                Some(i) => &mut i.views,
+                None => return,
+            },
+        };
+        if views.analysis_in_flight || !views.analysis_stale {
+            return;
+        }
+        let (Some(mask), Some(w)) = (views.mask.clone(), &mut self.analysis) else {
+            return;
+        };
+        views.analysis_in_flight = true;
+        views.analysis_stale = false;
+        w.send(AnalysisRequest {
+            source,
+            generation,
+            mask,
+            layer_dim,
+        });
+    }
+
+    fn poll_analysis(&mut self) {
+        if self.last_analysis.elapsed().as_secs_f64() >= ANALYSIS_PERIOD {
+            self.request_analysis(MaskSource::Annealed);
+            self.last_analysis = Instant::now();
+        }
+        self.request_analysis(MaskSource::Imported);
+        let Some(w) = &mut self.analysis else { return };
+        w.flush();
+        let mut results = Vec::new();
+        while let Some(a) = w.try_recv() {
+            results.push(a);
+        }
+        for a in results {
+            if a.source == MaskSource::Annealed && a.generation == self.generation {
+                let lf = a.dims.iter().map(|d| d.low_frequency_power).sum::<f64>()
+                    / a.dims.len().max(1) as f64;
+                if let Some(s) = &self.status {
+                    if Arc::ptr_eq(&s.mask, &a.mask) || s.state == RunState::Running {
+                        self.lf_history.push(s.anneal_seconds, lf);
+                    }
+                }
+            }
+            let ctx = self.ctx.clone();
+            let views = match a.source {
+                MaskSource::Annealed => &mut self.annealed,
+                MaskSource::Imported => match &mut self.imported {
+                    Some(i) => &mut i.views,
+                    None => continue,
+                },
+            };
+            views.analysis_in_flight = false;
+            set_textures(
+                &ctx,
+                &mut views.spectrum_textures,
+                "spectrum",
+                a.dims.iter().map(|d| d.spectrum.clone()),
+            );
+            set_textures(
+                &ctx,
+                &mut views.strip_textures,
+                "layer",
+                a.layers.iter().map(|l| l.1.clone()),
+            );
+            views.analysis = Some(a);
+        }
+    }
+
+    fn poll_preview(&mut self) {
+        let Some(w) = &mut self.preview else { return };
+        w.flush();
+        let mut events = Vec::new();
+        while let Some(e) = w.try_recv() {
+            events.push(e);
+        }
+        for event in events {
+            match event {
+                PreviewEvent::Frame(f) if f.generation == self.preview_generation => {
+                    let i = f.mode.index();
+                    self.preview_errors[i].extend(f.errors.iter().copied());
+                    match &mut self.preview_slots[i] {
+                        Some(slot) => {
+                            slot.texture.set(f.image, TextureOptions::NEAREST);
+                            slot.spp = f.spp;
+                            slot.pass_seconds = f.pass_seconds;
+                            slot.total_seconds = f.total_seconds;
+                        }
+                        None => {
+                            let texture = self.ctx.load_texture(
+                                format!("preview-{i}"),
+                                f.image,
+                                TextureOptions::NEAREST,
+                            );
+                            self.preview_slots[i] = Some(PreviewSlot {
+                                spp: f.spp,
+                                pass_seconds: f.pass_seconds,
+                                total_seconds: f.total_seconds,
+                                texture,
+                            });
+                        }
+                    }
+                }
+                PreviewEvent::Frame(_) => {}
+                PreviewEvent::Error {
+                    generation,
+                    message,
+                } if generation == self.preview_generation => self.report(message),
+                PreviewEvent::Error { .. } => {}
+            }
+        }
+    }
+}
+
+/// Updates a list of textures in place (creating or dropping to match the images).
+pub(super) fn set_textures(
+    ctx: &egui::Context,
+    slots: &mut Vec<TextureHandle>,
+    name: &str,
+    images: impl Iterator<Item = ColorImage>,
+) {
+    let mut n = 0;
+    for (i, image) in images.enumerate() {
+        if let Some(t) = slots.get_mut(i) {
+            t.set(image, TextureOptions::NEAREST_REPEAT);
+        } else {
+            slots.push(ctx.load_texture(
+                format!("{name}-{i}"),
+                image,
+                TextureOptions::NEAREST_REPEAT,
+            ));
+        }
+        n = i + 1;
+    }
+    slots.truncate(n);
+}

@@ -1,0 +1,193 @@
+//! Export and import. The actions (`export_to`, `import_from`) take a path and are what the
+//! file dialogs and the tests call; the dialogs run on their own named thread so the UI never
+//! waits on them.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::Context as _;
+
+use super::explorer::{Explorer, Imported, MaskViews};
+use super::interim::{read_mask, write_mask, Format, Sidecar};
+use super::settings::MaskSource;
+
+/// Which dialog was answered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DialogKind {
+    /// Choose where to export.
+    Export,
+    /// Choose a mask to import.
+    Import,
+}
+
+/// The answer of a file dialog (`None` when cancelled).
+#[derive(Debug)]
+pub struct DialogResult {
+    /// Which dialog.
+    pub kind: DialogKind,
+    /// The chosen path.
+    pub path: Option<PathBuf>,
+}
+
+/// The formats chosen in the settings, with the file name suffix of each.
+fn chosen_formats(app: &Explorer) -> Vec<(Format, &'static str)> {
+    let e = &app.settings.export;
+    let mut formats = Vec::new();
+    if e.npy {
+        formats.push((Format::Npy, ".npy"));
+    }
+    if e.png16 {
+        formats.push((Format::Png16, ".png"));
+    }
+    if e.png8 {
+        formats.push((Format::Png8, if e.png16 { "-8bit.png" } else { ".png" }));
+    }
+    if e.exr {
+        formats.push((Format::Exr, ".exr"));
+    }
+    formats
+}
+
+impl Explorer {
+    /// Writes the selected mask in every chosen format next to `base` (its extension, if
+    /// any, is replaced), each with its JSON sidecar. Returns the files written.
+    pub fn export_to(&mut self, base: &Path) -> anyhow::Result<Vec<PathBuf>> {
+        let mask = self
+            .selected_mask()
+            .context("there is no mask to export yet")?;
+        let formats = chosen_formats(self);
+        anyhow::ensure!(!formats.is_empty(), "choose at least one export format");
+        let stem = base.with_extension("");
+        let sidecar = self.sidecar();
+        let mut written = Vec::new();
+        for (format, suffix) in formats {
+            if format != Format::Npy && mask.dim() > 4 {
+                anyhow::bail!(
+                    "{suffix} holds at most 4 dimensions; this mask has d = {}; use .npy",
+                    mask.dim()
+                );
+            }
+            let mut name = stem.as_os_str().to_owned();
+            name.push(suffix);
+            let path = PathBuf::from(name);
+            write_mask(
+                &path,
+                &mask,
+                format,
+                &sidecar,
+                self.settings.export.overwrite,
+            )
+            .with_context(|| format!("could not export to {}", path.display()))?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+
+    /// Reads a mask written by this or another tool and selects it in every view.
+    pub fn import_from(&mut self, path: &Path) -> anyhow::Result<()> {
+        let mask =
+            read_mask(path).with_context(|| format!("could not import {}", path.display()))?;
+        self.imported = Some(Imported {
+            path: path.to_owned(),
+            views: MaskViews {
+                mask: Some(Arc::new(mask)),
+                analysis_stale: true,
+                images_stale: true,
+                ..MaskViews::default()
+            },
+        });
+        self.settings.view.source = MaskSource::Imported;
+        self.refresh_preview_mask();
+        Ok(())
+    }
+
+    /// Runs [`Self::export_to`] and shows the outcome in the UI.
+    pub fn export_and_report(&mut self, base: &Path) {
+        match self.export_to(base) {
+            Ok(files) => {
+                let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+                self.notices.push(format!("wrote {}", names.join(", ")));
+            }
+            Err(e) => self.report(format!("{e:#}")),
+        }
+    }
+
+    /// Runs [`Self::import_from`] and shows an error in the UI if it fails.
+    pub fn import_and_report(&mut self, path: &Path) {
+        if let Err(e) = self.import_from(path) {
+            self.report(format!("{e:#}"));
+        } else {
+            self.notices.push(format!("imported {}", path.display()));
+        }
+    }
+
+    /// What the sidecar records: the run's parameters and results.
+    fn sidecar(&self) -> Sidecar {
+        let mut sidecar = Sidecar::default();
+        let r = &self.settings.run;
+        let mut put = |k: &str, v: serde_json::Value| {
+            sidecar.extra.insert(k.to_owned(), v);
+        };
+        put("tool", "bluenoise explorer".into());
+        put("version", env!("CARGO_PKG_VERSION").into());
+        put("method", r.method.label().into());
+        put("sigma_i", r.sigma_image.into());
+        put("sigma_s", r.sigma_sample.into());
+        put("seed", r.seed.into());
+        if let Some(s) = &self.status {
+            put("energy", s.energy.into());
+            put("swaps", s.swaps_tried.into());
+            put("seconds", s.anneal_seconds.into());
+        }
+        sidecar
+    }
+
+    /// Opens a file dialog on its own thread; the answer arrives in [`Self::poll_dialog`].
+    pub fn open_dialog(&mut self, kind: DialogKind) {
+        if self.dialog.is_some() {
+            return;
+        }
+        let (tx, rx) = std::sync::mpsc::sync_channel(1);
+        let ctx = self.ctx.clone();
+        let spawned = std::thread::Builder::new()
+            .name("file-dialog".into())
+            .spawn(move || {
+                let dialog = rfd::FileDialog::new();
+                let path = match kind {
+                    DialogKind::Export => dialog.set_file_name("mask.npy").save_file(),
+                    DialogKind::Import => dialog
+                        .add_filter("masks", &["npy", "png", "exr"])
+                        .pick_file(),
+                };
+                let _ = tx.send(DialogResult { kind, path });
+                ctx.request_repaint();
+            });
+        match spawned {
+            Ok(_) => self.dialog = Some(rx),
+            Err(e) => self.report(format!("could not open a file dialog: {e}")),
+        }
+    }
+
+    /// Takes a dialog's answer if it has come.
+    pub(super) fn poll_dialog(&mut self) {
+        let Some(rx) = &self.dialog else { return };
+        let answer = match rx.try_recv() {
+            Ok(answer) => answer,
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                self.dialog = None;
+                self.report("the file dialog closed without an answer".into());
+                return;
+            }
+        };
+        self.dialog = None;
+        let Some(path) = answer.path else { return };
+        match answer.kind {
+            DialogKind::Export => {
+                self.settings.export.path = path.with_extension("").display().to_string();
+                self.export_and_report(&path);
+            }
+            DialogKind::Import => self.import_and_report(&path),
+        }
+    }
+}

@@ -1,0 +1,203 @@
+//! The side panel: run buttons, energy parameters, generation settings, import and export.
+
+use eframe::egui;
+use egui::{ComboBox, DragValue, Response, Slider, Ui, Widget};
+
+use super::super::anneal_worker::RunState;
+use super::super::explorer::Explorer;
+use super::super::files::DialogKind;
+use super::super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
+use crate::mask::{MAX_DIM, MAX_SIGMA};
+
+/// Mask sides offered.
+const SIDES: [usize; 7] = [16, 32, 64, 128, 256, 512, 1024];
+
+/// A widget after a label it is tied to (so screen readers and tests find it by the label).
+pub fn labelled(ui: &mut Ui, label: &str, widget: impl Widget) -> Response {
+    ui.horizontal(|ui| {
+        let l = ui.label(label);
+        ui.add(widget).labelled_by(l.id)
+    })
+    .inner
+}
+
+/// Start / Pause / Resume / Restart.
+pub fn run_buttons(app: &mut Explorer, ui: &mut Ui) {
+    let state = app.status().map(|s| s.state);
+    match state {
+        Some(RunState::Running) => {
+            if ui
+                .button("Pause")
+                .on_hover_text("Stop annealing; the mask is kept")
+                .clicked()
+            {
+                app.pause();
+            }
+        }
+        Some(RunState::Paused) => {
+            if ui.button("Resume").clicked() {
+                app.resume();
+            }
+        }
+        _ => {
+            if ui
+                .button("Start")
+                .on_hover_text("Begin a new run from the starting mask")
+                .clicked()
+            {
+                app.restart();
+            }
+        }
+    }
+    if ui
+        .button("Restart")
+        .on_hover_text("Begin again from the starting mask")
+        .clicked()
+    {
+        app.restart();
+    }
+}
+
+/// The settings side panel.
+pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
+    let before = app.settings.run.clone();
+    let scene_before = app.settings.preview.scene.clone();
+    ui.heading("Energy");
+    let r = &mut app.settings.run;
+    ui.add(
+        Slider::new(&mut r.sigma_image, 0.05..=1000.0)
+            .logarithmic(true)
+            .max_decimals(4)
+            .text("σ_i"),
+    )
+    .on_hover_text("Image-space kernel width in pixels (paper: 2.1). Type a value in the box.");
+    ui.add(
+        Slider::new(&mut r.sigma_sample, 1e-4..=1000.0)
+            .logarithmic(true)
+            .max_decimals(5)
+            .text("σ_s"),
+    )
+    .on_hover_text("Sample-space kernel width (paper: 1). Type a value in the box.");
+    r.sigma_image = r.sigma_image.clamp(0.05, MAX_SIGMA);
+    r.sigma_sample = r.sigma_sample.clamp(1e-4, MAX_SIGMA);
+    ui.checkbox(&mut r.toroidal_samples, "Wrapped sample distance");
+    ui.small("Changing σ continues from the current mask.");
+
+    ui.separator();
+    ui.heading("Mask");
+    ComboBox::from_label("Width")
+        .selected_text(r.width.to_string())
+        .show_ui(ui, |ui| {
+            for s in SIDES {
+                ui.selectable_value(&mut r.width, s, s.to_string());
+            }
+        });
+    ComboBox::from_label("Height")
+        .selected_text(r.height.to_string())
+        .show_ui(ui, |ui| {
+            for s in SIDES {
+                ui.selectable_value(&mut r.height, s, s.to_string());
+            }
+        });
+    ui.checkbox(&mut r.dim_from_scene, "d from the scene");
+    if !r.dim_from_scene {
+        labelled(ui, "d", DragValue::new(&mut r.dim).range(1..=MAX_DIM));
+    }
+    labelled(ui, "Seed", DragValue::new(&mut r.seed));
+    ComboBox::from_label("Method")
+        .selected_text(r.method.label())
+        .show_ui(ui, |ui| {
+            for m in MethodChoice::ALL {
+                ui.selectable_value(&mut r.method, m, m.label());
+            }
+        });
+    if r.method == MethodChoice::Anneal {
+        ComboBox::from_label("Proposal")
+            .selected_text(r.proposal.label())
+            .show_ui(ui, |ui| {
+                for p in ProposalChoice::ALL {
+                    ui.selectable_value(&mut r.proposal, p, p.label());
+                }
+            });
+        if r.proposal == ProposalChoice::Local {
+            labelled(
+                ui,
+                "Radius",
+                DragValue::new(&mut r.local_radius)
+                    .range(1..=64)
+                    .suffix(" px"),
+            );
+        }
+        ComboBox::from_label("Schedule")
+            .selected_text(r.schedule.label())
+            .show_ui(ui, |ui| {
+                for s in ScheduleChoice::ALL {
+                    ui.selectable_value(&mut r.schedule, s, s.label());
+                }
+            });
+        let mut limited = r.swap_limit.is_some();
+        ui.checkbox(&mut limited, "Stop after a swap budget");
+        if limited {
+            let mut per_pixel = r
+                .swap_limit
+                .map_or(64, |s| s / (r.width * r.height).max(1) as u64)
+                .max(1);
+            labelled(
+                ui,
+                "Swaps per pixel",
+                DragValue::new(&mut per_pixel).range(1..=100_000),
+            );
+            r.swap_limit = Some(per_pixel * (r.width * r.height) as u64);
+        } else {
+            r.swap_limit = None;
+        }
+    } else if r.method == MethodChoice::VoidAndCluster {
+        labelled(
+            ui,
+            "Filter σ",
+            DragValue::new(&mut r.vac_sigma)
+                .range(0.5..=8.0)
+                .speed(0.01),
+        );
+    }
+    if app.settings.run != before || app.settings.preview.scene != scene_before {
+        app.apply_settings();
+    }
+
+    ui.separator();
+    files_section(app, ui);
+}
+
+fn files_section(app: &mut Explorer, ui: &mut Ui) {
+    ui.heading("Files");
+    let e = &mut app.settings.export;
+    ui.horizontal_wrapped(|ui| {
+        ui.checkbox(&mut e.npy, ".npy");
+        ui.checkbox(&mut e.png16, "PNG 16");
+        ui.checkbox(&mut e.png8, "PNG 8");
+        ui.checkbox(&mut e.exr, "EXR");
+    });
+    ui.checkbox(&mut e.overwrite, "Replace existing files");
+    let path_label = ui.label("Export path");
+    ui.add(egui::TextEdit::singleline(&mut e.path).hint_text("folder/name (no extension)"))
+        .labelled_by(path_label.id);
+    ui.horizontal(|ui| {
+        let path = app.settings.export.path.trim().to_owned();
+        if ui
+            .add_enabled(!path.is_empty(), egui::Button::new("Export to path"))
+            .clicked()
+        {
+            app.export_and_report(std::path::Path::new(&path));
+        }
+        if ui.button("Export…").clicked() {
+            app.open_dialog(DialogKind::Export);
+        }
+    });
+    if ui
+        .button("Import mask…")
+        .on_hover_text(".npy, 16/8-bit PNG or EXR, from any tool")
+        .clicked()
+    {
+        app.open_dialog(DialogKind::Import);
+    }
+}

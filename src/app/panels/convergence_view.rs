@@ -1,0 +1,104 @@
+//! Energy and low-frequency power against annealing time (log axes), with the run's rates.
+
+use eframe::egui;
+use egui::Ui;
+
+use super::super::explorer::Explorer;
+use super::plots::{line, log_points, plot};
+
+/// Swaps/s, acceptance, drift and temperature in words.
+pub fn run_figures(app: &Explorer, ui: &mut Ui) {
+    let Some(s) = app.status() else {
+        ui.label("Starting…");
+        return;
+    };
+    egui::Grid::new("run-figures")
+        .num_columns(2)
+        .show(ui, |ui| {
+            let rows = [
+                ("State", s.state.label().to_owned()),
+                ("Swaps tried", format_count(s.swaps_tried as f64)),
+                ("Swaps / s", format_count(s.swaps_per_second)),
+                ("Acceptance", format!("{:.3} %", s.acceptance * 100.0)),
+                ("Energy", format!("{:.6e}", s.energy)),
+                (
+                    "E / E(start)",
+                    format!(
+                        "{:.5}",
+                        if s.start_energy > 0.0 {
+                            s.energy / s.start_energy
+                        } else {
+                            f64::NAN
+                        }
+                    ),
+                ),
+                ("Energy drift", format!("{:.1e}", s.drift)),
+                ("Temperature", format!("{:.3e}", s.temperature)),
+                ("Annealing time", format!("{:.2} s", s.anneal_seconds)),
+            ];
+            for (k, v) in rows {
+                ui.label(k);
+                ui.monospace(v);
+                ui.end_row();
+            }
+        });
+}
+
+/// 1234567 → "1.23 M".
+pub fn format_count(v: f64) -> String {
+    if !v.is_finite() {
+        return "–".into();
+    }
+    if v >= 1e9 {
+        format!("{:.2} G", v / 1e9)
+    } else if v >= 1e6 {
+        format!("{:.2} M", v / 1e6)
+    } else if v >= 1e3 {
+        format!("{:.1} k", v / 1e3)
+    } else {
+        format!("{v:.0}")
+    }
+}
+
+/// The two convergence plots.
+pub fn plots(app: &Explorer, ui: &mut Ui, height: f32) {
+    ui.label("Energy / start energy against annealing time (log-log)");
+    plot("energy", height, true, true)
+        .x_axis_label("seconds")
+        .show(ui, |p| {
+            p.line(line(
+                "E / E(start)",
+                log_points(&app.energy_history.points, true, true),
+            ));
+        });
+    ui.label("Low-frequency power against annealing time (white noise = 1; log-log)");
+    plot("lf-power", height, true, true)
+        .x_axis_label("seconds")
+        .show(ui, |p| {
+            p.line(line(
+                "low-frequency power",
+                log_points(&app.lf_history.points, true, true),
+            ));
+        });
+}
+
+/// The convergence tab.
+pub fn convergence_tab(app: &Explorer, ui: &mut Ui) {
+    ui.horizontal_top(|ui| {
+        ui.vertical(|ui| run_figures(app, ui));
+        ui.vertical(|ui| plots(app, ui, (ui.available_height() / 2.0 - 40.0).max(120.0)));
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format_count;
+
+    #[test]
+    fn counts_read_well() {
+        assert_eq!(format_count(999.0), "999");
+        assert_eq!(format_count(1500.0), "1.5 k");
+        assert_eq!(format_count(2_340_000.0), "2.34 M");
+        assert_eq!(format_count(f64::NAN), "–");
+    }
+}

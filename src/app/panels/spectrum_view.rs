@@ -1,0 +1,76 @@
+//! Power spectra (log colour scale, DC in the centre), radial profile and anisotropy.
+
+use eframe::egui;
+use egui::Ui;
+use egui_plot::HLine;
+
+use super::super::images::{LOG_POWER_MAX, LOG_POWER_MIN};
+use super::mask_view::{draw_tiled, fit_zoom, selected_views, source_selector};
+use super::plots::{line, log_points, plot};
+
+/// The spectrum tab.
+pub fn spectrum_tab(app: &mut super::super::explorer::Explorer, ui: &mut Ui) {
+    source_selector(app, ui);
+    egui::ScrollArea::vertical().show(ui, |ui| {
+        spectrum_images(app, ui, 256.0);
+        profiles(app, ui, 220.0);
+    });
+}
+
+/// One spectrum image per dimension with its low-frequency power.
+pub fn spectrum_images(app: &mut super::super::explorer::Explorer, ui: &mut Ui, space: f32) {
+    let views = selected_views(app);
+    let Some(a) = &views.analysis else {
+        ui.label("Computing spectra…");
+        return;
+    };
+    ui.horizontal_wrapped(|ui| {
+        for (k, (dim, texture)) in a.dims.iter().zip(&views.spectrum_textures).enumerate() {
+            ui.vertical(|ui| {
+                let side = texture.size_vec2().max_elem();
+                draw_tiled(
+                    ui,
+                    texture,
+                    fit_zoom(side, space / a.dims.len().min(2) as f32),
+                    false,
+                );
+                ui.small(format!(
+                    "dim {k}: low-frequency power {:.4}",
+                    dim.low_frequency_power
+                ));
+            });
+        }
+    });
+    ui.small(format!(
+        "log10 power from {LOG_POWER_MIN} to {LOG_POWER_MAX} (white noise = 0)"
+    ));
+}
+
+/// Radial profile (log power) and anisotropy plots.
+pub fn profiles(app: &mut super::super::explorer::Explorer, ui: &mut Ui, height: f32) {
+    let views = selected_views(app);
+    let Some(a) = &views.analysis else { return };
+    ui.label("Radial average (power; white noise = 1)");
+    plot("radial", height, false, true)
+        .x_axis_label("frequency (cycles / pixel)")
+        .show(ui, |p| {
+            p.hline(HLine::new("white noise", 0.0));
+            for (k, dim) in a.dims.iter().enumerate() {
+                p.line(line(
+                    format!("dim {k}"),
+                    log_points(&dim.radial, false, true),
+                ));
+            }
+        });
+    ui.label("Anisotropy (dB)");
+    plot("anisotropy", height * 0.6, false, false)
+        .x_axis_label("frequency (cycles / pixel)")
+        .show(ui, |p| {
+            for (k, dim) in a.dims.iter().enumerate() {
+                p.line(line(
+                    format!("dim {k}"),
+                    log_points(&dim.anisotropy, false, false),
+                ));
+            }
+        });
+}

@@ -1,0 +1,364 @@
+//! The explorer's persisted settings. Every struct is `#[serde(default)]`, so settings saved by
+//! an older version (missing fields) still load; runtime handles live elsewhere.
+
+use serde::{Deserialize, Serialize};
+
+use crate::mask::{DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE};
+
+/// Everything the explorer remembers between runs.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// What the annealer builds.
+    pub run: RunSettings,
+    /// How the mask, layers and spectra are shown.
+    pub view: ViewSettings,
+    /// The preview renderer.
+    pub preview: PreviewSettings,
+    /// Export choices.
+    pub export: ExportSettings,
+}
+
+/// How a mask is generated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum MethodChoice {
+    /// Simulated annealing of the paper's energy.
+    #[default]
+    Anneal,
+    /// Ulichney's void-and-cluster (d = 1; for d > 1 each dimension is an independent channel).
+    VoidAndCluster,
+    /// Independent uniform values: the baseline blue noise is compared with.
+    White,
+}
+
+impl MethodChoice {
+    /// All choices, in menu order.
+    pub const ALL: [MethodChoice; 3] = [
+        MethodChoice::Anneal,
+        MethodChoice::VoidAndCluster,
+        MethodChoice::White,
+    ];
+
+    /// The name shown in the UI.
+    pub fn label(self) -> &'static str {
+        match self {
+            MethodChoice::Anneal => "anneal",
+            MethodChoice::VoidAndCluster => "void-and-cluster",
+            MethodChoice::White => "white",
+        }
+    }
+}
+
+/// Which pixel pairs the annealer proposes to swap.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ProposalChoice {
+    /// Any two pixels (the paper).
+    Global,
+    /// A partner within `local_radius` pixels.
+    #[default]
+    Local,
+}
+
+impl ProposalChoice {
+    /// All choices, in menu order.
+    pub const ALL: [ProposalChoice; 2] = [ProposalChoice::Local, ProposalChoice::Global];
+
+    /// The name shown in the UI.
+    pub fn label(self) -> &'static str {
+        match self {
+            ProposalChoice::Global => "global pairs",
+            ProposalChoice::Local => "local pairs",
+        }
+    }
+}
+
+/// How the annealer's temperature evolves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ScheduleChoice {
+    /// Metropolis acceptance with geometric cooling from a calibrated start temperature.
+    #[default]
+    Geometric,
+    /// Accept only improving swaps (T = 0).
+    Greedy,
+}
+
+impl ScheduleChoice {
+    /// All choices, in menu order.
+    pub const ALL: [ScheduleChoice; 2] = [ScheduleChoice::Geometric, ScheduleChoice::Greedy];
+
+    /// The name shown in the UI.
+    pub fn label(self) -> &'static str {
+        match self {
+            ScheduleChoice::Geometric => "geometric cooling",
+            ScheduleChoice::Greedy => "greedy (T = 0)",
+        }
+    }
+}
+
+/// Parameters of one generation run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RunSettings {
+    /// Mask width in pixels.
+    pub width: usize,
+    /// Mask height in pixels.
+    pub height: usize,
+    /// Take d from the preview scene (the default) rather than [`Self::dim`].
+    pub dim_from_scene: bool,
+    /// Sample dimension d when not taken from the scene.
+    pub dim: usize,
+    /// Seed of the starting mask and of the annealer.
+    pub seed: u64,
+    /// σ_i, the image-space kernel width in pixels.
+    pub sigma_image: f64,
+    /// σ_s, the sample-space kernel width.
+    pub sigma_sample: f64,
+    /// Wrapped rather than plain sample-space distance.
+    pub toroidal_samples: bool,
+    /// How the mask is made.
+    pub method: MethodChoice,
+    /// Which pairs are proposed.
+    pub proposal: ProposalChoice,
+    /// Partner radius of local proposals, in pixels.
+    pub local_radius: usize,
+    /// Cooling schedule.
+    pub schedule: ScheduleChoice,
+    /// Stop (pause) after this many swap attempts; `None` runs to convergence.
+    pub swap_limit: Option<u64>,
+    /// σ of void-and-cluster's Gaussian filter.
+    pub vac_sigma: f64,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        RunSettings {
+            width: 128,
+            height: 128,
+            dim_from_scene: true,
+            dim: 2,
+            seed: 1,
+            sigma_image: DEFAULT_SIGMA_IMAGE,
+            sigma_sample: DEFAULT_SIGMA_SAMPLE,
+            toroidal_samples: false,
+            method: MethodChoice::Anneal,
+            proposal: ProposalChoice::Local,
+            local_radius: 3,
+            schedule: ScheduleChoice::Geometric,
+            swap_limit: None,
+            vac_sigma: 1.5,
+        }
+    }
+}
+
+/// Which mask the views show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum MaskSource {
+    /// The mask being annealed.
+    #[default]
+    Annealed,
+    /// The last imported mask.
+    Imported,
+}
+
+/// How a mask is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Channel {
+    /// d ≤ 3 as colour (dimension k → red, green, blue).
+    #[default]
+    Colour,
+    /// One dimension as grey.
+    Dim(usize),
+}
+
+/// Which tab the central area shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Tab {
+    /// Mask, spectrum, convergence and preview together.
+    #[default]
+    Overview,
+    /// The mask and its thresholded layers.
+    Mask,
+    /// Power spectra, radial profile and anisotropy.
+    Spectrum,
+    /// Energy and low-frequency power against time.
+    Convergence,
+    /// The progressive renderer.
+    Preview,
+}
+
+impl Tab {
+    /// All tabs, in order.
+    pub const ALL: [Tab; 5] = [
+        Tab::Overview,
+        Tab::Mask,
+        Tab::Spectrum,
+        Tab::Convergence,
+        Tab::Preview,
+    ];
+
+    /// The tab's title.
+    pub fn label(self) -> &'static str {
+        match self {
+            Tab::Overview => "Overview",
+            Tab::Mask => "Mask & layers",
+            Tab::Spectrum => "Spectrum",
+            Tab::Convergence => "Convergence",
+            Tab::Preview => "Preview",
+        }
+    }
+}
+
+/// How the views look.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ViewSettings {
+    /// The tab shown.
+    pub tab: Tab,
+    /// Annealed or imported mask.
+    pub source: MaskSource,
+    /// Colour or one dimension.
+    pub channel: Channel,
+    /// Screen pixels per mask pixel.
+    pub zoom: f32,
+    /// Show the mask tiled 2×2 (its seams should be invisible).
+    pub tiled: bool,
+    /// Threshold level of the single layer view, in (0, 1).
+    pub level: f32,
+    /// Dimension used for the spectrum image and the layers.
+    pub spectrum_dim: usize,
+}
+
+impl Default for ViewSettings {
+    fn default() -> Self {
+        ViewSettings {
+            tab: Tab::Overview,
+            source: MaskSource::Annealed,
+            channel: Channel::Colour,
+            zoom: 2.0,
+            tiled: false,
+            level: 0.5,
+            spectrum_dim: 0,
+        }
+    }
+}
+
+/// Which per-pixel offsets the preview shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum OffsetMode {
+    /// Offsets from the blue-noise mask, tiled.
+    #[default]
+    Blue,
+    /// Independent random offsets per pixel.
+    White,
+    /// No offset: every pixel uses the same pattern.
+    None,
+}
+
+impl OffsetMode {
+    /// All modes, in toggle order.
+    pub const ALL: [OffsetMode; 3] = [OffsetMode::Blue, OffsetMode::White, OffsetMode::None];
+
+    /// The name shown in the UI.
+    pub fn label(self) -> &'static str {
+        match self {
+            OffsetMode::Blue => "Blue",
+            OffsetMode::White => "White",
+            OffsetMode::None => "None",
+        }
+    }
+
+    /// Index into per-mode arrays.
+    pub fn index(self) -> usize {
+        match self {
+            OffsetMode::Blue => 0,
+            OffsetMode::White => 1,
+            OffsetMode::None => 2,
+        }
+    }
+}
+
+/// Preview renderer settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PreviewSettings {
+    /// Scene name (from the render registry).
+    pub scene: String,
+    /// Which offsets are shown.
+    pub mode: OffsetMode,
+    /// Show blue and white side by side.
+    pub split: bool,
+    /// Image side in pixels.
+    pub resolution: usize,
+    /// Stop adding passes at this many samples per pixel.
+    pub max_spp: u32,
+    /// Hand the annealed mask to the preview whenever the annealer pauses or converges.
+    pub auto_refresh: bool,
+    /// Add passes (off: the accumulations are kept but not advanced, leaving the CPU to the
+    /// annealer).
+    pub render: bool,
+}
+
+impl Default for PreviewSettings {
+    fn default() -> Self {
+        PreviewSettings {
+            scene: String::new(),
+            mode: OffsetMode::Blue,
+            split: false,
+            resolution: 256,
+            max_spp: 256,
+            auto_refresh: true,
+            render: true,
+        }
+    }
+}
+
+/// Export choices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ExportSettings {
+    /// Write float32 .npy (any d).
+    pub npy: bool,
+    /// Write 16-bit PNG (d ≤ 4).
+    pub png16: bool,
+    /// Write 8-bit PNG (d ≤ 4; quantised).
+    pub png8: bool,
+    /// Write float32 OpenEXR (d ≤ 4).
+    pub exr: bool,
+    /// Path (without extension) typed or chosen last.
+    pub path: String,
+    /// Replace existing files.
+    pub overwrite: bool,
+}
+
+impl Default for ExportSettings {
+    fn default() -> Self {
+        ExportSettings {
+            npy: true,
+            png16: true,
+            png8: false,
+            exr: false,
+            path: String::new(),
+            overwrite: false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_round_trip_and_missing_fields_default() {
+        let mut s = Settings::default();
+        s.run.sigma_image = 3.5;
+        s.preview.mode = OffsetMode::White;
+        let text = serde_json::to_string(&s).unwrap();
+        let back: Settings = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, s);
+        // An older file with only some fields still loads, the rest from defaults.
+        let partial: Settings = serde_json::from_str(r#"{"run":{"seed":7}}"#).unwrap();
+        assert_eq!(partial.run.seed, 7);
+        assert_eq!(partial.run.width, RunSettings::default().width);
+        assert_eq!(partial.view, ViewSettings::default());
+    }
+}

@@ -1,0 +1,167 @@
+//! A named background thread with a bounded command channel and a bounded event channel.
+//!
+//! The UI never blocks on it: commands go through a small outbox that is flushed with
+//! `try_send` every frame, events are drained with `try_recv`. A panic inside the thread is
+//! caught and reported by [`Worker::failure`]. Dropping the handle disconnects the command
+//! channel, which is the thread's signal to stop, and joins it.
+
+use std::collections::VecDeque;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
+use std::thread::JoinHandle;
+
+use anyhow::Context as _;
+
+/// Handle of a running worker thread.
+pub struct Worker<C, E> {
+    name: String,
+    commands: Option<SyncSender<C>>,
+    outbox: VecDeque<C>,
+    events: Receiver<E>,
+    thread: Option<JoinHandle<Result<(), String>>>,
+    failure: Option<String>,
+}
+
+/// Turns a panic payload into its message.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_owned()
+    }
+}
+
+impl<C: Send + 'static, E: Send + 'static> Worker<C, E> {
+    /// Spawns the thread `name`, running `body(commands, events)`. `on_exit` runs on the thread
+    /// after `body` returns or panics (e.g. to wake the UI so it notices).
+    pub fn spawn(
+        name: &str,
+        command_capacity: usize,
+        event_capacity: usize,
+        body: impl FnOnce(Receiver<C>, SyncSender<E>) + Send + 'static,
+        on_exit: impl FnOnce() + Send + 'static,
+    ) -> anyhow::Result<Self> {
+        let (command_tx, command_rx) = sync_channel(command_capacity);
+        let (event_tx, event_rx) = sync_channel(event_capacity);
+        let thread = std::thread::Builder::new()
+            .name(name.to_owned())
+            .spawn(move || {
+                let result = catch_unwind(AssertUnwindSafe(move || body(command_rx, event_tx)))
+                    .map_err(|payload| panic_message(payload.as_ref()));
+                on_exit();
+                result
+            })
+            .with_context(|| format!("could not start the {name} thread"))?;
+        Ok(Worker {
+            name: name.to_owned(),
+            commands: Some(command_tx),
+            outbox: VecDeque::new(),
+            events: event_rx,
+            thread: Some(thread),
+            failure: None,
+        })
+    }
+
+    /// Queues a command and sends what the channel takes now; the rest goes on the next flush.
+    pub fn send(&mut self, command: C) {
+        self.outbox.push_back(command);
+        self.flush();
+    }
+
+    /// Sends queued commands until the channel is full. Never blocks.
+    pub fn flush(&mut self) {
+        let Some(tx) = &self.commands else { return };
+        while let Some(command) = self.outbox.pop_front() {
+            match tx.try_send(command) {
+                Ok(()) => {}
+                Err(TrySendError::Full(command)) => {
+                    self.outbox.push_front(command);
+                    return;
+                }
+                Err(TrySendError::Disconnected(_)) => {
+                    self.outbox.clear();
+                    return;
+                }
+            }
+        }
+    }
+
+    /// The next event, if one is waiting. Never blocks.
+    pub fn try_recv(&mut self) -> Option<E> {
+        self.events.try_recv().ok()
+    }
+
+    /// Waits up to `timeout` for the next event (for tests; the UI uses [`Self::try_recv`]).
+    #[cfg(test)]
+    pub fn recv_timeout(&mut self, timeout: std::time::Duration) -> Option<E> {
+        self.events.recv_timeout(timeout).ok()
+    }
+
+    /// If the thread has ended on its own (a panic, or it returned), why; `None` while it runs.
+    pub fn failure(&mut self) -> Option<&str> {
+        if self.failure.is_none() && self.thread.as_ref().is_some_and(|t| t.is_finished()) {
+            let message = match self.thread.take().map(JoinHandle::join) {
+                Some(Ok(Err(panic))) => format!("the {} worker failed: {panic}", self.name),
+                Some(Err(_)) => format!("the {} worker failed", self.name),
+                Some(Ok(Ok(()))) | None => format!("the {} worker stopped", self.name),
+            };
+            self.failure = Some(message);
+        }
+        self.failure.as_deref()
+    }
+}
+
+impl<C, E> Drop for Worker<C, E> {
+    fn drop(&mut self) {
+        // Disconnecting the command channel tells the thread to stop.
+        self.commands = None;
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn echoes_then_stops_on_drop() {
+        let mut w: Worker<u32, u32> = Worker::spawn(
+            "echo",
+            2,
+            2,
+            |rx, tx| {
+                while let Ok(v) = rx.recv() {
+                    let _ = tx.send(v * 2);
+                }
+            },
+            || {},
+        )
+        .unwrap();
+        w.send(21);
+        assert_eq!(w.recv_timeout(Duration::from_secs(10)), Some(42));
+        assert!(w.failure().is_none());
+        drop(w); // joins: the test would hang here if the thread did not stop
+    }
+
+    #[test]
+    fn a_panic_is_reported_not_propagated() {
+        let mut w: Worker<(), ()> =
+            Worker::spawn("doomed", 1, 1, |_rx, _tx| panic!("boom"), || {}).unwrap();
+        let mut message = None;
+        for _ in 0..1000 {
+            if let Some(m) = w.failure() {
+                message = Some(m.to_owned());
+                break;
+            }
+            // Wait for the thread to end (it panics at once).
+            let _ = w.recv_timeout(Duration::from_millis(10));
+        }
+        let message = message.expect("the worker's panic was not reported");
+        assert!(message.contains("boom"), "{message}");
+    }
+}

@@ -1,0 +1,296 @@
+//! The explorer, driven by its accessible labels with egui_kittest (rendered with wgpu; on a
+//! machine without a GPU that is Mesa's software Vulkan driver).
+//!
+//! Waiting on the workers: every wait is a bounded loop of frames, each followed by a short
+//! blocking wait for a worker message; nothing depends on how fast the machine is except how
+//! many of those iterations are used.
+
+use std::time::Duration;
+
+use bluenoise::app::{Explorer, OffsetMode, RunState, ScheduleChoice, Settings, Tab};
+use eframe::egui;
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+
+/// Most frames any wait may take.
+const MAX_FRAMES: usize = 4000;
+
+/// Small, quick settings: a 32×32 mask and a 64×64 preview.
+fn small_settings() -> Settings {
+    let mut s = Settings::default();
+    s.run.width = 32;
+    s.run.height = 32;
+    s.preview.resolution = 64;
+    s.preview.max_spp = 8;
+    s
+}
+
+fn app_harness(settings: Settings) -> Harness<'static, Explorer> {
+    Harness::builder()
+        .with_size([1280.0, 860.0])
+        .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings))
+}
+
+/// Steps the harness until `done` holds, or fails after [`MAX_FRAMES`] frames.
+fn drive<S>(
+    h: &mut Harness<'_, S>,
+    what: &str,
+    app: impl Fn(&S) -> Option<&Explorer>,
+    done: impl Fn(&Explorer) -> bool,
+) {
+    for _ in 0..MAX_FRAMES {
+        h.step();
+        if let Some(a) = app(h.state()) {
+            if done(a) {
+                return;
+            }
+            a.wait_for_workers(Duration::from_millis(50));
+        }
+    }
+    let errors = app(h.state()).map(|a| a.errors().to_vec());
+    panic!("gave up waiting for {what} after {MAX_FRAMES} frames; errors shown: {errors:?}");
+}
+
+fn this(a: &Explorer) -> Option<&Explorer> {
+    Some(a)
+}
+
+#[test]
+fn changing_sigma_i_reaches_the_running_annealer() {
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    let before = h
+        .state()
+        .status()
+        .map(|s| (s.swaps_tried, s.params.sigma_image))
+        .unwrap();
+    assert_eq!(before.1, 2.1);
+
+    h.get_by_role_and_label(Role::Slider, "σ_i")
+        .set_value_accesskit(3.5);
+    drive(&mut h, "the annealer to use σ_i = 3.5", this, |a| {
+        a.status().is_some_and(|s| s.params.sigma_image == 3.5)
+    });
+    let s = h.state().status().unwrap();
+    // It continued from its mask (same run, more swaps), it did not restart.
+    assert!(
+        s.swaps_tried >= before.0,
+        "{} < {}",
+        s.swaps_tried,
+        before.0
+    );
+    assert_eq!(h.state().settings.run.sigma_image, 3.5);
+    h.step();
+    h.get_by_label_contains("annealing with σ_i = 3.5");
+}
+
+#[test]
+fn the_preview_toggle_switches_between_blue_and_white() {
+    let mut h = app_harness(small_settings());
+    drive(
+        &mut h,
+        "a blue preview image",
+        this,
+        |a| matches!(a.preview_shown(), (OffsetMode::Blue, Some(spp)) if spp > 0),
+    );
+    h.get_by_label_contains("Blue offsets ·");
+
+    h.get_by_label("White").click();
+    drive(
+        &mut h,
+        "the white preview",
+        this,
+        |a| matches!(a.preview_shown(), (OffsetMode::White, Some(spp)) if spp > 0),
+    );
+    h.step();
+    h.get_by_label_contains("White offsets ·");
+    assert!(
+        h.query_by_label_contains("Blue offsets ·").is_none(),
+        "blue is still shown"
+    );
+
+    // Back to blue: its accumulation was kept, so an image is there at once.
+    h.get_by_label("Blue").click();
+    h.step();
+    assert!(matches!(h.state().preview_shown(), (OffsetMode::Blue, Some(spp)) if spp > 0));
+}
+
+#[test]
+fn export_writes_valid_files_to_the_typed_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut settings = small_settings();
+    settings.run.swap_limit = Some(32 * 32 * 4);
+    let mut h = app_harness(settings);
+    drive(&mut h, "the swap budget to be spent", this, |a| {
+        a.status()
+            .is_some_and(|s| s.state == RunState::LimitReached)
+    });
+    let base = dir.path().join("exported");
+    let field = h.get_by_role_and_label(Role::TextInput, "Export path");
+    field.click();
+    field.type_text(&base.display().to_string());
+    h.step();
+    h.get_by_label("Export to path").click();
+    h.step();
+    h.step();
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+
+    let npy = dir.path().join("exported.npy");
+    let mask = bluenoise::app::read_mask_file(&npy).expect("the exported .npy reads back");
+    let shown = h.state().status().unwrap().mask.clone();
+    assert_eq!(
+        mask.values(),
+        shown.values(),
+        "the file holds the annealed mask"
+    );
+    let png = dir.path().join("exported.png");
+    assert!(png.exists(), "no 16-bit PNG written");
+    let sidecars: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
+        .collect();
+    assert!(!sidecars.is_empty(), "no sidecar written");
+    for s in sidecars {
+        let text = std::fs::read_to_string(s.path()).unwrap();
+        let _: serde_json::Value = serde_json::from_str(&text).expect("the sidecar is JSON");
+    }
+    h.get_by_label_contains("wrote ");
+}
+
+#[test]
+fn a_failing_worker_shows_an_error_and_the_app_keeps_running() {
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    h.state_mut()
+        .inject_annealer_panic("injected failure for the test");
+    drive(&mut h, "the failure to be reported", this, |a| {
+        a.errors()
+            .iter()
+            .any(|e| e.contains("injected failure for the test"))
+    });
+    h.step();
+    h.get_by_label_contains("the annealer worker failed");
+    // The rest of the app still works: switch tabs and keep rendering frames.
+    h.get_by_label("Spectrum").click();
+    h.run_steps(3);
+    assert_eq!(h.state().settings.view.tab, Tab::Spectrum);
+}
+
+#[test]
+fn settings_persist_through_eframe_storage() {
+    let mut settings = small_settings();
+    settings.run.sigma_sample = 0.5;
+    settings.preview.mode = OffsetMode::White;
+    let mut h = app_harness(settings.clone());
+    h.step();
+    let mut storage = MemoryStorage::default();
+    eframe::App::save(h.state_mut(), &mut storage);
+    let back: Settings = eframe::get_value(&storage, eframe::APP_KEY).expect("settings were saved");
+    assert_eq!(back.run.sigma_sample, 0.5);
+    assert_eq!(back.preview.mode, OffsetMode::White);
+}
+
+#[derive(Default)]
+struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_owned(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
+}
+
+/// One tab of an app built inside the harness, so that its textures live in the harness's
+/// context. Only the tab is drawn: no status bars, whose figures depend on timing.
+struct TabOnly {
+    settings: Settings,
+    tab: Tab,
+    app: Option<Explorer>,
+}
+
+fn tab_harness(settings: Settings, tab: Tab, size: [f32; 2]) -> Harness<'static, TabOnly> {
+    Harness::builder()
+        .with_size(size)
+        .with_render_cursor(false)
+        .build_ui_state(
+            |ui, s: &mut TabOnly| {
+                let settings = s.settings.clone();
+                let app = s
+                    .app
+                    .get_or_insert_with(|| Explorer::with_settings(ui.ctx(), settings));
+                app.poll_workers();
+                egui::CentralPanel::default().show(ui, |ui| app.show_tab(ui, s.tab));
+            },
+            TabOnly {
+                settings,
+                tab,
+                app: None,
+            },
+        )
+}
+
+fn paused_settings() -> Settings {
+    let mut s = small_settings();
+    s.run.swap_limit = Some(32 * 32 * 16);
+    s.run.schedule = ScheduleChoice::Greedy;
+    s.view.zoom = 4.0;
+    s
+}
+
+/// Snapshot of one tab once the run has spent its swap budget and the views have settled.
+fn snapshot_settled_tab(tab: Tab, name: &str, size: [f32; 2]) {
+    let mut h = tab_harness(paused_settings(), tab, size);
+    drive(
+        &mut h,
+        "a settled, paused run",
+        |s: &TabOnly| s.app.as_ref(),
+        |a| {
+            a.status()
+                .is_some_and(|s| s.state == RunState::LimitReached)
+                && a.analysis_is_current()
+        },
+    );
+    h.run_steps(2);
+    h.snapshot(name);
+}
+
+#[test]
+fn snapshot_of_the_mask_tab_after_a_fixed_swap_budget() {
+    snapshot_settled_tab(Tab::Mask, "mask_tab", [520.0, 620.0]);
+}
+
+#[test]
+fn snapshot_of_the_spectrum_tab_after_a_fixed_swap_budget() {
+    snapshot_settled_tab(Tab::Spectrum, "spectrum_tab", [520.0, 720.0]);
+}
+
+#[test]
+fn snapshot_of_the_controls() {
+    let mut h = Harness::builder()
+        .with_size([300.0, 760.0])
+        .with_render_cursor(false)
+        .build_ui_state(
+            |ui, s: &mut TabOnly| {
+                let settings = s.settings.clone();
+                let app = s
+                    .app
+                    .get_or_insert_with(|| Explorer::with_settings(ui.ctx(), settings));
+                egui::CentralPanel::default().show(ui, |ui| app.show_controls(ui));
+            },
+            TabOnly {
+                settings: paused_settings(),
+                tab: Tab::Overview,
+                app: None,
+            },
+        );
+    h.run_steps(3);
+    h.snapshot("controls");
+}
