@@ -52,10 +52,11 @@ pub(crate) fn encode_exr(mask: &Mask) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
-/// Sort key of a channel name on import.
+/// Sort key of a channel name on import (a layer prefix such as `mask.` is ignored for the
+/// Y, R, G, B, A order).
 fn rank(name: &str) -> (usize, String) {
     let known = ["Y", "R", "G", "B", "A"];
-    let upper = name.to_ascii_uppercase();
+    let upper = name.rsplit('.').next().unwrap_or(name).to_ascii_uppercase();
     let position = known
         .iter()
         .position(|k| *k == upper)
@@ -144,5 +145,8 @@ mod tests {
         let mut names = vec!["Z", "A", "G", "B", "R", "Y", "X"];
         names.sort_by_key(|n| rank(n));
         assert_eq!(names, ["Y", "R", "G", "B", "A", "X", "Z"]);
+        let mut names = vec!["m.B", "m.r", "m.G"];
+        names.sort_by_key(|n| rank(n));
+        assert_eq!(names, ["m.r", "m.G", "m.B"]);
     }
 }

@@ -141,6 +141,47 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
 
+    /// The normalised, centred spectrum straight from the definitions in [`PowerSpectrum`].
+    fn naive_spectrum(v: &[f32], w: usize, h: usize) -> Vec<f64> {
+        let n = (w * h) as f64;
+        let mean = v.iter().map(|&x| x as f64).sum::<f64>() / n;
+        let var = v.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / n;
+        let mut out = vec![0.0; w * h];
+        for oy in 0..h {
+            for ox in 0..w {
+                let fx = ox as f64 - (w / 2) as f64;
+                let fy = oy as f64 - (h / 2) as f64;
+                let (mut re, mut im) = (0.0, 0.0);
+                for y in 0..h {
+                    for x in 0..w {
+                        let phase = -2.0
+                            * std::f64::consts::PI
+                            * (fx * x as f64 / w as f64 + fy * y as f64 / h as f64);
+                        let a = v[y * w + x] as f64 - mean;
+                        re += a * phase.cos();
+                        im += a * phase.sin();
+                    }
+                }
+                out[oy * w + ox] = (re * re + im * im) / (n * var);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn spectrum_matches_the_naive_definition_on_8x8_and_odd_sizes() {
+        // Powers are O(1) (unit mean); FFT and naive sums agree to ~1e-14, so 1e-9 catches any
+        // wrong bin, shift or normalisation.
+        for &(w, h) in &[(8, 8), (5, 3), (4, 7)] {
+            let mut rng = Rng::new(99 + w as u64);
+            let v: Vec<f32> = (0..w * h).map(|_| rng.next_f32()).collect();
+            let fast = power_spectrum(&v, w, h);
+            for (i, (a, b)) in fast.power.iter().zip(naive_spectrum(&v, w, h)).enumerate() {
+                assert!((a - b).abs() < 1e-9, "{w}x{h} bin {i}: {a} vs {b}");
+            }
+        }
+    }
+
     #[test]
     fn mean_over_all_bins_is_one_by_parseval() {
         // Σ_k |F(k)|² = N Σ_x u(x)² = N² for unit-variance u, so the mean is 1 up to
