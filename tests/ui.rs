@@ -23,6 +23,7 @@ fn small_settings() -> Settings {
     s.run.height = 32;
     s.preview.resolution = 64;
     s.preview.max_spp = 8;
+    s.preview.reference = false;
     s
 }
 
@@ -120,11 +121,10 @@ fn the_preview_toggle_switches_between_blue_and_white() {
 fn export_writes_valid_files_to_the_typed_path() {
     let dir = tempfile::tempdir().unwrap();
     let mut settings = small_settings();
-    settings.run.swap_limit = Some(32 * 32 * 4);
+    settings.run.swaps_per_pixel = 8.0;
     let mut h = app_harness(settings);
-    drive(&mut h, "the swap budget to be spent", this, |a| {
-        a.status()
-            .is_some_and(|s| s.state == RunState::LimitReached)
+    drive(&mut h, "the schedule to end", this, |a| {
+        a.status().is_some_and(|s| s.state == RunState::Converged)
     });
     let base = dir.path().join("exported");
     let field = h.get_by_role_and_label(Role::TextInput, "Export path");
@@ -137,25 +137,28 @@ fn export_writes_valid_files_to_the_typed_path() {
     assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
 
     let npy = dir.path().join("exported.npy");
-    let mask = bluenoise::app::read_mask_file(&npy).expect("the exported .npy reads back");
+    let mask = bluenoise::io::read_mask(&npy).expect("the exported .npy reads back");
     let shown = h.state().status().unwrap().mask.clone();
     assert_eq!(
         mask.values(),
         shown.values(),
-        "the file holds the annealed mask"
+        "the .npy holds the annealed mask exactly"
     );
-    let png = dir.path().join("exported.png");
-    assert!(png.exists(), "no 16-bit PNG written");
-    let sidecars: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
-        .collect();
-    assert!(!sidecars.is_empty(), "no sidecar written");
-    for s in sidecars {
-        let text = std::fs::read_to_string(s.path()).unwrap();
-        let _: serde_json::Value = serde_json::from_str(&text).expect("the sidecar is JSON");
+    let png = bluenoise::io::read_mask(&dir.path().join("exported_16bit.png"))
+        .expect("the 16-bit PNG reads back");
+    assert_eq!((png.width(), png.height(), png.dim()), (32, 32, 2));
+    for (a, b) in png.values().iter().zip(shown.values()) {
+        assert!(
+            (a - b).abs() <= 0.5 / 65536.0 + 1e-7,
+            "PNG value {a} vs {b}: more than half an LSB"
+        );
     }
+    let sidecar = bluenoise::io::read_sidecar(&npy)
+        .unwrap()
+        .expect("a sidecar beside the .npy");
+    assert_eq!(sidecar.seed, Some(1));
+    assert_eq!(sidecar.swaps, Some(8 * 32 * 32));
+    assert!(sidecar.energy.is_some_and(f64::is_finite));
     h.get_by_label_contains("wrote ");
 }
 
@@ -239,7 +242,7 @@ fn tab_harness(settings: Settings, tab: Tab, size: [f32; 2]) -> Harness<'static,
 
 fn paused_settings() -> Settings {
     let mut s = small_settings();
-    s.run.swap_limit = Some(32 * 32 * 16);
+    s.run.swaps_per_pixel = 16.0;
     s.run.schedule = ScheduleChoice::Greedy;
     s.view.zoom = 4.0;
     s
@@ -252,11 +255,7 @@ fn snapshot_settled_tab(tab: Tab, name: &str, size: [f32; 2]) {
         &mut h,
         "a settled, paused run",
         |s: &TabOnly| s.app.as_ref(),
-        |a| {
-            a.status()
-                .is_some_and(|s| s.state == RunState::LimitReached)
-                && a.analysis_is_current()
-        },
+        |a| a.status().is_some_and(|s| s.state == RunState::Converged) && a.analysis_is_current(),
     );
     h.run_steps(2);
     h.snapshot(name);
@@ -293,4 +292,64 @@ fn snapshot_of_the_controls() {
         );
     h.run_steps(3);
     h.snapshot("controls");
+}
+
+/// Regenerates the README images in `screenshots/`: the real app after a full default anneal
+/// (128×128, d from the soft-shadow scene) with the preview at 64 spp and its error plot.
+/// Run: `cargo test --release --test ui -- --ignored screenshots` (the reference image is
+/// cached in `target/screenshot-references`).
+#[test]
+#[ignore]
+fn screenshots() {
+    let mut settings = Settings::default();
+    settings.preview.max_spp = 64;
+    settings.preview.reference_dir = Some("target/screenshot-references".into());
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .with_render_cursor(false)
+        .with_max_steps(1000)
+        .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings));
+    drive(
+        &mut h,
+        "a converged mask and a finished preview",
+        this,
+        |a| {
+            let done = |m: OffsetMode| a.preview_spp(m) == Some(64);
+            a.status().is_some_and(|s| s.state == RunState::Converged)
+                && a.analysis_is_current()
+                && done(OffsetMode::Blue)
+                && done(OffsetMode::White)
+                && !a.preview_errors[OffsetMode::Blue.index()].is_empty()
+        },
+    );
+    std::fs::create_dir_all("screenshots").unwrap();
+    for (tab, split, name) in [
+        (Tab::Overview, false, "overview"),
+        (Tab::Spectrum, false, "spectrum"),
+        (Tab::Preview, true, "preview"),
+        (Tab::Mask, false, "mask"),
+    ] {
+        h.state_mut().settings.view.tab = tab;
+        h.state_mut().settings.preview.split = split;
+        h.run_steps(4);
+        let image = h.render().expect("rendering the window");
+        image.save(format!("screenshots/{name}.png")).unwrap();
+    }
+}
+
+#[test]
+fn without_a_display_the_explorer_exits_with_a_clear_message() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "it should fail without a display");
+    assert!(
+        stderr.contains("could not open the explorer window"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
 }

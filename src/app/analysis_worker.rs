@@ -7,10 +7,10 @@ use std::sync::Arc;
 use egui::ColorImage;
 
 use super::images;
-use super::interim::SpectrumAnalyzer;
 use super::settings::MaskSource;
 use super::worker::Worker;
 use crate::mask::Mask;
+use crate::spectrum::{ChannelSpectrum, SpectrumAnalyzer, CONSTANT_LABEL};
 
 /// Threshold levels of the layer strip.
 pub const STRIP_LEVELS: [f32; 5] = [0.1, 0.25, 0.5, 0.75, 0.9];
@@ -39,6 +39,8 @@ pub struct DimAnalysis {
     pub anisotropy: Vec<[f64; 2]>,
     /// Mean power at low frequencies (white noise = 1).
     pub low_frequency_power: f64,
+    /// Set when the dimension is constant (no spectrum).
+    pub label: Option<&'static str>,
 }
 
 /// Results for one mask.
@@ -72,7 +74,9 @@ pub fn spawn(wake: impl Fn() + Send + Sync + 'static) -> anyhow::Result<Analysis
         2,
         2,
         move |rx, tx| {
-            let mut analyzer = SpectrumAnalyzer::new();
+            // The strip levels are constants in (0, 1), which `with_thresholds` accepts.
+            let mut analyzer = SpectrumAnalyzer::with_thresholds(&STRIP_LEVELS)
+                .unwrap_or_else(|_| SpectrumAnalyzer::new());
             while let Ok(request) = rx.recv() {
                 let analysis = analyze(&mut analyzer, request);
                 if tx.send(analysis).is_err() {
@@ -85,48 +89,56 @@ pub fn spawn(wake: impl Fn() + Send + Sync + 'static) -> anyhow::Result<Analysis
     )
 }
 
-/// Analyses one mask (public so tests and the CLI-less screenshot path can call it directly).
+fn dim_analysis(c: &ChannelSpectrum) -> DimAnalysis {
+    let (s, r) = (&c.spectrum, &c.radial);
+    DimAnalysis {
+        spectrum: images::spectrum_image(&s.power, s.width, s.height),
+        radial: r
+            .frequency
+            .iter()
+            .zip(&r.power)
+            .skip(1)
+            .map(|(&f, &p)| [f, p])
+            .collect(),
+        anisotropy: r
+            .frequency
+            .iter()
+            .zip(r.anisotropy_db())
+            .skip(1)
+            .map(|(&f, a)| [f, a])
+            .collect(),
+        low_frequency_power: c.low_frequency_power,
+        label: s.constant.then_some(CONSTANT_LABEL),
+    }
+}
+
+/// Analyses one mask: every dimension's spectrum and the layers of `request.layer_dim`.
 pub fn analyze(analyzer: &mut SpectrumAnalyzer, request: AnalysisRequest) -> Analysis {
     let start = std::time::Instant::now();
     let mask = &request.mask;
-    let (w, h, d) = (mask.width(), mask.height(), mask.dim());
-    let freq = 1.0 / w.min(h) as f64;
-    let dims = (0..d)
-        .map(|k| {
-            let s = analyzer.power(&mask.channel(k), w, h);
-            DimAnalysis {
-                spectrum: images::spectrum_image(&s.power, s.width, s.height),
-                radial: s
-                    .radial
-                    .iter()
-                    .enumerate()
-                    .skip(1)
-                    .map(|(r, &p)| [r as f64 * freq, p])
-                    .collect(),
-                anisotropy: s
-                    .anisotropy
-                    .iter()
-                    .enumerate()
-                    .skip(1)
-                    .map(|(r, &a)| [r as f64 * freq, a])
-                    .collect(),
-                low_frequency_power: s.low_frequency_power,
-            }
-        })
-        .collect();
-    let k = request.layer_dim.min(d - 1);
-    let channel = mask.channel(k);
-    let layers = STRIP_LEVELS
+    let spectra = analyzer.analyze(mask);
+    let dims: Vec<DimAnalysis> = spectra
+        .dims
         .iter()
-        .map(|&t| {
-            let layer: Vec<f32> = channel
-                .iter()
-                .map(|&v| if v < t { 1.0 } else { 0.0 })
-                .collect();
-            let lf = analyzer.power(&layer, w, h).low_frequency_power;
-            (t, images::layer_image(mask, k, t), lf)
-        })
+        .map(|d| dim_analysis(&d.values))
         .collect();
+    let k = request.layer_dim.min(mask.dim() - 1);
+    let layers = spectra
+        .dims
+        .get(k)
+        .map(|d| {
+            d.layers
+                .iter()
+                .map(|l| {
+                    (
+                        l.threshold,
+                        images::layer_image(mask, k, l.threshold),
+                        l.channel.low_frequency_power,
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
     Analysis {
         source: request.source,
         generation: request.generation,

@@ -5,10 +5,13 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use super::interim::{AnnealConfig, Annealer, Budget, Proposal, Schedule};
 use super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
 use super::worker::Worker;
-use crate::mask::{EnergyParams, Mask};
+use crate::mask::{
+    energy_fast, void_and_cluster, AnnealConfig, Annealer, Budget, EnergyParams, Init, Mask,
+    Proposal, Schedule,
+};
+use crate::rng::derive_seed;
 
 /// Most snapshots per second sent to the UI.
 pub const SNAPSHOT_RATE_HZ: f64 = 20.0;
@@ -36,8 +39,10 @@ pub struct RunConfig {
     pub local_radius: usize,
     /// Cooling schedule.
     pub schedule: ScheduleChoice,
-    /// Pause after this many swap attempts.
-    pub swap_limit: Option<u64>,
+    /// Schedule length in swap attempts per pixel.
+    pub swaps_per_pixel: f64,
+    /// The starting mask.
+    pub init: Init,
     /// Void-and-cluster filter σ.
     pub vac_sigma: f64,
 }
@@ -72,9 +77,7 @@ pub enum RunState {
     Running,
     /// Paused by the user.
     Paused,
-    /// Reached its swap limit.
-    LimitReached,
-    /// The convergence rule stopped it.
+    /// The convergence rule (the schedule's end) stopped it.
     Converged,
     /// A one-shot method (void-and-cluster, white) finished.
     Done,
@@ -86,7 +89,6 @@ impl RunState {
         match self {
             RunState::Running => "running",
             RunState::Paused => "paused",
-            RunState::LimitReached => "swap limit reached",
             RunState::Converged => "converged",
             RunState::Done => "done",
         }
@@ -170,6 +172,9 @@ struct Run {
     drift: f64,
     temperature: f64,
     chunk: u64,
+    /// Stop when the schedule ends (false after a Resume past the end: then greedy swaps go on
+    /// until paused).
+    stop_at_end: bool,
     // Counters at the last snapshot, for rates.
     sent_tried: u64,
     sent_accepted: u64,
@@ -185,6 +190,16 @@ struct Annealing {
 }
 
 fn anneal_config(c: &RunConfig) -> AnnealConfig {
+    let swaps_per_pixel = c.swaps_per_pixel;
+    // The library's default cooling, with the chosen length.
+    let (start_acceptance, end_ratio) = match Schedule::default() {
+        Schedule::Geometric {
+            start_acceptance,
+            end_ratio,
+            ..
+        } => (start_acceptance, end_ratio),
+        Schedule::Greedy { .. } => (0.2, 1e-3),
+    };
     AnnealConfig {
         params: c.params,
         proposal: match c.proposal {
@@ -194,10 +209,15 @@ fn anneal_config(c: &RunConfig) -> AnnealConfig {
             },
         },
         schedule: match c.schedule {
-            ScheduleChoice::Geometric => Schedule::Geometric,
-            ScheduleChoice::Greedy => Schedule::Greedy,
+            ScheduleChoice::Geometric => Schedule::Geometric {
+                swaps_per_pixel,
+                start_acceptance,
+                end_ratio,
+            },
+            ScheduleChoice::Greedy => Schedule::Greedy { swaps_per_pixel },
         },
         seed: c.seed,
+        ..AnnealConfig::default()
     }
 }
 
@@ -288,15 +308,25 @@ impl Annealing {
             AnnealCommand::SetParams(params) => {
                 let Some(run) = &mut self.run else { return };
                 let result = match &mut run.annealer {
-                    Some(a) => a.set_params(params).map(|()| a.energy()),
-                    None => params.validate().map(|()| run.energy),
+                    Some(a) => a.set_params(params).map(|()| {
+                        if a.converged() {
+                            // Anneal again under the new energy: extend the schedule from here.
+                            let n = a.mask().pixel_count() as f64;
+                            a.set_schedule_attempts(
+                                a.attempts() + (run.config.swaps_per_pixel * n) as u64,
+                            );
+                        }
+                        a.energy()
+                    }),
+                    None => energy_fast(&run.mask, &params).map(|e| e.value),
                 };
                 match result {
                     Ok(energy) => {
                         run.params = params;
                         run.energy = energy;
-                        if run.state == RunState::Converged || run.state == RunState::LimitReached {
+                        if run.annealer.is_some() && run.state == RunState::Converged {
                             run.state = RunState::Running;
+                            run.stop_at_end = true;
                         }
                         self.unsent = true;
                     }
@@ -314,6 +344,9 @@ impl Annealing {
             }
             AnnealCommand::Resume => {
                 if let Some(run) = self.run.as_mut().filter(|r| r.annealer.is_some()) {
+                    if run.state == RunState::Converged {
+                        run.stop_at_end = false;
+                    }
                     run.state = RunState::Running;
                     self.unsent = true;
                 }
@@ -328,32 +361,32 @@ impl Annealing {
             return;
         };
         let mut chunk = run.chunk;
-        if let Some(limit) = run.config.swap_limit {
-            chunk = chunk.min(limit.saturating_sub(run.swaps_tried));
+        if run.stop_at_end && !annealer.converged() {
+            // End exactly at the schedule's end, so that the result does not depend on how
+            // the work was cut into chunks.
+            chunk = chunk.min(annealer.schedule_attempts() - annealer.attempts());
         }
-        if chunk > 0 {
-            let stats = annealer.step(Budget::Swaps(chunk));
-            run.swaps_tried += stats.swaps_tried;
-            run.swaps_accepted += stats.swaps_accepted;
-            run.energy = stats.energy;
-            run.anneal_seconds += stats.elapsed_seconds;
-            run.drift = stats.drift;
-            run.temperature = stats.temperature;
-            if stats.elapsed_seconds > 0.0 {
-                let rate = stats.swaps_tried as f64 / stats.elapsed_seconds;
-                run.chunk = ((rate * CHUNK_SECONDS) as u64).clamp(16, 1 << 22);
-            }
-            if stats.converged {
-                run.state = RunState::Converged;
-            }
-            self.unsent = true;
+        let stats = annealer.step(Budget::Swaps(chunk));
+        run.swaps_tried += stats.swaps_tried;
+        run.swaps_accepted += stats.swaps_accepted;
+        run.energy = stats.energy;
+        run.anneal_seconds += stats.elapsed_seconds;
+        run.drift = stats.drift;
+        run.temperature = stats.temperature;
+        if stats.elapsed_seconds > 0.0 {
+            let rate = stats.swaps_tried as f64 / stats.elapsed_seconds;
+            run.chunk = ((rate * CHUNK_SECONDS) as u64).clamp(16, 1 << 22);
         }
-        if run
-            .config
-            .swap_limit
-            .is_some_and(|limit| run.swaps_tried >= limit)
-        {
-            run.state = RunState::LimitReached;
+        self.unsent = true;
+        if stats.degenerate {
+            run.state = RunState::Done;
+            let generation = run.generation;
+            self.error(
+                generation,
+                "these parameters make the energy degenerate: no swap changes it (try a larger σ_s or σ_i)".into(),
+            );
+        } else if stats.converged && run.stop_at_end {
+            run.state = RunState::Converged;
         }
     }
 
@@ -407,15 +440,36 @@ impl Annealing {
     }
 }
 
+/// Void-and-cluster: d = 1 directly, d > 1 as independent channels (seeds derived per channel).
+fn void_and_cluster_channels(c: &RunConfig) -> crate::Result<Mask> {
+    let channels = (0..c.dim)
+        .map(|k| {
+            void_and_cluster(
+                c.width,
+                c.height,
+                c.vac_sigma,
+                derive_seed(c.seed, k as u64),
+            )
+        })
+        .collect::<crate::Result<Vec<Mask>>>()?;
+    let n = c.width * c.height;
+    let mut values = vec![0.0f32; n * c.dim];
+    for (k, ch) in channels.iter().enumerate() {
+        for (i, v) in ch.values().iter().enumerate() {
+            values[i * c.dim + k] = *v;
+        }
+    }
+    Mask::new(c.width, c.height, c.dim, values)
+}
+
 /// Builds the start mask (or the finished mask of a one-shot method).
 fn start_run(generation: u64, config: RunConfig, paused: bool) -> Result<Run, String> {
-    config.params.validate().map_err(|e| e.to_string())?;
     let (w, h, d) = (config.width, config.height, config.dim);
+    let text = |e: crate::Error| e.to_string();
     let (mask, annealer, state) = match config.method {
         MethodChoice::Anneal => {
-            let start = Mask::stratified(w, h, d, config.seed).map_err(|e| e.to_string())?;
-            let annealer =
-                Annealer::new(start.clone(), anneal_config(&config)).map_err(|e| e.to_string())?;
+            let start = Mask::from_init(config.init, w, h, d, config.seed).map_err(text)?;
+            let annealer = Annealer::new(start.clone(), anneal_config(&config)).map_err(text)?;
             let state = if paused {
                 RunState::Paused
             } else {
@@ -423,16 +477,21 @@ fn start_run(generation: u64, config: RunConfig, paused: bool) -> Result<Run, St
             };
             (start, Some(annealer), state)
         }
-        MethodChoice::White => {
-            let mask = Mask::white(w, h, d, config.seed).map_err(|e| e.to_string())?;
-            (mask, None, RunState::Done)
-        }
-        MethodChoice::VoidAndCluster => {
-            let mask = Mask::stratified(w, h, d, config.seed).map_err(|e| e.to_string())?;
-            (mask, None, RunState::Done)
-        }
+        MethodChoice::White => (
+            Mask::white(w, h, d, config.seed).map_err(text)?,
+            None,
+            RunState::Done,
+        ),
+        MethodChoice::VoidAndCluster => (
+            void_and_cluster_channels(&config).map_err(text)?,
+            None,
+            RunState::Done,
+        ),
     };
-    let energy = annealer.as_ref().map_or(0.0, |a| a.energy());
+    let energy = match &annealer {
+        Some(a) => a.energy(),
+        None => energy_fast(&mask, &config.params).map_err(text)?.value,
+    };
     Ok(Run {
         generation,
         params: config.params,
@@ -448,6 +507,7 @@ fn start_run(generation: u64, config: RunConfig, paused: bool) -> Result<Run, St
         drift: 0.0,
         temperature: 0.0,
         chunk: 256,
+        stop_at_end: true,
         sent_tried: 0,
         sent_accepted: 0,
         sent_seconds: 0.0,
@@ -469,7 +529,8 @@ mod tests {
             proposal: ProposalChoice::Local,
             local_radius: 3,
             schedule: ScheduleChoice::Greedy,
-            swap_limit: Some(2000),
+            swaps_per_pixel: 8.0,
+            init: Init::Stratified,
             vac_sigma: 1.5,
         }
     }
@@ -493,15 +554,23 @@ mod tests {
     }
 
     #[test]
-    fn runs_to_the_swap_limit_and_takes_new_params() {
+    fn runs_to_convergence_and_takes_new_params() {
         let mut w = spawn(|| {}).unwrap();
         w.send(AnnealCommand::Start {
             generation: 1,
             config: config(),
             paused: false,
         });
-        let s = wait_for(&mut w, 1, |s| s.state == RunState::LimitReached);
-        assert_eq!(s.swaps_tried, 2000);
+        let s = wait_for(&mut w, 1, |s| s.state == RunState::Converged);
+        assert_eq!(
+            s.swaps_tried,
+            8 * 16 * 16,
+            "the schedule's length, whatever the chunks"
+        );
+        assert!(
+            s.energy < s.start_energy,
+            "annealing did not lower the energy"
+        );
         let params = EnergyParams {
             sigma_image: 3.0,
             ..EnergyParams::default()
@@ -509,6 +578,11 @@ mod tests {
         w.send(AnnealCommand::SetParams(params));
         let s = wait_for(&mut w, 1, |s| s.params == params);
         assert_eq!(s.params.sigma_image, 3.0);
+        // It goes on from the converged mask under the new energy.
+        let s2 = wait_for(&mut w, 1, |s| {
+            s.state == RunState::Converged && s.swaps_tried > 8 * 16 * 16
+        });
+        assert!(s2.swaps_tried > s.swaps_tried);
     }
 
     #[test]
@@ -519,13 +593,13 @@ mod tests {
             config: config(),
             paused: false,
         });
-        let first = wait_for(&mut w, 1, |s| s.state == RunState::LimitReached);
+        let first = wait_for(&mut w, 1, |s| s.state == RunState::Converged);
         w.send(AnnealCommand::Start {
             generation: 2,
             config: config(),
             paused: false,
         });
-        let second = wait_for(&mut w, 2, |s| s.state == RunState::LimitReached);
+        let second = wait_for(&mut w, 2, |s| s.state == RunState::Converged);
         assert_eq!(first.mask.values(), second.mask.values());
     }
 

@@ -281,7 +281,8 @@ impl Explorer {
             proposal: r.proposal,
             local_radius: r.local_radius,
             schedule: r.schedule,
-            swap_limit: r.swap_limit,
+            swaps_per_pixel: r.swaps_per_pixel,
+            init: r.init,
             vac_sigma: r.vac_sigma,
         }
     }
@@ -355,6 +356,11 @@ impl Explorer {
             resolution: p.resolution,
             max_spp: p.max_spp,
             seed: 1,
+            reference_dir: match (&p.reference_dir, p.reference) {
+                (_, false) => None,
+                (Some(dir), true) => Some(dir.into()),
+                (None, true) => eframe::storage_dir("bluenoise").map(|d| d.join("references")),
+            },
         };
         if self.preview_config.as_ref() == Some(&config) {
             return;
@@ -404,6 +410,11 @@ impl Explorer {
         if let Some(w) = &mut self.preview {
             w.send(PreviewCommand::Pause(!render));
         }
+    }
+
+    /// Samples per pixel of a mode's latest image, if it has one.
+    pub fn preview_spp(&self, mode: OffsetMode) -> Option<u32> {
+        self.preview_slots[mode.index()].as_ref().map(|s| s.spp)
     }
 
     /// The preview mode shown (the toggle), with its spp if an image exists.
@@ -598,6 +609,17 @@ impl Explorer {
                     }
                 }
                 PreviewEvent::Frame(_) => {}
+                PreviewEvent::Reference { generation, cached }
+                    if generation == self.preview_generation =>
+                {
+                    let how = if cached {
+                        "loaded from the cache"
+                    } else {
+                        "rendered and cached"
+                    };
+                    self.notices.push(format!("reference image {how}"));
+                }
+                PreviewEvent::Reference { .. } => {}
                 PreviewEvent::Error {
                     generation,
                     message,

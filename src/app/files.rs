@@ -8,8 +8,9 @@ use std::sync::Arc;
 use anyhow::Context as _;
 
 use super::explorer::{Explorer, Imported, MaskViews};
-use super::interim::{read_mask, write_mask, Format, Sidecar};
 use super::settings::MaskSource;
+use super::settings::MethodChoice;
+use crate::io::{read_mask, write_mask, Format, Sidecar};
 
 /// Which dialog was answered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,7 +30,9 @@ pub struct DialogResult {
     pub path: Option<PathBuf>,
 }
 
-/// The formats chosen in the settings, with the file name suffix of each.
+/// The formats chosen in the settings, with the file name suffix of each. Every file gets its
+/// own name (and so its own `.json` sidecar): `name.npy`, `name_16bit.png`, `name_8bit.png`,
+/// `name_f32.exr`.
 fn chosen_formats(app: &Explorer) -> Vec<(Format, &'static str)> {
     let e = &app.settings.export;
     let mut formats = Vec::new();
@@ -37,13 +40,13 @@ fn chosen_formats(app: &Explorer) -> Vec<(Format, &'static str)> {
         formats.push((Format::Npy, ".npy"));
     }
     if e.png16 {
-        formats.push((Format::Png16, ".png"));
+        formats.push((Format::Png16, "_16bit.png"));
     }
     if e.png8 {
-        formats.push((Format::Png8, if e.png16 { "-8bit.png" } else { ".png" }));
+        formats.push((Format::Png8, "_8bit.png"));
     }
     if e.exr {
-        formats.push((Format::Exr, ".exr"));
+        formats.push((Format::Exr, "_f32.exr"));
     }
     formats
 }
@@ -58,7 +61,7 @@ impl Explorer {
         let formats = chosen_formats(self);
         anyhow::ensure!(!formats.is_empty(), "choose at least one export format");
         let stem = base.with_extension("");
-        let sidecar = self.sidecar();
+        let sidecar = self.sidecar(&mask);
         let mut written = Vec::new();
         for (format, suffix) in formats {
             if format != Format::Npy && mask.dim() > 4 {
@@ -121,24 +124,58 @@ impl Explorer {
         }
     }
 
-    /// What the sidecar records: the run's parameters and results.
-    fn sidecar(&self) -> Sidecar {
-        let mut sidecar = Sidecar::default();
-        let r = &self.settings.run;
-        let mut put = |k: &str, v: serde_json::Value| {
-            sidecar.extra.insert(k.to_owned(), v);
+    /// What the sidecar records: the run's parameters and results (for an imported mask, only
+    /// where it came from).
+    fn sidecar(&self, mask: &crate::mask::Mask) -> Sidecar {
+        let mut sidecar = Sidecar::for_mask(mask);
+        let imported = self.settings.view.source == MaskSource::Imported;
+        let analysis = if imported {
+            self.imported
+                .as_ref()
+                .and_then(|i| i.views.analysis.as_ref())
+        } else {
+            self.annealed.analysis.as_ref()
         };
-        put("tool", "bluenoise explorer".into());
-        put("version", env!("CARGO_PKG_VERSION").into());
-        put("method", r.method.label().into());
-        put("sigma_i", r.sigma_image.into());
-        put("sigma_s", r.sigma_sample.into());
-        put("seed", r.seed.into());
-        if let Some(s) = &self.status {
-            put("energy", s.energy.into());
-            put("swaps", s.swaps_tried.into());
-            put("seconds", s.anneal_seconds.into());
+        if let Some(a) = analysis.filter(|a| std::ptr::eq(a.mask.as_ref(), mask)) {
+            sidecar.low_frequency_power = a.dims.iter().map(|d| d.low_frequency_power).collect();
         }
+        if let (Some(imported), true) = (&self.imported, imported) {
+            sidecar.extra.insert(
+                "imported_from".into(),
+                imported.path.display().to_string().into(),
+            );
+            return sidecar;
+        }
+        let Some(config) = &self.run_config else {
+            return sidecar;
+        };
+        sidecar.method = Some(config.method.label().to_owned());
+        sidecar.seed = Some(config.seed);
+        if let Some(s) = &self.status {
+            sidecar.params = Some(s.params);
+            if s.energy.is_finite() {
+                sidecar.energy = Some(s.energy);
+            }
+            if config.method == MethodChoice::Anneal {
+                sidecar.init = Some(config.init);
+                sidecar.swaps = Some(s.swaps_tried);
+                sidecar.swaps_accepted = Some(s.swaps_accepted);
+                sidecar.seconds = Some(s.anneal_seconds);
+                sidecar.extra.insert("state".into(), s.state.label().into());
+                sidecar
+                    .extra
+                    .insert("proposal".into(), config.proposal.label().into());
+                sidecar
+                    .extra
+                    .insert("schedule".into(), config.schedule.label().into());
+                sidecar
+                    .extra
+                    .insert("swaps_per_pixel".into(), config.swaps_per_pixel.into());
+            }
+        }
+        sidecar
+            .extra
+            .insert("tool".into(), "bluenoise explorer".into());
         sidecar
     }
 

@@ -12,7 +12,6 @@ mod anneal_worker;
 mod explorer;
 mod files;
 mod images;
-mod interim;
 mod panels;
 mod render_worker;
 mod settings;
@@ -21,9 +20,8 @@ mod ui;
 mod worker;
 
 pub use anneal_worker::{AnnealSnapshot, RunState};
-pub use explorer::Explorer;
-#[doc(hidden)]
-pub use interim::read_mask as read_mask_file;
+pub use explorer::{Explorer, Series};
+pub use render_worker::ErrorSample;
 pub use settings::{
     Channel, MaskSource, MethodChoice, OffsetMode, ProposalChoice, ScheduleChoice, Settings, Tab,
 };

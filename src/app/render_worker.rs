@@ -9,11 +9,15 @@ use std::time::{Duration, Instant};
 
 use egui::ColorImage;
 
-use super::interim::{scenes, Offsets, Renderer, Scene};
 use super::settings::OffsetMode;
 use super::worker::Worker;
 use crate::mask::Mask;
+use crate::render::{
+    measure, scenes, LinearImage, ReferenceCache, Renderer, Scene, DEFAULT_LOWPASS_SIGMA,
+    DEFAULT_REFERENCE_SPP,
+};
 use crate::rng::derive_seed;
+use crate::sampling::Offsets;
 
 /// Most image updates per second and mode.
 pub const FRAME_RATE_HZ: f64 = 15.0;
@@ -29,6 +33,8 @@ pub struct PreviewConfig {
     pub max_spp: u32,
     /// Seed of the sample pattern and of white offsets.
     pub seed: u64,
+    /// Folder of cached reference images; `None`: no reference, no error plot.
+    pub reference_dir: Option<std::path::PathBuf>,
 }
 
 /// Commands to the preview.
@@ -90,6 +96,13 @@ pub struct PreviewFrame {
 pub enum PreviewEvent {
     /// A new image.
     Frame(PreviewFrame),
+    /// The reference image is ready (errors follow in the frames).
+    Reference {
+        /// Tag.
+        generation: u64,
+        /// Loaded from the cache rather than rendered.
+        cached: bool,
+    },
     /// A problem, in one line.
     Error {
         /// Tag.
@@ -104,15 +117,18 @@ pub type PreviewWorker = Worker<PreviewCommand, PreviewEvent>;
 
 /// The scene names offered, with their d.
 pub fn scene_list() -> Vec<(String, usize)> {
-    scenes()
-        .iter()
-        .map(|s| (s.name.to_string(), s.dims()))
-        .collect()
+    scenes().iter().map(|s| (s.name.clone(), s.dim())).collect()
 }
 
 /// The d a scene consumes, if it exists.
 pub fn scene_dims(name: &str) -> Option<usize> {
-    scenes().iter().find(|s| s.name == name).map(|s| s.dims())
+    scenes().iter().find(|s| s.name == name).map(Scene::dim)
+}
+
+/// Whether errors are measured after the pass that reached `spp`: every pass up to 8, then
+/// 8 points per doubling (the error plot has a log time axis).
+fn measured_at(spp: u64) -> bool {
+    spp <= 8 || spp.is_multiple_of((spp.next_power_of_two() / 16).max(1))
 }
 
 /// Starts the `preview` thread.
@@ -138,6 +154,9 @@ struct Accumulation {
     sent_spp: u32,
 }
 
+/// The answer of the `reference` thread: the image and whether it came from the cache.
+type ReferenceResult = Result<(LinearImage, bool), String>;
+
 struct Preview {
     tx: SyncSender<PreviewEvent>,
     wake: Arc<dyn Fn() + Send + Sync>,
@@ -147,6 +166,8 @@ struct Preview {
     mask: Option<Arc<Mask>>,
     modes: [Option<Accumulation>; 3],
     paused: bool,
+    reference: Option<LinearImage>,
+    reference_rx: Option<Receiver<ReferenceResult>>,
 }
 
 impl Preview {
@@ -160,6 +181,8 @@ impl Preview {
             mask: None,
             modes: [None, None, None],
             paused: false,
+            reference: None,
+            reference_rx: None,
         }
     }
 
@@ -190,6 +213,7 @@ impl Preview {
                 self.handle(c);
                 continue;
             }
+            self.poll_reference();
             if self.busy() {
                 self.pass();
             } else if self.unsent() {
@@ -216,6 +240,16 @@ impl Preview {
                 if self.scene.is_none() {
                     self.error(format!("scene = {} is unknown", config.scene));
                 }
+                self.reference = None;
+                self.reference_rx = None;
+                if let (Some(scene), Some(dir)) = (&self.scene, &config.reference_dir) {
+                    self.reference_rx = self.spawn_reference(
+                        scene.clone(),
+                        config.resolution,
+                        config.seed,
+                        dir.clone(),
+                    );
+                }
                 self.config = Some(config);
                 for mode in OffsetMode::ALL {
                     self.rebuild(mode);
@@ -230,6 +264,58 @@ impl Preview {
         }
     }
 
+    /// Renders (or loads) the reference on the `reference` thread; the preview goes on meanwhile.
+    fn spawn_reference(
+        &self,
+        scene: Scene,
+        side: usize,
+        seed: u64,
+        dir: std::path::PathBuf,
+    ) -> Option<Receiver<ReferenceResult>> {
+        let (tx, rx) = std::sync::mpsc::sync_channel(1);
+        let wake = self.wake.clone();
+        let spawned = std::thread::Builder::new()
+            .name("reference".into())
+            .spawn(move || {
+                let cache = ReferenceCache::new(dir);
+                let result = cache
+                    .get_or_render(&scene, side, side, DEFAULT_REFERENCE_SPP, seed)
+                    .map_err(|e| format!("no reference image: {e}"));
+                let _ = tx.send(result);
+                wake();
+            });
+        match spawned {
+            Ok(_) => Some(rx),
+            Err(e) => {
+                self.error(format!("could not start the reference thread: {e}"));
+                None
+            }
+        }
+    }
+
+    fn poll_reference(&mut self) {
+        let Some(rx) = &self.reference_rx else { return };
+        let result = match rx.try_recv() {
+            Ok(result) => result,
+            Err(TryRecvError::Empty) => return,
+            Err(TryRecvError::Disconnected) => {
+                Err("the reference thread ended without an image".into())
+            }
+        };
+        self.reference_rx = None;
+        match result {
+            Ok((image, cached)) => {
+                self.reference = Some(image);
+                let _ = self.tx.send(PreviewEvent::Reference {
+                    generation: self.generation,
+                    cached,
+                });
+                (self.wake)();
+            }
+            Err(message) => self.error(message),
+        }
+    }
+
     fn rebuild(&mut self, mode: OffsetMode) {
         self.modes[mode.index()] = None;
         let (Some(scene), Some(config)) = (&self.scene, &self.config) else {
@@ -237,7 +323,7 @@ impl Preview {
         };
         let offsets = match mode {
             OffsetMode::Blue => match &self.mask {
-                Some(mask) if mask.dim() == scene.dims() => Offsets::Blue((**mask).clone()),
+                Some(mask) if mask.dim() == scene.dim() => Offsets::Blue((**mask).clone()),
                 _ => return,
             },
             OffsetMode::White => Offsets::White {
@@ -280,9 +366,24 @@ impl Preview {
         for acc in self.modes.iter_mut().flatten() {
             if acc.spp == lowest && acc.spp < max {
                 let stats = acc.renderer.add_pass();
-                acc.spp = stats.spp;
+                acc.spp = stats.passes.min(u32::MAX as u64) as u32;
                 acc.last_pass = stats.seconds;
-                acc.total_seconds += stats.seconds;
+                acc.total_seconds = stats.total_seconds;
+                if let Some(reference) = self
+                    .reference
+                    .as_ref()
+                    .filter(|_| measured_at(stats.passes))
+                {
+                    if let Ok(m) = measure(&acc.renderer.image(), reference, DEFAULT_LOWPASS_SIGMA)
+                    {
+                        acc.errors.push(ErrorSample {
+                            spp: acc.spp,
+                            seconds: acc.total_seconds,
+                            rmse: m.rmse,
+                            lowpass_rmse: m.lowpass_rmse,
+                        });
+                    }
+                }
             }
         }
     }

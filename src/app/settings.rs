@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::mask::{DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE};
+use crate::mask::{Init, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_VAC_SIGMA};
 
 /// Everything the explorer remembers between runs.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -123,8 +123,11 @@ pub struct RunSettings {
     pub local_radius: usize,
     /// Cooling schedule.
     pub schedule: ScheduleChoice,
-    /// Stop (pause) after this many swap attempts; `None` runs to convergence.
-    pub swap_limit: Option<u64>,
+    /// Length of the cooling schedule in swap attempts per pixel; the run stops (converged)
+    /// at its end.
+    pub swaps_per_pixel: f64,
+    /// The starting mask.
+    pub init: Init,
     /// σ of void-and-cluster's Gaussian filter.
     pub vac_sigma: f64,
 }
@@ -144,8 +147,9 @@ impl Default for RunSettings {
             proposal: ProposalChoice::Local,
             local_radius: 3,
             schedule: ScheduleChoice::Geometric,
-            swap_limit: None,
-            vac_sigma: 1.5,
+            swaps_per_pixel: 256.0,
+            init: Init::Stratified,
+            vac_sigma: DEFAULT_VAC_SIGMA,
         }
     }
 }
@@ -296,6 +300,10 @@ pub struct PreviewSettings {
     /// Add passes (off: the accumulations are kept but not advanced, leaving the CPU to the
     /// annealer).
     pub render: bool,
+    /// Compute (or load from the cache) the scene's reference image for the error plot.
+    pub reference: bool,
+    /// Folder of the reference cache; `None`: `references/` in eframe's storage folder.
+    pub reference_dir: Option<String>,
 }
 
 impl Default for PreviewSettings {
@@ -308,6 +316,8 @@ impl Default for PreviewSettings {
             max_spp: 256,
             auto_refresh: true,
             render: true,
+            reference: true,
+            reference_dir: None,
         }
     }
 }

@@ -7,7 +7,10 @@ use super::super::anneal_worker::RunState;
 use super::super::explorer::Explorer;
 use super::super::files::DialogKind;
 use super::super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
-use crate::mask::{MAX_DIM, MAX_SIGMA};
+use crate::mask::{Init, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA};
+
+/// Schedule lengths offered, in swap attempts per pixel.
+const SCHEDULE_LENGTHS: [f64; 8] = [8.0, 16.0, 32.0, 64.0, 128.0, 256.0, 512.0, 1024.0];
 
 /// Mask sides offered.
 const SIDES: [usize; 7] = [16, 32, 64, 128, 256, 512, 1024];
@@ -124,7 +127,7 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
                 ui,
                 "Radius",
                 DragValue::new(&mut r.local_radius)
-                    .range(1..=64)
+                    .range(1..=MAX_LOCAL_RADIUS)
                     .suffix(" px"),
             );
         }
@@ -135,22 +138,20 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
                     ui.selectable_value(&mut r.schedule, s, s.label());
                 }
             });
-        let mut limited = r.swap_limit.is_some();
-        ui.checkbox(&mut limited, "Stop after a swap budget");
-        if limited {
-            let mut per_pixel = r
-                .swap_limit
-                .map_or(64, |s| s / (r.width * r.height).max(1) as u64)
-                .max(1);
-            labelled(
-                ui,
-                "Swaps per pixel",
-                DragValue::new(&mut per_pixel).range(1..=100_000),
-            );
-            r.swap_limit = Some(per_pixel * (r.width * r.height) as u64);
-        } else {
-            r.swap_limit = None;
-        }
+        ComboBox::from_label("Schedule length")
+            .selected_text(format!("{} swaps / pixel", r.swaps_per_pixel))
+            .show_ui(ui, |ui| {
+                for n in SCHEDULE_LENGTHS {
+                    ui.selectable_value(&mut r.swaps_per_pixel, n, format!("{n} swaps / pixel"));
+                }
+            });
+        ComboBox::from_label("Start")
+            .selected_text(r.init.to_string())
+            .show_ui(ui, |ui| {
+                for i in [Init::Stratified, Init::White] {
+                    ui.selectable_value(&mut r.init, i, i.to_string());
+                }
+            });
     } else if r.method == MethodChoice::VoidAndCluster {
         labelled(
             ui,

@@ -47,6 +47,22 @@ pub fn plot<'a>(id: &'a str, height: f32, log_x: bool, log_y: bool) -> Plot<'a> 
     p
 }
 
+/// The colour of dimension `k` in every plot (the first three match the mask's colour view).
+pub fn dim_colour(k: usize) -> eframe::egui::Color32 {
+    use eframe::egui::Color32;
+    const COLOURS: [Color32; 8] = [
+        Color32::from_rgb(235, 90, 80),
+        Color32::from_rgb(110, 200, 90),
+        Color32::from_rgb(90, 150, 240),
+        Color32::from_rgb(230, 190, 60),
+        Color32::from_rgb(200, 110, 220),
+        Color32::from_rgb(80, 200, 200),
+        Color32::from_rgb(240, 140, 60),
+        Color32::from_rgb(180, 180, 180),
+    ];
+    COLOURS[k % COLOURS.len()]
+}
+
 /// A named line from points already transformed with [`log_points`].
 pub fn line(name: impl Into<String>, points: Vec<[f64; 2]>) -> Line<'static> {
     Line::new(name.into(), PlotPoints::new(points))

@@ -6,7 +6,7 @@ use egui_plot::HLine;
 
 use super::super::images::{LOG_POWER_MAX, LOG_POWER_MIN};
 use super::mask_view::{draw_tiled, fit_zoom, selected_views, source_selector};
-use super::plots::{line, log_points, plot};
+use super::plots::{dim_colour, line, log_points, plot};
 
 /// The spectrum tab.
 pub fn spectrum_tab(app: &mut super::super::explorer::Explorer, ui: &mut Ui) {
@@ -34,10 +34,13 @@ pub fn spectrum_images(app: &mut super::super::explorer::Explorer, ui: &mut Ui, 
                     fit_zoom(side, space / a.dims.len().min(2) as f32),
                     false,
                 );
-                ui.small(format!(
-                    "dim {k}: low-frequency power {:.4}",
-                    dim.low_frequency_power
-                ));
+                match dim.label {
+                    Some(label) => ui.small(format!("dim {k}: {label}")),
+                    None => ui.small(format!(
+                        "dim {k}: low-frequency power {:.4}",
+                        dim.low_frequency_power
+                    )),
+                };
             });
         }
     });
@@ -54,12 +57,12 @@ pub fn profiles(app: &mut super::super::explorer::Explorer, ui: &mut Ui, height:
     plot("radial", height, false, true)
         .x_axis_label("frequency (cycles / pixel)")
         .show(ui, |p| {
-            p.hline(HLine::new("white noise", 0.0));
+            p.hline(HLine::new("white noise", 0.0).color(egui::Color32::GRAY));
             for (k, dim) in a.dims.iter().enumerate() {
-                p.line(line(
-                    format!("dim {k}"),
-                    log_points(&dim.radial, false, true),
-                ));
+                p.line(
+                    line(format!("dim {k}"), log_points(&dim.radial, false, true))
+                        .color(dim_colour(k)),
+                );
             }
         });
     ui.label("Anisotropy (dB)");
@@ -67,10 +70,13 @@ pub fn profiles(app: &mut super::super::explorer::Explorer, ui: &mut Ui, height:
         .x_axis_label("frequency (cycles / pixel)")
         .show(ui, |p| {
             for (k, dim) in a.dims.iter().enumerate() {
-                p.line(line(
-                    format!("dim {k}"),
-                    log_points(&dim.anisotropy, false, false),
-                ));
+                p.line(
+                    line(
+                        format!("dim {k}"),
+                        log_points(&dim.anisotropy, false, false),
+                    )
+                    .color(dim_colour(k)),
+                );
             }
         });
 }
