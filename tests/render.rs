@@ -1,7 +1,10 @@
 //! Renderer integration tests: unbiasedness per scene, reproducibility, dimensions, stiff cases.
 
 use bluenoise::mask::Mask;
-use bluenoise::render::{measure, render_reference, rmse, LinearImage, Renderer, Scene, SceneId};
+use bluenoise::render::{
+    blue_mask, blue_mask_spec, measure, render_reference, rmse, ErrorMetrics, LinearImage,
+    Renderer, Scene, SceneId,
+};
 use bluenoise::sampling::Offsets;
 use glam::{Vec2, Vec3};
 
@@ -218,4 +221,63 @@ fn grazing_light_and_grazing_view_stay_finite() {
         img.data.iter().any(|&v| v > 0.01),
         "grazing: image is black"
     );
+}
+
+fn metrics_at(
+    scene: &Scene,
+    reference: &LinearImage,
+    offsets: Offsets,
+    spp: usize,
+) -> ErrorMetrics {
+    let (w, h) = (reference.width, reference.height);
+    let mut r = Renderer::new(scene, w, h, offsets, 1)
+        .unwrap()
+        .with_pattern_size(spp)
+        .unwrap();
+    r.add_passes(spp as u64);
+    measure(&r.image(), reference, 1.0).unwrap()
+}
+
+/// The paper's claim on the default scene with a 128×128 d = 2 annealed mask: at 1 spp the
+/// same error magnitude as white offsets (RMSE within ±10%) but far less low-frequency error
+/// (low-pass RMSE ≤ 0.75× white's), and at 9 spp (a 3×3 jittered pattern) low-pass RMSE
+/// still below white's. Same pattern seed for both, so only the offsets differ.
+#[test]
+fn blue_offsets_keep_the_error_magnitude_and_lower_the_low_pass_error() {
+    let scene = SceneId::SoftShadows.scene();
+    let cache = tempfile::tempdir().unwrap();
+    let spec = blue_mask_spec(2, 128, 1);
+    let mask = blue_mask(&spec, Some(cache.path())).unwrap();
+    assert_eq!((mask.width(), mask.height(), mask.dim()), (128, 128, 2));
+    // The second call reads the cached file and gets the same mask.
+    assert_eq!(blue_mask(&spec, Some(cache.path())).unwrap(), mask);
+    let reference = render_reference(&scene, 128, 128, 1024, 7).unwrap();
+    let mut ratios = Vec::new();
+    for spp in [1, 9] {
+        let blue = metrics_at(&scene, &reference, Offsets::Blue(mask.clone()), spp);
+        let white = metrics_at(&scene, &reference, Offsets::White { seed: 2 }, spp);
+        let (r, l) = (
+            blue.rmse / white.rmse,
+            blue.lowpass_rmse / white.lowpass_rmse,
+        );
+        println!(
+            "soft-shadows 128x128, {spp} spp: blue/white RMSE = {r:.3}, low-pass RMSE = {l:.3} \
+             (blue {:.5}/{:.5}, white {:.5}/{:.5})",
+            blue.rmse, blue.lowpass_rmse, white.rmse, white.lowpass_rmse
+        );
+        ratios.push((r, l));
+    }
+    let ((r1, l1), (_, l9)) = (ratios[0], ratios[1]);
+    assert!((0.9..=1.1).contains(&r1), "1 spp RMSE ratio {r1}");
+    assert!(l1 <= 0.75, "1 spp low-pass RMSE ratio {l1}");
+    assert!(l9 < 1.0, "9 spp low-pass RMSE ratio {l9}");
+}
+
+#[test]
+fn a_one_dimensional_scene_is_given_a_one_dimensional_mask() {
+    let scene = SceneId::MotionBlur.scene();
+    let mask = blue_mask(&blue_mask_spec(scene.dim(), 32, 3), None).unwrap();
+    assert_eq!(mask.dim(), 1);
+    let mut r = Renderer::new(&scene, 40, 24, Offsets::Blue(mask), 0).unwrap();
+    assert_eq!(r.add_pass().non_finite, 0);
 }

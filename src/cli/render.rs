@@ -101,10 +101,17 @@ impl MaskChoice {
     }
 }
 
-/// A blue mask of dimension `dim`.
-fn blue_mask(dim: usize, side: usize, seed: u64, _cache: &Path) -> anyhow::Result<Mask> {
-    // Development stand-in until the annealer's `generate` is available.
-    Ok(Mask::stratified(side, side, dim, seed)?)
+/// A blue mask of dimension `dim`, generated once and cached in `cache/masks`.
+fn blue_mask(dim: usize, side: usize, seed: u64, cache: &Path) -> anyhow::Result<Mask> {
+    let spec = crate::render::blue_mask_spec(dim, side, seed);
+    let path = crate::render::blue_mask_path(&cache.join("masks"), &spec);
+    if !path.exists() {
+        eprintln!(
+            "generating a {side}x{side} d = {dim} blue mask (cached as {})",
+            path.display()
+        );
+    }
+    Ok(crate::render::blue_mask(&spec, Some(&cache.join("masks")))?)
 }
 
 /// A built-in scene by name, or a scene JSON file.

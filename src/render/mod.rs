@@ -14,6 +14,7 @@
 mod geometry;
 mod image;
 mod integrator;
+mod masks;
 mod metrics;
 mod reference;
 mod renderer;
@@ -22,6 +23,7 @@ mod scenes;
 
 pub use geometry::{concentric_disk, cosine_hemisphere, tangent_basis, Ray, Shape};
 pub use image::{encode_srgb, LinearImage};
+pub use masks::{blue_mask, blue_mask_path, blue_mask_spec, DEFAULT_MASK_SIDE};
 pub use metrics::{
     blur_wrapped, error_spectrum, lowpass_rmse, measure, rmse, ErrorMetrics, RadialSpectrum,
     DEFAULT_LOWPASS_SIGMA, MAX_LOWPASS_SIGMA,

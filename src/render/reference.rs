@@ -69,7 +69,7 @@ pub struct ReferenceHeader {
 }
 
 /// FNV-1a, 64 bits: a hash that never changes between Rust versions or platforms.
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
     })
