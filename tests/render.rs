@@ -245,12 +245,15 @@ fn metrics_at(
 #[test]
 fn blue_offsets_keep_the_error_magnitude_and_lower_the_low_pass_error() {
     let scene = SceneId::SoftShadows.scene();
-    let cache = tempfile::tempdir().unwrap();
+    // Cached under Cargo's per-target test folder, so the annealing (minutes unoptimised) runs
+    // once; the key covers every generation parameter.
+    let cache = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render-masks");
     let spec = blue_mask_spec(2, 128, 1);
-    let mask = blue_mask(&spec, Some(cache.path())).unwrap();
+    let mask = blue_mask(&spec, Some(&cache)).unwrap();
     assert_eq!((mask.width(), mask.height(), mask.dim()), (128, 128, 2));
-    // The second call reads the cached file and gets the same mask.
-    assert_eq!(blue_mask(&spec, Some(cache.path())).unwrap(), mask);
+    assert!(bluenoise::render::blue_mask_path(&cache, &spec).exists());
+    // A second call reads the cached file and gets the same mask.
+    assert_eq!(blue_mask(&spec, Some(&cache)).unwrap(), mask);
     let reference = render_reference(&scene, 128, 128, 1024, 7).unwrap();
     let mut ratios = Vec::new();
     for spp in [1, 9] {
