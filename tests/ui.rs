@@ -40,7 +40,18 @@ fn drive<S>(
     app: impl Fn(&S) -> Option<&Explorer>,
     done: impl Fn(&Explorer) -> bool,
 ) {
-    for _ in 0..MAX_FRAMES {
+    drive_for(MAX_FRAMES, h, what, app, done);
+}
+
+/// Steps the harness until `done` holds, or fails after `max_frames` frames.
+fn drive_for<S>(
+    max_frames: usize,
+    h: &mut Harness<'_, S>,
+    what: &str,
+    app: impl Fn(&S) -> Option<&Explorer>,
+    done: impl Fn(&Explorer) -> bool,
+) {
+    for _ in 0..max_frames {
         h.step();
         if let Some(a) = app(h.state()) {
             if done(a) {
@@ -50,7 +61,7 @@ fn drive<S>(
         }
     }
     let errors = app(h.state()).map(|a| a.errors().to_vec());
-    panic!("gave up waiting for {what} after {MAX_FRAMES} frames; errors shown: {errors:?}");
+    panic!("gave up waiting for {what} after {max_frames} frames; errors shown: {errors:?}");
 }
 
 fn this(a: &Explorer) -> Option<&Explorer> {
@@ -295,7 +306,8 @@ fn snapshot_of_the_controls() {
 }
 
 /// Regenerates the README images in `screenshots/`: the real app after a full default anneal
-/// (128×128, d from the soft-shadow scene) with the preview at 64 spp and its error plot.
+/// (128×128, d from the soft-shadow scene; a 32 swaps/pixel schedule to keep it short) with
+/// the preview at 64 spp and its error plot.
 /// Run: `cargo test --release --test ui -- --ignored screenshots` (the reference image is
 /// cached in `target/screenshot-references`).
 #[test]
@@ -304,12 +316,16 @@ fn screenshots() {
     let mut settings = Settings::default();
     settings.preview.max_spp = 64;
     settings.preview.reference_dir = Some("target/screenshot-references".into());
+    settings.preview.reference_spp = 1024;
+    settings.run.swaps_per_pixel = 32.0;
     let mut h = Harness::builder()
         .with_size([1400.0, 900.0])
         .with_render_cursor(false)
         .with_max_steps(1000)
         .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings));
-    drive(
+    // The reference image takes a while the first time.
+    drive_for(
+        100_000,
         &mut h,
         "a converged mask and a finished preview",
         this,

@@ -356,6 +356,7 @@ impl Explorer {
             resolution: p.resolution,
             max_spp: p.max_spp,
             seed: 1,
+            reference_spp: p.reference_spp.max(1),
             reference_dir: match (&p.reference_dir, p.reference) {
                 (_, false) => None,
                 (Some(dir), true) => Some(dir.into()),

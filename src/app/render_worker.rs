@@ -14,7 +14,6 @@ use super::worker::Worker;
 use crate::mask::Mask;
 use crate::render::{
     measure, scenes, LinearImage, ReferenceCache, Renderer, Scene, DEFAULT_LOWPASS_SIGMA,
-    DEFAULT_REFERENCE_SPP,
 };
 use crate::rng::derive_seed;
 use crate::sampling::Offsets;
@@ -35,6 +34,8 @@ pub struct PreviewConfig {
     pub seed: u64,
     /// Folder of cached reference images; `None`: no reference, no error plot.
     pub reference_dir: Option<std::path::PathBuf>,
+    /// Samples per pixel of the reference.
+    pub reference_spp: usize,
 }
 
 /// Commands to the preview.
@@ -203,6 +204,13 @@ impl Preview {
                     Err(TryRecvError::Empty) => None,
                     Err(TryRecvError::Disconnected) => return,
                 }
+            } else if self.reference_rx.is_some() {
+                // Idle but a reference is on its way: wake up now and then to take it.
+                match rx.recv_timeout(Duration::from_millis(50)) {
+                    Ok(c) => Some(c),
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => None,
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => return,
+                }
             } else {
                 match rx.recv() {
                     Ok(c) => Some(c),
@@ -245,7 +253,7 @@ impl Preview {
                 if let (Some(scene), Some(dir)) = (&self.scene, &config.reference_dir) {
                     self.reference_rx = self.spawn_reference(
                         scene.clone(),
-                        config.resolution,
+                        (config.resolution, config.reference_spp),
                         config.seed,
                         dir.clone(),
                     );
@@ -268,7 +276,7 @@ impl Preview {
     fn spawn_reference(
         &self,
         scene: Scene,
-        side: usize,
+        (side, spp): (usize, usize),
         seed: u64,
         dir: std::path::PathBuf,
     ) -> Option<Receiver<ReferenceResult>> {
@@ -279,7 +287,7 @@ impl Preview {
             .spawn(move || {
                 let cache = ReferenceCache::new(dir);
                 let result = cache
-                    .get_or_render(&scene, side, side, DEFAULT_REFERENCE_SPP, seed)
+                    .get_or_render(&scene, side, side, spp, seed)
                     .map_err(|e| format!("no reference image: {e}"));
                 let _ = tx.send(result);
                 wake();
@@ -306,6 +314,10 @@ impl Preview {
         match result {
             Ok((image, cached)) => {
                 self.reference = Some(image);
+                // Start every accumulation again so that each error curve is complete.
+                for mode in OffsetMode::ALL {
+                    self.rebuild(mode);
+                }
                 let _ = self.tx.send(PreviewEvent::Reference {
                     generation: self.generation,
                     cached,

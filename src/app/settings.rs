@@ -304,6 +304,8 @@ pub struct PreviewSettings {
     pub reference: bool,
     /// Folder of the reference cache; `None`: `references/` in eframe's storage folder.
     pub reference_dir: Option<String>,
+    /// Samples per pixel of the reference image.
+    pub reference_spp: usize,
 }
 
 impl Default for PreviewSettings {
@@ -318,6 +320,7 @@ impl Default for PreviewSettings {
             render: true,
             reference: true,
             reference_dir: None,
+            reference_spp: crate::render::DEFAULT_REFERENCE_SPP,
         }
     }
 }
