@@ -16,6 +16,7 @@ pub mod render;
 pub mod rng;
 pub mod sampling;
 pub mod spectrum;
+pub mod stability;
 
 #[cfg(feature = "gui")]
 pub mod app;

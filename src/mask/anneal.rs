@@ -16,6 +16,12 @@ use crate::rng::{derive_seed, Rng};
 /// The temperature is held for blocks of this many attempts (so it depends only on the attempt
 /// index, not on how the work is split into steps).
 const TEMPERATURE_BLOCK: u64 = 1024;
+/// The running energy is recomputed once it falls below this fraction of its last full
+/// evaluation: each update rounds by ~2⁻⁵³ of the energies summed so far, so after the energy
+/// has fallen by orders of magnitude (tiny σ_s, where annealing can drive E towards 0) the
+/// running sum would carry an error large relative to E, or even go negative. Acceptance does
+/// not depend on the running value, so this changes no mask.
+const COLLAPSE: f64 = 1e-3;
 /// Stream of the calibration's random choices.
 const CALIBRATION_STREAM: u64 = 0xCA1B;
 
@@ -82,6 +88,8 @@ pub struct Annealer {
     schedule_attempts: u64,
     next_recompute: u64,
     drift: f64,
+    /// The energy at the last full evaluation (see [`COLLAPSE`]).
+    last_full: f64,
     degenerate: bool,
     scratch: Vec<f32>,
 }
@@ -94,7 +102,7 @@ impl Annealer {
         config.validate()?;
         let model = Model::new(&mask, &config.params, config.tolerance, config.proposal)?;
         let energy = model.energy(mask.dim());
-        check_energy(energy, &config.params, &mask)?;
+        check_energy(energy, &model.kernel, &config.params, &mask)?;
         let schedule_attempts = schedule_length(&config.schedule, mask.pixel_count());
         let mut annealer = Annealer {
             rng: Rng::new(config.seed),
@@ -108,6 +116,7 @@ impl Annealer {
             schedule_attempts,
             next_recompute: 0,
             drift: 0.0,
+            last_full: energy,
             degenerate: false,
             scratch: Vec::new(),
         };
@@ -166,6 +175,24 @@ impl Annealer {
         self.schedule_attempts = attempts.max(1);
     }
 
+    /// Why the annealer cannot make progress, when [`StepStats::degenerate`] is set: no
+    /// sampled swap changes the energy, so steps return at once. `None` otherwise.
+    pub fn degenerate_reason(&self) -> Option<String> {
+        self.degenerate.then(|| {
+            format!(
+                "no sampled swap of this {}x{} mask changes its energy ({:e}) with sigma_i = {}, \
+                 sigma_s = {}: every arrangement scores the same (too few distinct pixel \
+                 distances, equal values, or sample terms that underflow), so there is nothing \
+                 to optimise",
+                self.mask.width(),
+                self.mask.height(),
+                self.energy,
+                self.config.params.sigma_image,
+                self.config.params.sigma_sample
+            )
+        })
+    }
+
     /// Whether the schedule is complete.
     pub fn converged(&self) -> bool {
         self.degenerate || self.attempts >= self.schedule_attempts
@@ -181,9 +208,10 @@ impl Annealer {
             self.config.proposal,
         )?;
         let energy = model.energy(self.mask.dim());
-        check_energy(energy, &params, &self.mask)?;
+        check_energy(energy, &model.kernel, &params, &self.mask)?;
         self.model = model;
         self.energy = energy;
+        self.last_full = energy;
         self.config.params = params;
         self.drift = 0.0;
         self.calibrate();
@@ -204,8 +232,16 @@ impl Annealer {
     /// drift (running − recomputed) / recomputed.
     pub fn recompute(&mut self) -> f64 {
         let fresh = self.model.energy(self.mask.dim());
-        self.drift = (self.energy - fresh) / fresh;
+        // Relative to the larger of the two, so that an energy annealed down to 0 (every term
+        // underflowing) gives a finite drift, never 0/0 or x/0.
+        let scale = fresh.max(self.energy.abs());
+        self.drift = if scale > 0.0 {
+            (self.energy - fresh) / scale
+        } else {
+            0.0
+        };
         self.energy = fresh;
+        self.last_full = fresh;
         self.drift
     }
 
@@ -256,7 +292,8 @@ impl Annealer {
         }
     }
 
-    fn recompute_interval(&self) -> u64 {
+    /// Swap attempts between two periodic full recomputes (each resets the running energy).
+    pub fn recompute_interval(&self) -> u64 {
         (32 * self.mask.pixel_count() as u64).max(1 << 16)
     }
 
@@ -265,8 +302,12 @@ impl Annealer {
         let seed = derive_seed(self.config.seed ^ self.attempts, CALIBRATION_STREAM);
         let dim = self.mask.dim();
         let tor = self.model.toroidal;
-        let (sum, count) = dispatch!(dim, tor, sample_uphill(self, seed));
-        self.degenerate = count == 0;
+        let (up, changed) = dispatch!(dim, tor, sample_uphill(self, seed));
+        // Degenerate only when no sampled swap changes the energy. A start where every sampled
+        // swap goes downhill (a local maximum, seen on tiny tori) is not: T₀ then comes from
+        // the mean |ΔE| of the swaps that change it.
+        self.degenerate = changed.1 == 0;
+        let (sum, count) = if up.1 > 0 { up } else { changed };
         self.start_temperature = match self.config.schedule {
             Schedule::Geometric {
                 start_acceptance, ..
@@ -276,13 +317,31 @@ impl Annealer {
     }
 }
 
-fn check_energy(energy: f64, params: &EnergyParams, mask: &Mask) -> Result<()> {
+fn check_energy(
+    energy: f64,
+    kernel: &ImageKernel,
+    params: &EnergyParams,
+    mask: &Mask,
+) -> Result<()> {
     if energy > 0.0 && energy.is_finite() {
         return Ok(());
     }
+    let why = if mask.pixel_count() < 2 {
+        "a single pixel has no pairs".to_string()
+    } else if kernel.kept_count() == 0 {
+        format!(
+            "every image-kernel weight underflows: the nearest neighbour's exp(-1/sigma_i^2) = \
+             {:e} is below the smallest f32",
+            (-1.0 / (params.sigma_image * params.sigma_image)).exp()
+        )
+    } else {
+        "every sample-space term exp(-|s-t|^(d/2)/sigma_s^2) between pixels within the kernel \
+         window underflows in f32 (sigma_s is too small for the spacing of the values)"
+            .to_string()
+    };
     Err(Error::Degenerate(format!(
-        "the energy of this {}x{} mask is {energy} with sigma_i = {}, sigma_s = {}: every term \
-         underflows (or there are no pixel pairs), so there is nothing to optimise",
+        "the energy of this {}x{} mask is {energy} with sigma_i = {}, sigma_s = {}: {why}, so \
+         there is nothing to optimise",
         mask.width(),
         mask.height(),
         params.sigma_image,
@@ -364,21 +423,30 @@ fn delta<const D: usize, const TOR: bool>(
     }
 }
 
-fn sample_uphill<const D: usize, const TOR: bool>(ann: &mut Annealer, seed: u64) -> (f64, u64) {
+/// (Σ ΔE, count) over the sampled proposals with ΔE > 0, and (Σ |ΔE|, count) over those with
+/// ΔE ≠ 0.
+fn sample_uphill<const D: usize, const TOR: bool>(
+    ann: &mut Annealer,
+    seed: u64,
+) -> ((f64, u64), (f64, u64)) {
     let mut rng = Rng::new(seed);
     let (w, h) = (ann.mask.width(), ann.mask.height());
     let samples = ann.mask.pixel_count().clamp(256, 4096);
-    let (mut sum, mut count) = (0.0, 0u64);
+    let (mut up, mut changed) = ((0.0, 0u64), (0.0, 0u64));
     for _ in 0..samples {
         if let Some((a, b)) = propose(&mut rng, ann.config.proposal, w, h) {
             let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, a, b);
             if d > 0.0 {
-                sum += d;
-                count += 1;
+                up.0 += d;
+                up.1 += 1;
+            }
+            if d != 0.0 {
+                changed.0 += d.abs();
+                changed.1 += 1;
             }
         }
     }
-    (sum, count)
+    (up, changed)
 }
 
 fn run_attempts<const D: usize, const TOR: bool>(
@@ -423,6 +491,9 @@ fn run_attempts<const D: usize, const TOR: bool>(
             ann.model.planes.swap(a, b);
             ann.mask.swap_pixels(a, b);
             ann.energy += d;
+            if ann.energy < COLLAPSE * ann.last_full {
+                ann.recompute();
+            }
             accepted += 1;
         }
     }

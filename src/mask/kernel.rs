@@ -66,8 +66,9 @@ pub(crate) struct KernelRow {
 }
 
 /// The image-space kernel k(o) = exp(−‖o‖²/σ_i²) on the offsets o of a W×H torus, truncated
-/// where it drops below a tolerance τ: offsets with ‖o‖² > σ_i²·ln(1/τ) are left out, so every
-/// dropped term is < τ. The window never holds the same torus offset twice (on small masks it
+/// where it drops below a tolerance τ: offsets with ‖o‖² > max(σ_i²·ln(1/τ), 1) are left out,
+/// so every dropped term is < τ (the nearest ring is always kept, see `with_margin`), and
+/// offsets whose weight underflows `f32` are dropped too (their sum is in the neglected bound). The window never holds the same torus offset twice (on small masks it
 /// covers the whole torus once) and excludes o = 0 (the sum is over p ≠ q).
 #[derive(Clone, Debug)]
 pub struct ImageKernel {
@@ -114,7 +115,10 @@ impl ImageKernel {
                 "must be between 0 and 1 (exclusive)",
             ));
         }
-        let cutoff_sq = sigma * sigma * (1.0 / tolerance).ln();
+        // The nearest ring (‖o‖ = 1) is always a candidate: below σ_i = 1/√ln(1/τ) it is the
+        // only ring whose terms exceed τ times its own (the next ring, ‖o‖² = 2, is smaller by
+        // exp(−1/σ_i²) < τ), so a small σ_i keeps a nearest-neighbour energy instead of none.
+        let cutoff_sq = (sigma * sigma * (1.0 / tolerance).ln()).max(1.0);
         let radius = cutoff_sq.sqrt().floor().min(MAX_SIDE_F) as usize;
         let x = AxisWindow::new(width, radius);
         let y = AxisWindow::new(height, radius);
@@ -175,13 +179,19 @@ impl ImageKernel {
                 });
             }
         }
-        // Sum of k over every non-zero torus offset: separable over the axes.
+        // Sum of k over every non-zero torus offset: separable over the axes,
+        // (1 + a_x)(1 + a_y) − 1 with a = Σ_{d≠0} exp(−d²/σ²) per axis. Written as
+        // a_x + a_y + a_x·a_y so that terms far below 1 (tiny σ_i) are not lost to rounding.
         let axis_sum = |n: usize| -> f64 {
             let lo = -(((n - 1) / 2) as i64);
             let hi = (n / 2) as i64;
-            (lo..=hi).map(|d| (-(d * d) as f64 * inv_s2).exp()).sum()
+            (lo..=hi)
+                .filter(|&d| d != 0)
+                .map(|d| (-(d * d) as f64 * inv_s2).exp())
+                .sum()
         };
-        let total = axis_sum(width) * axis_sum(height) - 1.0;
+        let (ax, ay) = (axis_sum(width), axis_sum(height));
+        let total = ax + ay + ax * ay;
         // Rounding in the subtraction is covered by a few ulps of the total.
         let neglected_sum = (total - kept_exact).max(0.0) + 8.0 * f64::EPSILON * total;
         Ok(ImageKernel {
