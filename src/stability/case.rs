@@ -101,6 +101,7 @@ impl Case {
             },
             seed: SEED,
             tolerance: DEFAULT_ANNEAL_TOLERANCE,
+            threads: 1,
         }
     }
 }
