@@ -4,7 +4,7 @@
 use rustfft::FftPlanner;
 
 use super::fft::Fft2d;
-use super::power::{centred, constant_spectrum, standardise, PowerSpectrum};
+use super::power::{constant_spectrum, from_power, standardise, PowerSpectrum};
 use super::radial::{RadialBins, RadialProfile};
 use crate::error::{Error, Result};
 use crate::mask::Mask;
@@ -69,12 +69,10 @@ pub struct MaskSpectra {
     pub dims: Vec<DimensionSpectrum>,
 }
 
-/// The plan, bin table and output buffers for one grid size.
+/// The plan and bin table for one grid size.
 struct SizedState {
     fft: Fft2d,
     bins: RadialBins,
-    raw_a: Vec<f64>,
-    raw_b: Vec<f64>,
 }
 
 impl SizedState {
@@ -82,8 +80,6 @@ impl SizedState {
         SizedState {
             fft: Fft2d::new(planner, width, height),
             bins: RadialBins::new(width, height),
-            raw_a: vec![0.0; width * height],
-            raw_b: vec![0.0; width * height],
         }
     }
 
@@ -108,7 +104,6 @@ pub struct SpectrumAnalyzer {
     thresholds: Vec<f32>,
     /// Unit-variance channels waiting for a transform.
     unit: Vec<Vec<f64>>,
-    layer: Vec<f32>,
 }
 
 impl Default for SpectrumAnalyzer {
@@ -125,7 +120,6 @@ impl SpectrumAnalyzer {
             state: None,
             thresholds: DEFAULT_THRESHOLDS.to_vec(),
             unit: Vec::new(),
-            layer: Vec::new(),
         }
     }
 
@@ -162,28 +156,28 @@ impl SpectrumAnalyzer {
             live.push(standardise(&values, &mut self.unit[k * per_dim]).is_some());
             fills.push(0.0);
             for (j, &t) in self.thresholds.iter().enumerate() {
-                self.layer.clear();
-                self.layer
-                    .extend(values.iter().map(|&v| if v < t { 1.0f32 } else { 0.0 }));
-                let set = self.layer.iter().filter(|&&b| b > 0.0).count();
-                fills.push(set as f64 / values.len() as f64);
                 let slot = k * per_dim + 1 + j;
-                live.push(standardise(&self.layer, &mut self.unit[slot]).is_some());
+                let fill = standardise_layer(&values, t, &mut self.unit[slot]);
+                fills.push(fill);
+                live.push(fill > 0.0 && fill < 1.0);
             }
         }
         let mut spectra: Vec<Option<ChannelSpectrum>> = vec![None; total];
         let order: Vec<usize> = (0..total).filter(|&i| live[i]).collect();
         for pair in order.chunks(2) {
+            let mut pa = vec![0.0; w * h];
             match *pair {
                 [a, b] => {
-                    let (ra, rb) = (&mut state.raw_a, &mut state.raw_b);
-                    state.fft.power_pair(&self.unit[a], &self.unit[b], ra, rb);
-                    spectra[a] = Some(finish(centred(&state.raw_a, w, h), &state.bins));
-                    spectra[b] = Some(finish(centred(&state.raw_b, w, h), &state.bins));
+                    let mut pb = vec![0.0; w * h];
+                    state
+                        .fft
+                        .power_pair(&self.unit[a], &self.unit[b], &mut pa, &mut pb);
+                    spectra[a] = Some(finish(from_power(pa, w, h), &state.bins));
+                    spectra[b] = Some(finish(from_power(pb, w, h), &state.bins));
                 }
                 [a] => {
-                    state.fft.power_real(&self.unit[a], &mut state.raw_a);
-                    spectra[a] = Some(finish(centred(&state.raw_a, w, h), &state.bins));
+                    state.fft.power_real(&self.unit[a], &mut pa);
+                    spectra[a] = Some(finish(from_power(pa, w, h), &state.bins));
                 }
                 _ => {}
             }
@@ -239,9 +233,26 @@ impl SpectrumAnalyzer {
         if standardise(values, &mut self.unit[0]).is_none() {
             return finish(constant_spectrum(width, height), &state.bins);
         }
-        state.fft.power_real(&self.unit[0], &mut state.raw_a);
-        finish(centred(&state.raw_a, width, height), &state.bins)
+        let mut power = vec![0.0; width * height];
+        state.fft.power_real(&self.unit[0], &mut power);
+        finish(from_power(power, width, height), &state.bins)
     }
+}
+
+/// Writes the standardised binary layer `values < t` into `out` and returns its fill fraction
+/// p. A layer of fill p has mean p and variance p(1 − p), so set pixels become
+/// (1 − p)/σ and clear ones −p/σ. Nothing is written when p is 0 or 1 (a constant layer).
+fn standardise_layer(values: &[f32], t: f32, out: &mut Vec<f64>) -> f64 {
+    out.clear();
+    let set = values.iter().filter(|&&v| v < t).count();
+    let p = set as f64 / values.len().max(1) as f64;
+    if set == 0 || set == values.len() {
+        return p;
+    }
+    let sigma = (p * (1.0 - p)).sqrt();
+    let (one, zero) = ((1.0 - p) / sigma, -p / sigma);
+    out.extend(values.iter().map(|&v| if v < t { one } else { zero }));
+    p
 }
 
 fn finish(spectrum: PowerSpectrum, bins: &RadialBins) -> ChannelSpectrum {

@@ -6,8 +6,8 @@ use std::sync::Arc;
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 
-/// Forward 2D DFT of a fixed size, `F(kx, ky) = Σ_{x,y} f(x, y) e^{−2πi (kx x / W + ky y / H)}`
-/// (no normalisation; output in natural order, DC at index 0).
+/// Forward 2D DFT of a fixed size, `F(kx, ky) = Σ_{x,y} f(x, y) e^{−2πi (kx x / W + ky y / H)}`,
+/// reduced to power |F|²/N in the DC-centred layout.
 pub(crate) struct Fft2d {
     width: usize,
     height: usize,
@@ -69,18 +69,23 @@ impl Fft2d {
             .process_with_scratch(&mut self.transposed, &mut self.scratch);
     }
 
-    /// |F|² of one real signal, written in natural order (`out[ky * W + kx]`).
+    /// |F|²/N of one real signal, written DC-centred (`out[oy * W + ox]` is frequency
+    /// `(ox − ⌊W/2⌋, oy − ⌊H/2⌋)`, see [`super::PowerSpectrum`]).
     pub(crate) fn power_real(&mut self, signal: &[f64], out: &mut [f64]) {
         self.transform(signal, None);
         let (w, h) = (self.width, self.height);
+        let scale = 1.0 / (w * h) as f64;
         for kx in 0..w {
-            for ky in 0..h {
-                out[ky * w + kx] = self.transposed[kx * h + ky].norm_sqr();
+            let ox = shift(kx, w);
+            let column = &self.transposed[kx * h..(kx + 1) * h];
+            for (ky, z) in column.iter().enumerate() {
+                out[shift(ky, h) * w + ox] = z.norm_sqr() * scale;
             }
         }
     }
 
-    /// |A|² and |B|² of two real signals `a`, `b` from one complex transform of `z = a + i·b`:
+    /// |A|²/N and |B|²/N of two real signals `a`, `b`, DC-centred as in
+    /// [`Fft2d::power_real`], from one complex transform of `z = a + i·b`:
     /// `A(k) = (Z(k) + conj Z(−k)) / 2`, `B(k) = (Z(k) − conj Z(−k)) / 2i`. Both signals should
     /// have similar magnitudes (the analyser scales each to unit variance), so that rounding in
     /// one does not leak into the other.
@@ -93,18 +98,43 @@ impl Fft2d {
     ) {
         self.transform(a, Some(b));
         let (w, h) = (self.width, self.height);
+        // |(z ± zc)/2|² / N
+        let scale = 0.25 / (w * h) as f64;
         for kx in 0..w {
-            let nx = (w - kx) % w;
-            for ky in 0..h {
-                let ny = (h - ky) % h;
-                let z = self.transposed[kx * h + ky];
-                let zc = self.transposed[nx * h + ny].conj();
-                let fa = (z + zc) * 0.5;
-                let fb = (z - zc) * 0.5; // = i·B(k); |i·B| = |B|
-                out_a[ky * w + kx] = fa.norm_sqr();
-                out_b[ky * w + kx] = fb.norm_sqr();
+            let ox = shift(kx, w);
+            let nx = negate(kx, w);
+            let column = &self.transposed[kx * h..(kx + 1) * h];
+            let mirror = &self.transposed[nx * h..(nx + 1) * h];
+            for (ky, &z) in column.iter().enumerate() {
+                let oy = shift(ky, h);
+                let zc = mirror[negate(ky, h)].conj();
+                // z + zc = 2A(k); z − zc = 2i·B(k), and |i·B| = |B|.
+                out_a[oy * w + ox] = (z + zc).norm_sqr() * scale;
+                out_b[oy * w + ox] = (z - zc).norm_sqr() * scale;
             }
         }
+    }
+}
+
+/// The centred position of natural index `k` on an axis of length `n`: (k + ⌊n/2⌋) mod n,
+/// without a division in the inner loop.
+#[inline]
+fn shift(k: usize, n: usize) -> usize {
+    let s = k + n / 2;
+    if s < n {
+        s
+    } else {
+        s - n
+    }
+}
+
+/// The index of frequency −k on an axis of length `n`: (n − k) mod n.
+#[inline]
+fn negate(k: usize, n: usize) -> usize {
+    if k == 0 {
+        0
+    } else {
+        n - k
     }
 }
 
@@ -127,7 +157,9 @@ mod tests {
                         acc += Complex::from_polar(signal[y * w + x], phase);
                     }
                 }
-                out[ky * w + kx] = acc.norm_sqr();
+                // Same layout and scale as the fast path: centred, divided by N.
+                let (ox, oy) = ((kx + w / 2) % w, (ky + h / 2) % h);
+                out[oy * w + ox] = acc.norm_sqr() / (w * h) as f64;
             }
         }
         out

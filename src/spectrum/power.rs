@@ -82,21 +82,10 @@ pub(crate) fn standardise(values: &[f32], out: &mut Vec<f64>) -> Option<()> {
     Some(())
 }
 
-/// Turns |F|² of a unit-variance signal (natural order) into a normalised, DC-centred
-/// [`PowerSpectrum`].
-pub(crate) fn centred(raw: &[f64], width: usize, height: usize) -> PowerSpectrum {
-    let n = (width * height) as f64;
-    let mut power = vec![0.0f64; width * height];
-    let (cx, cy) = (width / 2, height / 2);
-    for ky in 0..height {
-        let oy = (ky + cy) % height;
-        for kx in 0..width {
-            let ox = (kx + cx) % width;
-            power[oy * width + ox] = raw[ky * width + kx] / n;
-        }
-    }
+/// Wraps |F|²/N of a unit-variance signal (DC-centred) as a [`PowerSpectrum`].
+pub(crate) fn from_power(mut power: Vec<f64>, width: usize, height: usize) -> PowerSpectrum {
     // The mean was removed: DC holds only rounding noise, so state it exactly.
-    power[cy * width + cx] = 0.0;
+    power[(height / 2) * width + width / 2] = 0.0;
     PowerSpectrum {
         width,
         height,
@@ -131,9 +120,9 @@ pub fn power_spectrum(values: &[f32], width: usize, height: usize) -> PowerSpect
     }
     let mut planner = rustfft::FftPlanner::new();
     let mut fft = Fft2d::new(&mut planner, width, height);
-    let mut raw = vec![0.0; values.len()];
-    fft.power_real(&unit, &mut raw);
-    centred(&raw, width, height)
+    let mut power = vec![0.0; values.len()];
+    fft.power_real(&unit, &mut power);
+    from_power(power, width, height)
 }
 
 #[cfg(test)]
