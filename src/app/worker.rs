@@ -99,6 +99,18 @@ impl<C: Send + 'static, E: Send + 'static> Worker<C, E> {
         self.events.recv_timeout(timeout).ok()
     }
 
+    /// Waits for the thread to end and returns why it ended (for tests: the UI polls
+    /// [`Self::failure`], which never blocks).
+    #[cfg(test)]
+    pub fn wait_for_end(&mut self) -> Option<&str> {
+        if let Some(thread) = &self.thread {
+            while !thread.is_finished() {
+                std::thread::yield_now();
+            }
+        }
+        self.failure()
+    }
+
     /// If the thread has ended on its own (a panic, or it returned), why; `None` while it runs.
     pub fn failure(&mut self) -> Option<&str> {
         if self.failure.is_none() && self.thread.as_ref().is_some_and(|t| t.is_finished()) {
@@ -152,16 +164,12 @@ mod tests {
     fn a_panic_is_reported_not_propagated() {
         let mut w: Worker<(), ()> =
             Worker::spawn("doomed", 1, 1, |_rx, _tx| panic!("boom"), || {}).unwrap();
-        let mut message = None;
-        for _ in 0..1000 {
-            if let Some(m) = w.failure() {
-                message = Some(m.to_owned());
-                break;
-            }
-            // Wait for the thread to end (it panics at once).
-            let _ = w.recv_timeout(Duration::from_millis(10));
-        }
-        let message = message.expect("the worker's panic was not reported");
+        // The event channel disconnects while the panic unwinds, before the thread has ended,
+        // so wait for the end itself rather than for the channel.
+        let message = w
+            .wait_for_end()
+            .expect("the worker's panic was not reported")
+            .to_owned();
         assert!(message.contains("boom"), "{message}");
     }
 }
