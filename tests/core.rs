@@ -358,3 +358,40 @@ fn tiled_parallel_annealing_is_the_same_for_every_thread_count() {
     .unwrap();
     assert!(!small.is_tiled());
 }
+
+#[test]
+fn annealed_64x64_masks_have_far_less_low_frequency_power_than_white_noise() {
+    use bluenoise::spectrum::{low_frequency_power, power_spectrum};
+    // Low-frequency power is the mean normalised power over the ≈ π(64/8)² ≈ 200 bins with
+    // 0 < r ≤ 1/8 cycle/pixel; a real input's spectrum is symmetric, so ≈ 100 independent
+    // bins, each ≈ Exp(1) for white noise: mean 1, sd ≈ 0.1. White noise is therefore in
+    // [0.6, 1.4] (±4 sd), and a blue mask must sit below 0.15 (≥ 8 sd under white's mean).
+    for dim in [1, 2] {
+        let white = Mask::white(64, 64, dim, 11).unwrap();
+        let spec = GenerateSpec {
+            width: 64,
+            height: 64,
+            dim,
+            seed: 11,
+            schedule: Schedule::Geometric {
+                swaps_per_pixel: 32.0,
+                start_acceptance: 0.2,
+                end_ratio: 1e-3,
+            },
+            ..GenerateSpec::default()
+        };
+        let annealed = generate(&spec).unwrap();
+        let params = EnergyParams::default();
+        assert!(energy_exact(&annealed, &params) < energy_exact(&white, &params));
+        for k in 0..dim {
+            let lf_white = low_frequency_power(&power_spectrum(&white.channel(k), 64, 64));
+            let lf_blue = low_frequency_power(&power_spectrum(&annealed.channel(k), 64, 64));
+            println!("d = {dim}, dimension {k}: low-frequency power white {lf_white:.3}, annealed {lf_blue:.4}");
+            assert!((0.6..1.4).contains(&lf_white), "white noise {lf_white}");
+            assert!(
+                lf_blue < 0.15,
+                "annealed d = {dim} dimension {k}: {lf_blue}"
+            );
+        }
+    }
+}

@@ -576,13 +576,17 @@ mod tests {
             ..EnergyParams::default()
         };
         w.send(AnnealCommand::SetParams(params));
-        let s = wait_for(&mut w, 1, |s| s.params == params);
-        assert_eq!(s.params.sigma_image, 3.0);
-        // It goes on from the converged mask under the new energy.
-        let s2 = wait_for(&mut w, 1, |s| {
-            s.state == RunState::Converged && s.swaps_tried > 8 * 16 * 16
+        // It goes on from the converged mask under the new energy. The worker may finish the
+        // extension before its next snapshot is due, so wait for the state that is always
+        // sent (converged under the new parameters) rather than for an intermediate one.
+        let s2 = wait_for(&mut w, 1, |n| {
+            n.params == params && n.state == RunState::Converged && n.swaps_tried > 8 * 16 * 16
         });
-        assert!(s2.swaps_tried > s.swaps_tried);
+        assert_eq!(s2.params.sigma_image, 3.0);
+        assert!(
+            s2.swaps_tried > s.swaps_tried,
+            "no annealing under the new energy"
+        );
     }
 
     #[test]

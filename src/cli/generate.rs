@@ -67,8 +67,8 @@ pub struct Args {
     /// beside it with the extension .json.
     #[arg(long, default_value = "mask.npy")]
     pub out: PathBuf,
-    /// Replace existing files.
-    #[arg(long)]
+    /// Replace existing files (`--force` is the same flag, as in `render`).
+    #[arg(long, visible_alias = "force")]
     pub overwrite: bool,
     /// No progress bar.
     #[arg(long)]
