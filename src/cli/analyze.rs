@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use crate::io::read_mask;
 use crate::mask::converge::random_energy;
-use crate::mask::{energy_fast, EnergyParams, SampleDistance};
+use crate::mask::{energy_fast, EnergyParams};
 use crate::spectrum::SpectrumAnalyzer;
 
 /// Arguments of `bluenoise analyze`.
@@ -15,15 +15,9 @@ pub struct Args {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
-    /// σ_i of the energy.
-    #[arg(long = "sigma-i", default_value_t = 2.1, allow_negative_numbers = true)]
-    pub sigma_i: f64,
-    /// σ_s of the energy.
-    #[arg(long = "sigma-s", default_value_t = 1.0, allow_negative_numbers = true)]
-    pub sigma_s: f64,
-    /// Toroidal sample distance.
-    #[arg(long)]
-    pub toroidal: bool,
+    /// The energy evaluated.
+    #[command(flatten)]
+    pub energy: super::EnergyArgs,
     /// Random permutations averaged for E_random (0 skips it).
     #[arg(long, default_value_t = 4)]
     pub permutations: usize,
@@ -58,15 +52,7 @@ pub struct Analysis {
 
 /// Runs `bluenoise analyze`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let params = EnergyParams {
-        sigma_image: args.sigma_i,
-        sigma_sample: args.sigma_s,
-        sample_distance: if args.toroidal {
-            SampleDistance::Toroidal
-        } else {
-            SampleDistance::Plain
-        },
-    };
+    let params = args.energy.params();
     params.validate()?;
     let mask = read_mask(&args.file)?;
     let energy = energy_fast(&mask, &params)?;

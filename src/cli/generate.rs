@@ -8,8 +8,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::io::{write_mask, Format, Sidecar};
 use crate::mask::{
-    energy_fast, generate_with_progress, Budget, EnergyParams, GenerateSpec, Init, Method,
-    Proposal, SampleDistance, Schedule, StepStats,
+    energy_fast, generate_with_progress, Budget, GenerateSpec, Init, Method, Proposal, Schedule,
+    StepStats,
 };
 use crate::spectrum::SpectrumAnalyzer;
 
@@ -28,15 +28,9 @@ pub struct Args {
     /// Sample dimension d (1..=8).
     #[arg(long, default_value_t = 2)]
     pub dim: usize,
-    /// σ_i, the image-space kernel width in pixels.
-    #[arg(long = "sigma-i", default_value_t = 2.1, allow_negative_numbers = true)]
-    pub sigma_i: f64,
-    /// σ_s, the sample-space kernel width.
-    #[arg(long = "sigma-s", default_value_t = 1.0, allow_negative_numbers = true)]
-    pub sigma_s: f64,
-    /// Measure sample distances on the torus (wrapped) instead of plainly.
-    #[arg(long)]
-    pub toroidal: bool,
+    /// The energy annealed.
+    #[command(flatten)]
+    pub energy: super::EnergyArgs,
     /// Seed of every random choice.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -133,15 +127,7 @@ impl Args {
             height: self.height.unwrap_or(self.size),
             dim: self.dim,
             method,
-            params: EnergyParams {
-                sigma_image: self.sigma_i,
-                sigma_sample: self.sigma_s,
-                sample_distance: if self.toroidal {
-                    SampleDistance::Toroidal
-                } else {
-                    SampleDistance::Plain
-                },
-            },
+            params: self.energy.params(),
             seed: self.seed,
             init: match self.init {
                 InitArg::White => Init::White,

@@ -12,6 +12,35 @@ pub mod render;
 pub mod report;
 pub mod stability;
 
+/// The energy's flags, shared by the subcommands that evaluate or anneal it.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct EnergyArgs {
+    /// σ_i, the image-space kernel width in pixels.
+    #[arg(long = "sigma-i", default_value_t = crate::mask::DEFAULT_SIGMA_IMAGE, allow_negative_numbers = true)]
+    pub sigma_i: f64,
+    /// σ_s, the sample-space kernel width.
+    #[arg(long = "sigma-s", default_value_t = crate::mask::DEFAULT_SIGMA_SAMPLE, allow_negative_numbers = true)]
+    pub sigma_s: f64,
+    /// Measure sample distances on the torus (wrapped) instead of plainly.
+    #[arg(long)]
+    pub toroidal: bool,
+}
+
+impl EnergyArgs {
+    /// The energy parameters these flags name (not yet validated).
+    pub fn params(&self) -> crate::mask::EnergyParams {
+        crate::mask::EnergyParams {
+            sigma_image: self.sigma_i,
+            sigma_sample: self.sigma_s,
+            sample_distance: if self.toroidal {
+                crate::mask::SampleDistance::Toroidal
+            } else {
+                crate::mask::SampleDistance::Plain
+            },
+        }
+    }
+}
+
 /// Command-line interface of `bluenoise`. With no subcommand it opens the explorer.
 #[derive(Parser, Debug)]
 #[command(
