@@ -7,7 +7,9 @@
 //! and step-wise; they never use threads of their own, channels or egui. The `app` module (the
 //! egui explorer, feature `gui`) and [`cli`] drive them.
 #![warn(missing_docs)]
-#![forbid(unsafe_code)]
+// `unsafe` appears once, in `mask::simd`: the call of an AVX2 build of a hot loop, made only
+// after the CPU check (see that module).
+#![deny(unsafe_code)]
 
 pub mod error;
 pub mod io;

@@ -395,3 +395,34 @@ fn annealed_64x64_masks_have_far_less_low_frequency_power_than_white_noise() {
         }
     }
 }
+
+#[test]
+fn simd_and_baseline_builds_of_the_hot_loops_give_the_same_masks() {
+    // The AVX2 copies of the inner loops perform the same IEEE operations in the same order as
+    // the baseline build, so masks and energies must match bit for bit (on CPUs without AVX2
+    // both runs take the baseline path and the test checks determinism only).
+    let run = |threads: usize, dim: usize, simd: bool| {
+        bluenoise::mask::set_simd_enabled(simd);
+        let config = AnnealConfig {
+            threads,
+            seed: 9,
+            ..AnnealConfig::default()
+        };
+        let mut a = Annealer::new(Mask::stratified(48, 40, dim, 2).unwrap(), config).unwrap();
+        a.step(Budget::Swaps(60_000));
+        let e = a.energy();
+        let full = energy_fast(a.mask(), &EnergyParams::default())
+            .unwrap()
+            .value;
+        bluenoise::mask::set_simd_enabled(true);
+        (a.into_mask(), e.to_bits(), full.to_bits())
+    };
+    for (threads, dim) in [(1, 1), (1, 2), (2, 3), (1, 4)] {
+        let fast = run(threads, dim, true);
+        let plain = run(threads, dim, false);
+        assert!(
+            fast == plain,
+            "{threads} threads, d = {dim}: SIMD and baseline differ"
+        );
+    }
+}

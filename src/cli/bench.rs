@@ -69,7 +69,10 @@ fn machine() -> String {
                 .map(|s| s.trim().to_string())
         })
         .unwrap_or_else(|| "unknown CPU".into());
-    format!("{cpu}, {cores} logical cores")
+    format!(
+        "{cpu}, {cores} logical cores, hot loops built for {}",
+        crate::mask::simd_level()
+    )
 }
 
 fn median(mut xs: Vec<f64>) -> f64 {
@@ -106,6 +109,12 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
         header += &format!(" annealer, {t} thread{} |", if *t == 1 { "" } else { "s" });
         rule += "---|";
     }
+    // The same 1-thread annealer with its AVX2 loops turned off, where the CPU has them.
+    let simd = crate::mask::simd_level() == "avx2";
+    if simd {
+        header += " 1 thread, SSE2 build | AVX2 gain |";
+        rule += "---|---|";
+    }
     header += " scalar ΔE baseline | ratio (1 thread) |";
     rule += "---|---|";
     println!("{header}\n{rule}");
@@ -114,20 +123,23 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
             let n = (size * size) as u64;
             let mut row = format!("| {size}×{size} | {dim} |");
             let mut single = 0.0;
+            let swaps = (4 * n).max(200_000);
             for &threads in &args.threads {
-                let mut a = warm_annealer(size, dim, threads)?;
-                let swaps = (4 * n).max(200_000);
-                let rates: Vec<f64> = (0..args.repeats)
-                    .map(|_| {
-                        let s = a.step(Budget::Swaps(swaps));
-                        s.swaps_tried as f64 / s.elapsed_seconds
-                    })
-                    .collect();
-                let rate = median(rates);
+                let rate = anneal_rate(size, dim, threads, swaps, args.repeats)?;
                 if threads == 1 {
                     single = rate;
                 }
                 row += &format!(" {} |", si(rate));
+            }
+            if simd {
+                crate::mask::set_simd_enabled(false);
+                let plain = anneal_rate(size, dim, 1, swaps, args.repeats);
+                crate::mask::set_simd_enabled(true);
+                let plain = plain?;
+                if single == 0.0 {
+                    single = anneal_rate(size, dim, 1, swaps, args.repeats)?;
+                }
+                row += &format!(" {} | {:.1}× |", si(plain), single / plain);
             }
             let scalar = scalar_rate(size, dim, args.repeats)?;
             row += &format!(" {} | {:.0}× |", si(scalar), single / scalar);
@@ -135,6 +147,24 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Median swap attempts per second over `repeats` steps of `swaps` attempts.
+fn anneal_rate(
+    size: usize,
+    dim: usize,
+    threads: usize,
+    swaps: u64,
+    repeats: usize,
+) -> anyhow::Result<f64> {
+    let mut a = warm_annealer(size, dim, threads)?;
+    let rates: Vec<f64> = (0..repeats)
+        .map(|_| {
+            let s = a.step(Budget::Swaps(swaps));
+            s.swaps_tried as f64 / s.elapsed_seconds
+        })
+        .collect();
+    Ok(median(rates))
 }
 
 fn scalar_rate(size: usize, dim: usize, repeats: usize) -> anyhow::Result<f64> {

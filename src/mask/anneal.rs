@@ -12,7 +12,7 @@ use crate::mask::kernel::ImageKernel;
 use crate::mask::parallel::{PhaseInput, Tiling};
 use crate::mask::params::{EnergyParams, SampleDistance};
 use crate::mask::planes::Planes;
-use crate::mask::terms::dispatch;
+use crate::mask::terms::{dispatch, TermBuffers};
 use crate::rng::{derive_seed, Rng};
 
 /// The temperature is held for blocks of this many attempts (so it depends only on the attempt
@@ -121,6 +121,7 @@ pub struct Annealer {
     last_full: f64,
     degenerate: bool,
     scratch: Vec<f32>,
+    terms: TermBuffers,
 }
 
 impl Annealer {
@@ -170,6 +171,7 @@ impl Annealer {
             last_full: energy,
             degenerate: false,
             scratch: Vec::new(),
+            terms: TermBuffers::default(),
         };
         annealer.next_recompute = annealer.recompute_interval();
         annealer.calibrate();
@@ -310,8 +312,8 @@ impl Annealer {
         }
         let dim = self.mask.dim();
         let tor = self.model.toroidal;
-        let (model, scratch) = (&self.model, &mut self.scratch);
-        dispatch!(dim, tor, delta(model, scratch, a, b))
+        let (model, scratch, terms) = (&self.model, &mut self.scratch, &mut self.terms);
+        dispatch!(dim, tor, delta(model, scratch, terms, a, b))
     }
 
     /// Runs swap attempts for `budget`. Returns at once when the energy is degenerate.
@@ -461,6 +463,7 @@ fn propose(rng: &mut Rng, proposal: Proposal, w: usize, h: usize) -> Option<(usi
 fn delta<const D: usize, const TOR: bool>(
     model: &Model,
     scratch: &mut Vec<f32>,
+    terms: &mut TermBuffers,
     a: usize,
     b: usize,
 ) -> f64 {
@@ -470,7 +473,9 @@ fn delta<const D: usize, const TOR: bool>(
     let sb: [f32; D] = std::array::from_fn(|k| model.planes.get(k, pb.0, pb.1));
     let (ox, oy) = (wrap_offset(pa.0, pb.0, w), wrap_offset(pa.1, pb.1, h));
     match model.local.get(ox, oy) {
-        Some(table) => delta_fused::<D, TOR, _>(&model.planes, table, pa, &sa, &sb, model.inv_s2),
+        Some(table) => {
+            delta_fused::<D, TOR, _>(&model.planes, table, pa, &sa, &sb, model.inv_s2, terms)
+        }
         None => delta_two_pass::<D, TOR>(
             &model.planes,
             &model.kernel,
@@ -480,6 +485,7 @@ fn delta<const D: usize, const TOR: bool>(
             &sb,
             model.inv_s2,
             scratch,
+            terms,
         ),
     }
 }
@@ -496,7 +502,7 @@ fn sample_uphill<const D: usize, const TOR: bool>(
     let (mut up, mut changed) = ((0.0, 0u64), (0.0, 0u64));
     for _ in 0..samples {
         if let Some((a, b)) = propose(&mut rng, ann.config.proposal, w, h) {
-            let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, a, b);
+            let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
             if d > 0.0 {
                 up.0 += d;
                 up.1 += 1;
@@ -510,7 +516,17 @@ fn sample_uphill<const D: usize, const TOR: bool>(
     (up, changed)
 }
 
-fn run_attempts<const D: usize, const TOR: bool>(
+crate::mask::simd::with_simd! {
+    /// Serial attempts for `count` (or until `deadline`).
+    fn run_attempts = run_attempts_body(
+        ann: &mut Annealer,
+        count: u64,
+        deadline: Option<Instant>,
+    ) -> (u64, u64)
+}
+
+#[inline(always)]
+fn run_attempts_body<const D: usize, const TOR: bool>(
     ann: &mut Annealer,
     count: u64,
     deadline: Option<Instant>,
@@ -540,7 +556,7 @@ fn run_attempts<const D: usize, const TOR: bool>(
         let Some((a, b)) = propose(&mut ann.rng, proposal, w, h) else {
             continue;
         };
-        let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, a, b);
+        let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
         let accept = if d < 0.0 {
             true
         } else if temperature > 0.0 {

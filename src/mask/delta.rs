@@ -11,7 +11,7 @@ use crate::mask::grid::Mask;
 use crate::mask::kernel::{sample_term_f64, ImageKernel, KernelRow, LANES};
 use crate::mask::params::EnergyParams;
 use crate::mask::planes::{Planes, Rows};
-use crate::mask::terms::{lane_sum, row_delta, row_delta_into};
+use crate::mask::terms::{dot_delta_into, lane_sum, row_delta, row_terms2, TermBuffers};
 
 /// The weights of one partner offset over the union of the two windows, row by row.
 #[derive(Clone, Debug, Default)]
@@ -117,21 +117,27 @@ pub(crate) fn delta_fused<const D: usize, const TOR: bool, R: Rows>(
     sa: &[f32; D],
     sb: &[f32; D],
     inv_s2: f32,
+    buf: &mut TermBuffers,
 ) -> f64 {
-    let mut acc = [0.0f64; LANES];
+    let n = table.weights.len();
+    buf.reserve(n);
+    let (ga, gb) = (&mut buf.a[..n], &mut buf.b[..n]);
     for (row, &start) in table.rows.iter().zip(&table.starts) {
         let x0 = rows.column(ax, row.dx_start);
         let y = rows.wrap_row(ay, row.dy);
         let slices: [&[f32]; D] = std::array::from_fn(|k| &rows.row_at(k, y)[x0..x0 + row.len]);
-        row_delta_into::<D, TOR, f64>(
-            &mut acc,
+        let span = start..start + row.len;
+        row_terms2::<D, TOR>(
             &slices,
-            &table.weights[start..start + row.len],
             sa,
             sb,
             inv_s2,
+            &mut ga[span.clone()],
+            &mut gb[span],
         );
     }
+    let mut acc = [0.0f64; LANES];
+    dot_delta_into(&mut acc, &table.weights, ga, gb);
     2.0 * lane_sum(acc)
 }
 
@@ -155,9 +161,10 @@ pub(crate) fn delta_two_pass<const D: usize, const TOR: bool>(
     sb: &[f32; D],
     inv_s2: f32,
     scratch: &mut Vec<f32>,
+    buf: &mut TermBuffers,
 ) -> f64 {
-    let around_a = window_pass::<D, TOR>(planes, kernel, a, b, sa, sb, inv_s2, scratch);
-    let around_b = window_pass::<D, TOR>(planes, kernel, b, a, sa, sb, inv_s2, scratch);
+    let around_a = window_pass::<D, TOR>(planes, kernel, a, b, sa, sb, inv_s2, scratch, buf);
+    let around_b = window_pass::<D, TOR>(planes, kernel, b, a, sa, sb, inv_s2, scratch, buf);
     2.0 * (around_a - around_b)
 }
 
@@ -172,6 +179,7 @@ fn window_pass<const D: usize, const TOR: bool>(
     sb: &[f32; D],
     inv_s2: f32,
     scratch: &mut Vec<f32>,
+    buf: &mut TermBuffers,
 ) -> f64 {
     let (w, h) = (kernel.width(), kernel.height());
     let mut total = 0.0f64;
@@ -194,7 +202,7 @@ fn window_pass<const D: usize, const TOR: bool>(
             }
             weights = scratch.as_slice();
         }
-        total += row_delta::<D, TOR, f32>(&rows, weights, sa, sb, inv_s2);
+        total += row_delta::<D, TOR, f32>(&rows, weights, sa, sb, inv_s2, buf);
     }
     total
 }
@@ -255,6 +263,7 @@ mod tests {
         let inv_s2 = 1.0f32;
         let mut rng = crate::rng::Rng::new(2);
         let mut scratch = Vec::new();
+        let mut buf = TermBuffers::default();
         let e0 = planes_energy(&planes, &kernel, &params, D);
         for _ in 0..40 {
             let a = rng.index(w * h);
@@ -274,6 +283,7 @@ mod tests {
                 &sb,
                 inv_s2,
                 &mut scratch,
+                &mut buf,
             );
             let scalar = swap_delta_scalar(&mask, &kernel, &params, a, b);
             // Both evaluate the same sum; f32 terms differ by < 1e-6 relative each, over
@@ -285,7 +295,7 @@ mod tests {
             );
             let (ox, oy) = (wrap_offset(pa.0, pb.0, w), wrap_offset(pa.1, pb.1, h));
             if let Some(t) = local.get(ox, oy) {
-                let fused = delta_fused::<D, false, _>(&planes, t, pa, &sa, &sb, inv_s2);
+                let fused = delta_fused::<D, false, _>(&planes, t, pa, &sa, &sb, inv_s2, &mut buf);
                 assert!(
                     (fused - scalar).abs() < scale,
                     "{w}x{h}: fused {fused} vs scalar {scalar}"

@@ -9,7 +9,7 @@ use crate::mask::grid::Mask;
 use crate::mask::kernel::{sample_term_f64, ImageKernel, DEFAULT_TOLERANCE, LANES};
 use crate::mask::params::{EnergyParams, SampleDistance};
 use crate::mask::planes::Planes;
-use crate::mask::terms::{dispatch, row_energy};
+use crate::mask::terms::{dispatch, row_energy, TermBuffers};
 
 /// The exact energy, O(N²) pairs in `f64`: the reference for small masks. `params` must be
 /// valid ([`EnergyParams::validate`]).
@@ -173,13 +173,24 @@ pub(crate) fn planes_energy(
     dispatch!(dim, toroidal, planes_energy_d(planes, kernel, inv_s2))
 }
 
-fn planes_energy_d<const D: usize, const TOR: bool>(
+crate::mask::simd::with_simd! {
+    /// The truncated energy for a fixed dimension and distance.
+    fn planes_energy_d = planes_energy_body(
+        planes: &Planes,
+        kernel: &ImageKernel,
+        inv_s2: f32,
+    ) -> f64
+}
+
+#[inline(always)]
+fn planes_energy_body<const D: usize, const TOR: bool>(
     planes: &Planes,
     kernel: &ImageKernel,
     inv_s2: f32,
 ) -> f64 {
     let (w, h) = (kernel.width(), kernel.height());
     let mut total = 0.0f64;
+    let mut buf = TermBuffers::default();
     for y in 0..h {
         for x in 0..w {
             let s: [f32; D] = std::array::from_fn(|k| planes.get(k, x, y));
@@ -190,7 +201,7 @@ fn planes_energy_d<const D: usize, const TOR: bool>(
                 let rows: [&[f32]; D] =
                     std::array::from_fn(|k| &planes.row(k, yr)[start..start + row.len]);
                 let weights = kernel.row(row.dy, row.dx_start, row.len);
-                pixel += row_energy::<D, TOR>(&rows, weights, &s, inv_s2);
+                pixel += row_energy::<D, TOR>(&rows, weights, &s, inv_s2, &mut buf);
             }
             total += pixel;
         }

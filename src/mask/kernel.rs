@@ -287,58 +287,34 @@ impl ImageKernel {
 
 const MAX_SIDE_F: f64 = crate::mask::grid::MAX_SIDE as f64;
 
-/// exp(−x) for x ≥ 0 on [`LANES`] values in `f32` (Cephes' expf polynomial, relative error
-/// below 3e-7; results below the smallest normal `f32`, x > 87, are 0). Written as one simple
-/// loop per step, free of branches and float-to-int conversions, so that the compiler turns
-/// each into SIMD instructions; every evaluator that must agree with another uses it.
+/// exp(−x) for x ≥ 0 in `f32` (Cephes' expf polynomial, relative error below 3e-7; results
+/// below the smallest normal `f32`, x > 87, are 0). Free of branches and float-to-int
+/// conversions, so that a loop over lanes of it turns into SIMD instructions; every evaluator
+/// that must agree with another uses it.
 #[inline(always)]
-pub(crate) fn exp_neg_lanes(x: [f32; LANES]) -> [f32; LANES] {
+pub(crate) fn exp_neg(x: f32) -> f32 {
     const LOG2E: f32 = std::f32::consts::LOG2_E;
     const C1: f32 = 0.693_359_4;
     const C2: f32 = -2.121_944_4e-4;
     // Adding 1.5·2²³ rounds to an integer n held in the low mantissa bits.
     const MAGIC: f32 = 12_582_912.0;
-    let mut y = [0.0f32; LANES];
-    for l in 0..LANES {
-        y[l] = -(x[l].min(87.0));
+    let y = -(x.min(87.0));
+    let j = y * LOG2E + MAGIC;
+    let n = j - MAGIC;
+    let r = y - n * C1 - n * C2;
+    let p = ((((1.987_569_1e-4 * r + 1.398_199_9e-3) * r + 8.333_452e-3) * r + 4.166_579_6e-2) * r
+        + 1.666_666_5e-1)
+        * r
+        + 0.5;
+    let e = p * (r * r) + r + 1.0;
+    // 2ⁿ from n's bits: n + 127 into the exponent field.
+    let scale = f32::from_bits(j.to_bits().wrapping_sub(0x4B40_0000 - 127) << 23);
+    let out = e * scale;
+    if x > 87.0 {
+        0.0
+    } else {
+        out
     }
-    let mut j = [0.0f32; LANES];
-    for l in 0..LANES {
-        j[l] = y[l] * LOG2E + MAGIC;
-    }
-    let mut r = [0.0f32; LANES];
-    for l in 0..LANES {
-        let n = j[l] - MAGIC;
-        r[l] = y[l] - n * C1 - n * C2;
-    }
-    let mut e = [0.0f32; LANES];
-    for l in 0..LANES {
-        let r = r[l];
-        let p = ((((1.987_569_1e-4 * r + 1.398_199_9e-3) * r + 8.333_452e-3) * r + 4.166_579_6e-2)
-            * r
-            + 1.666_666_5e-1)
-            * r
-            + 0.5;
-        e[l] = p * (r * r) + r + 1.0;
-    }
-    let mut out = [0.0f32; LANES];
-    for l in 0..LANES {
-        // 2ⁿ from n's bits: n + 127 into the exponent field.
-        let scale = f32::from_bits(j[l].to_bits().wrapping_sub(0x4B40_0000 - 127) << 23);
-        out[l] = e[l] * scale;
-    }
-    for l in 0..LANES {
-        if x[l] > 87.0 {
-            out[l] = 0.0;
-        }
-    }
-    out
-}
-
-/// exp(−x) for one value: lane 0 of [`exp_neg_lanes`], bit for bit.
-#[cfg(test)]
-pub(crate) fn exp_neg(x: f32) -> f32 {
-    exp_neg_lanes([x; LANES])[0]
 }
 
 /// ‖Δ‖^{d/2} from the squared norm n2 = ‖Δ‖², i.e. n2^{d/4}, with square roots only.

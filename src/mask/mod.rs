@@ -12,6 +12,7 @@ mod kernel;
 mod parallel;
 mod params;
 mod planes;
+mod simd;
 mod terms;
 mod void_cluster;
 
@@ -29,4 +30,5 @@ pub use kernel::{
 pub use params::{
     EnergyParams, SampleDistance, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, MAX_SIGMA, MIN_SIGMA,
 };
+pub use simd::{set_simd_enabled, simd_level};
 pub use void_cluster::{void_and_cluster, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};

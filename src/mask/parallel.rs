@@ -13,6 +13,7 @@
 use crate::mask::delta::{delta_fused, LocalTables};
 use crate::mask::kernel::{ImageKernel, LANES};
 use crate::mask::planes::{Planes, Rows};
+use crate::mask::terms::TermBuffers;
 use crate::rng::{derive_seed, Rng};
 
 /// Stream of the tile-grid offsets.
@@ -190,7 +191,18 @@ impl Rows for TileBuffer {
     }
 }
 
-fn run_tile<const D: usize, const TOR: bool>(
+crate::mask::simd::with_simd! {
+    /// One tile's attempts (see the module documentation).
+    fn run_tile = run_tile_body(
+        input: &PhaseInput<'_>,
+        tile: (usize, usize, usize, usize),
+        index: u64,
+        halo: usize,
+    ) -> TileOutcome
+}
+
+#[inline(always)]
+fn run_tile_body<const D: usize, const TOR: bool>(
     input: &PhaseInput<'_>,
     (x0, y0, tw, th): (usize, usize, usize, usize),
     index: u64,
@@ -221,6 +233,7 @@ fn run_tile<const D: usize, const TOR: bool>(
     let r = input.radius as i64;
     let side = 2 * input.radius + 1;
     let mut out = TileOutcome::default();
+    let mut terms = TermBuffers::default();
     let attempts = (tw * th) as u64;
     for _ in 0..attempts {
         // a inside the tile; b = a + o inside the tile too (o redrawn until it is).
@@ -241,7 +254,7 @@ fn run_tile<const D: usize, const TOR: bool>(
         let Some(table) = input.local.get(ox, oy) else {
             continue;
         };
-        let d = delta_fused::<D, TOR, _>(&buf, table, la, &sa, &sb, input.inv_s2);
+        let d = delta_fused::<D, TOR, _>(&buf, table, la, &sa, &sb, input.inv_s2, &mut terms);
         let accept =
             d < 0.0 || (input.temperature > 0.0 && rng.next_f64() < (-d / input.temperature).exp());
         if accept {

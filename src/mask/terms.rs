@@ -1,11 +1,16 @@
 //! The vectorisable inner loops shared by the fast energy and the ΔE of a swap: sums over one
-//! padded window row of weight × sample term. The sample terms are computed in `f32`,
-//! [`LANES`] at a time (so the compiler keeps them in SIMD registers); products and sums are
-//! taken in `f64`, in [`LANES`] independent accumulators added in a fixed order. So the running
+//! padded window row of weight × sample term, in two passes. The sample terms are computed in
+//! `f32` into a scratch row ([`row_terms2`]: an all-`f32` loop storing [`LANES`] values at a
+//! time, which the compiler keeps in SIMD registers, 8 lanes per instruction with AVX2); the
+//! products and sums are a second pass in `f64`, in [`LANES`] independent accumulators added in
+//! a fixed order. (One fused loop mixing both makes the compiler pick the `f64` vector width,
+//! 4 lanes, for the `f32` work too: measured half the speed.) So the running
 //! energy (a sum of ΔE's) and a full recompute are two `f64` evaluations of sums of the same
 //! `f32` terms, and agree to `f64` rounding.
 
-use crate::mask::kernel::{coord_diff, exp_neg_lanes, norm_power, LANES};
+#[cfg(test)]
+use crate::mask::kernel::sample_term;
+use crate::mask::kernel::{coord_diff, exp_neg, norm_power, LANES};
 
 /// Calls `$f::<D, TOR>(args)` for the run-time `dim` (1..=8) and toroidal flag.
 macro_rules! dispatch {
@@ -34,41 +39,79 @@ macro_rules! dispatch {
 }
 pub(crate) use dispatch;
 
-/// The sample term g(s, q) for the [`LANES`] values in `cols` (one array per dimension).
-#[inline(always)]
-fn g_lanes<const D: usize, const TOR: bool>(
-    cols: &[[f32; LANES]; D],
-    s: &[f32; D],
-    inv_s2: f32,
-) -> [f32; LANES] {
-    let mut arg = [0.0f32; LANES];
-    if D == 1 {
-        for l in 0..LANES {
-            arg[l] = coord_diff::<TOR>(cols[0][l], s[0]).sqrt() * inv_s2;
-        }
-        return exp_neg_lanes(arg);
-    }
-    let mut n2 = [0.0f32; LANES];
-    for k in 0..D {
-        for l in 0..LANES {
-            let d = coord_diff::<TOR>(cols[k][l], s[k]);
-            n2[l] += d * d;
-        }
-    }
-    for l in 0..LANES {
-        arg[l] = norm_power::<D>(n2[l]) * inv_s2;
-    }
-    exp_neg_lanes(arg)
+/// Scratch rows of sample terms, reused from one evaluation to the next.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct TermBuffers {
+    /// Terms of the first point (or the only one).
+    pub a: Vec<f32>,
+    /// Terms of the second point.
+    pub b: Vec<f32>,
 }
 
-/// Loads `LANES` values of every dimension, starting at `at` in each row.
-#[inline(always)]
-fn load<const D: usize>(rows: &[&[f32]; D], at: usize) -> [[f32; LANES]; D] {
-    let mut cols = [[0.0f32; LANES]; D];
-    for k in 0..D {
-        cols[k].copy_from_slice(&rows[k][at..at + LANES]);
+impl TermBuffers {
+    /// Makes both buffers at least `len` long.
+    #[inline]
+    pub fn reserve(&mut self, len: usize) {
+        if self.a.len() < len {
+            self.a.resize(len, 0.0);
+            self.b.resize(len, 0.0);
+        }
     }
-    cols
+}
+
+/// ‖s − q_j‖^{d/2}, the sample term's argument before the 1/σ_s² factor, as `kernel::sample_term`
+/// computes it.
+#[inline(always)]
+fn lane_arg<const D: usize, const TOR: bool>(rows: &[&[f32]; D], j: usize, s: &[f32; D]) -> f32 {
+    if D == 1 {
+        return coord_diff::<TOR>(s[0], rows[0][j]).sqrt();
+    }
+    let mut n2 = 0.0f32;
+    for k in 0..D {
+        let d = coord_diff::<TOR>(s[k], rows[k][j]);
+        n2 += d * d;
+    }
+    norm_power::<D>(n2)
+}
+
+/// g(s_a, q_j) into `ga[j]` and g(s_b, q_j) into `gb[j]` for the q's of one padded row
+/// (`rows[k]` holds dimension k, at least `ga.len()` values; `ga.len()` is a multiple of
+/// [`LANES`]). The same operations as `kernel::sample_term`, bit for bit. One plain loop of `f32`
+/// arithmetic over the row, which the compiler vectorises at the `f32` width (8 lanes with
+/// AVX2); the `f64` sums are a separate pass ([`dot_delta_into`]).
+#[inline(always)]
+pub(crate) fn row_terms2<const D: usize, const TOR: bool>(
+    rows: &[&[f32]; D],
+    sa: &[f32; D],
+    sb: &[f32; D],
+    inv_s2: f32,
+    ga: &mut [f32],
+    gb: &mut [f32],
+) {
+    // A multiple of LANES, so that no scalar remainder loop runs.
+    let n = ga.len() / LANES * LANES;
+    let (ga, gb) = (&mut ga[..n], &mut gb[..n]);
+    let rows: [&[f32]; D] = std::array::from_fn(|k| &rows[k][..n]);
+    for j in 0..n {
+        ga[j] = exp_neg(lane_arg::<D, TOR>(&rows, j, sa) * inv_s2);
+        gb[j] = exp_neg(lane_arg::<D, TOR>(&rows, j, sb) * inv_s2);
+    }
+}
+
+/// g(s, q_j) into `g[j]` for one padded row, as [`row_terms2`] for one point.
+#[inline(always)]
+pub(crate) fn row_terms<const D: usize, const TOR: bool>(
+    rows: &[&[f32]; D],
+    s: &[f32; D],
+    inv_s2: f32,
+    g: &mut [f32],
+) {
+    let n = g.len() / LANES * LANES;
+    let g = &mut g[..n];
+    let rows: [&[f32]; D] = std::array::from_fn(|k| &rows[k][..n]);
+    for (j, v) in g.iter_mut().enumerate() {
+        *v = exp_neg(lane_arg::<D, TOR>(&rows, j, s) * inv_s2);
+    }
 }
 
 /// Adds the lanes in a fixed order.
@@ -81,29 +124,55 @@ pub(crate) fn lane_sum(acc: [f64; LANES]) -> f64 {
     (s[0] + s[2]) + (s[1] + s[3])
 }
 
-/// Σ_j w[j] · g(s, q_j) over one row; `rows[k]` holds dimension k of the q's, `w.len()` is a
-/// multiple of [`LANES`].
+/// `acc[l] += Σ_c w[cL + l] · g[cL + l]` in `f64` (L = [`LANES`]; `w.len()` a multiple of it).
+#[inline(always)]
+pub(crate) fn dot_into(acc: &mut [f64; LANES], w: &[f32], g: &[f32]) {
+    for (wc, gc) in w.chunks_exact(LANES).zip(g.chunks_exact(LANES)) {
+        for l in 0..LANES {
+            acc[l] += wc[l] as f64 * gc[l] as f64;
+        }
+    }
+}
+
+/// `acc[l] += Σ_c w[cL + l] · (gb[cL + l] − ga[cL + l])` in `f64`: a swap's change of the
+/// terms, as a sum of differences. Weights are `f32` kernel values or `f64` differences of
+/// them (exact).
+#[inline(always)]
+pub(crate) fn dot_delta_into<W: Copy + Into<f64>>(
+    acc: &mut [f64; LANES],
+    w: &[W],
+    ga: &[f32],
+    gb: &[f32],
+) {
+    for ((wc, ac), bc) in w
+        .chunks_exact(LANES)
+        .zip(ga.chunks_exact(LANES))
+        .zip(gb.chunks_exact(LANES))
+    {
+        for l in 0..LANES {
+            acc[l] += wc[l].into() * (bc[l] as f64 - ac[l] as f64);
+        }
+    }
+}
+
+/// Σ_j w[j] · g(s, q_j) over one row (`w.len()` a multiple of [`LANES`]).
 #[inline(always)]
 pub(crate) fn row_energy<const D: usize, const TOR: bool>(
     rows: &[&[f32]; D],
     w: &[f32],
     s: &[f32; D],
     inv_s2: f32,
+    buf: &mut TermBuffers,
 ) -> f64 {
+    buf.reserve(w.len());
+    let g = &mut buf.a[..w.len()];
+    row_terms::<D, TOR>(rows, s, inv_s2, g);
     let mut acc = [0.0f64; LANES];
-    for (c, wc) in w.chunks_exact(LANES).enumerate() {
-        let cols = load(rows, c * LANES);
-        let g = g_lanes::<D, TOR>(&cols, s, inv_s2);
-        for l in 0..LANES {
-            acc[l] += wc[l] as f64 * g[l] as f64;
-        }
-    }
+    dot_into(&mut acc, w, g);
     lane_sum(acc)
 }
 
-/// Σ_j w[j] · (g(s_b, q_j) − g(s_a, q_j)) over one row: the swap's change of the terms with
-/// each q, as a sum of differences. Weights are `f32` kernel values or `f64` differences of
-/// them (exact).
+/// Σ_j w[j] · (g(s_b, q_j) − g(s_a, q_j)) over one row.
 #[inline(always)]
 pub(crate) fn row_delta<const D: usize, const TOR: bool, W: Copy + Into<f64>>(
     rows: &[&[f32]; D],
@@ -111,37 +180,20 @@ pub(crate) fn row_delta<const D: usize, const TOR: bool, W: Copy + Into<f64>>(
     sa: &[f32; D],
     sb: &[f32; D],
     inv_s2: f32,
+    buf: &mut TermBuffers,
 ) -> f64 {
+    let n = w.len();
+    buf.reserve(n);
+    let (ga, gb) = (&mut buf.a[..n], &mut buf.b[..n]);
+    row_terms2::<D, TOR>(rows, sa, sb, inv_s2, ga, gb);
     let mut acc = [0.0f64; LANES];
-    row_delta_into::<D, TOR, W>(&mut acc, rows, w, sa, sb, inv_s2);
+    dot_delta_into(&mut acc, w, ga, gb);
     lane_sum(acc)
-}
-
-/// As [`row_delta`], adding into the lane accumulators `acc` (so that a whole window is summed
-/// with one final [`lane_sum`]).
-#[inline(always)]
-pub(crate) fn row_delta_into<const D: usize, const TOR: bool, W: Copy + Into<f64>>(
-    acc: &mut [f64; LANES],
-    rows: &[&[f32]; D],
-    w: &[W],
-    sa: &[f32; D],
-    sb: &[f32; D],
-    inv_s2: f32,
-) {
-    for (c, wc) in w.chunks_exact(LANES).enumerate() {
-        let cols = load(rows, c * LANES);
-        let ga = g_lanes::<D, TOR>(&cols, sa, inv_s2);
-        let gb = g_lanes::<D, TOR>(&cols, sb, inv_s2);
-        for l in 0..LANES {
-            acc[l] += wc[l].into() * (gb[l] as f64 - ga[l] as f64);
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mask::kernel::sample_term;
 
     #[test]
     fn row_sums_equal_the_scalar_terms() {
@@ -161,8 +213,9 @@ mod tests {
             e += w[j] as f64 * ga;
             d += w[j] as f64 * (gb - ga);
         }
-        let got_e = row_energy::<2, true>(&rows, &w, &sa, 1.3);
-        let got_d = row_delta::<2, true, f32>(&rows, &w, &sa, &sb, 1.3);
+        let mut buf = TermBuffers::default();
+        let got_e = row_energy::<2, true>(&rows, &w, &sa, 1.3, &mut buf);
+        let got_d = row_delta::<2, true, f32>(&rows, &w, &sa, &sb, 1.3, &mut buf);
         // Same f32 terms, f64 sums of 24 of them in another order: error ≤ 24 · 2⁻⁵³ · Σ|terms|.
         assert!((got_e - e).abs() < 1e-13, "{got_e} vs {e}");
         assert!((got_d - d).abs() < 1e-13, "{got_d} vs {d}");

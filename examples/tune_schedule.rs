@@ -1,0 +1,94 @@
+//! Sweeps annealing schedules and reports time, energy and low-frequency power per run, the
+//! experiment behind the default schedule (see BENCHMARKS.md).
+//!
+//! `cargo run --release --no-default-features --example tune_schedule -- size=64 dim=2
+//! threads=2 spp=128,256 acc=0.2,0.05 end=1e-3 radius=3 tol=1e-4 seeds=1,2 ebest=3.11e4`
+//!
+//! Lists are comma-separated; every combination runs. `ebest=` and `lfbest=` (from a long
+//! reference run) add the excess and LF ratio of the convergence rule.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use bluenoise::mask::converge::{mask_figures, random_energy};
+use bluenoise::mask::{generate, EnergyParams, GenerateSpec, Init, Mask, Proposal, Schedule};
+
+fn list(args: &HashMap<String, String>, key: &str, default: &str) -> Vec<f64> {
+    args.get(key)
+        .map(String::as_str)
+        .unwrap_or(default)
+        .split(',')
+        .map(|v| {
+            v.parse()
+                .unwrap_or_else(|_| panic!("{key}: bad number {v}"))
+        })
+        .collect()
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: HashMap<String, String> = std::env::args()
+        .skip(1)
+        .filter_map(|a| {
+            a.split_once('=')
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+        })
+        .collect();
+    let size = list(&args, "size", "64")[0] as usize;
+    let dim = list(&args, "dim", "2")[0] as usize;
+    let threads = list(&args, "threads", "2")[0] as usize;
+    let params = EnergyParams::default();
+    let start = Mask::from_init(Init::Stratified, size, size, dim, 1)?;
+    let e_random = match args.get("erandom") {
+        Some(v) => v.parse()?,
+        None => random_energy(&start, &params, 4, 7)?,
+    };
+    let e_best: Option<f64> = args.get("ebest").map(|v| v.parse()).transpose()?;
+    let lf_best: Option<f64> = args.get("lfbest").map(|v| v.parse()).transpose()?;
+    println!("size {size} dim {dim} threads {threads} E_random {e_random:.6e}");
+    println!("spp\tacc\tend\tradius\ttol\tseed\tseconds\tE/E_random\texcess\tLF\tLF/LF_best");
+    for &spp in &list(&args, "spp", "256") {
+        for &acc in &list(&args, "acc", "0.2") {
+            for &end in &list(&args, "end", "1e-3") {
+                for &radius in &list(&args, "radius", "3") {
+                    for &tol in &list(&args, "tol", "1e-4") {
+                        for &seed in &list(&args, "seeds", "1") {
+                            let spec = GenerateSpec {
+                                width: size,
+                                height: size,
+                                dim,
+                                seed: seed as u64,
+                                threads,
+                                tolerance: tol,
+                                proposal: Proposal::Local {
+                                    radius: radius as usize,
+                                },
+                                schedule: Schedule::Geometric {
+                                    swaps_per_pixel: spp,
+                                    start_acceptance: acc,
+                                    end_ratio: end,
+                                },
+                                ..GenerateSpec::default()
+                            };
+                            let t = Instant::now();
+                            let mask = generate(&spec)?;
+                            let secs = t.elapsed().as_secs_f64();
+                            let f = mask_figures(&mask, &params)?;
+                            let excess = e_best
+                                .map(|b| format!("{:.2}%", 100.0 * (f.energy - b) / (e_random - b)))
+                                .unwrap_or_default();
+                            let lf = lf_best
+                                .map(|b| format!("{:.3}", f.low_frequency_power / b))
+                                .unwrap_or_default();
+                            println!(
+                                "{spp}\t{acc}\t{end}\t{radius}\t{tol:e}\t{seed}\t{secs:.3}\t{:.5}\t{excess}\t{:.4}\t{lf}",
+                                f.energy / e_random,
+                                f.low_frequency_power
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
