@@ -349,7 +349,7 @@ fn tiled_parallel_annealing_is_the_same_for_every_thread_count() {
     );
     // Too small to tile: the sequential annealer runs instead.
     let small = Annealer::new(
-        Mask::stratified(12, 12, 1, 1).unwrap(),
+        Mask::stratified(8, 8, 1, 1).unwrap(),
         AnnealConfig {
             threads: 2,
             ..AnnealConfig::default()

@@ -13,13 +13,15 @@ use crate::mask::params::EnergyParams;
 use crate::mask::planes::{Planes, Rows};
 use crate::mask::terms::{dot_delta_into, lane_sum, row_delta, row_terms2, TermBuffers};
 
-/// The weights of one partner offset over the union of the two windows, row by row.
+/// The weights of one partner offset over the union of the two windows: the rows' spans of
+/// non-zero weights, and their weights packed one row after another (zero-padded at the end to
+/// a multiple of [`LANES`]), so that the sample terms run over one packed buffer without
+/// per-row padding.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct OffsetTable {
+    /// dy, first dx and exact length (not padded) of each row's span.
     rows: Vec<KernelRow>,
-    /// Start of each row's weights in `weights`.
-    starts: Vec<usize>,
-    /// k(a, q) − k(b, q) of the `f32` kernel weights, exact in `f64`.
+    /// k(a, q) − k(b, q) of the `f32` kernel weights, exact in `f64`, packed.
     weights: Vec<f64>,
 }
 
@@ -70,17 +72,15 @@ impl LocalTables {
             };
             // A non-zero entry exists, so rposition finds one.
             let last = w.iter().rposition(|&v| v != 0.0).unwrap_or(first);
-            let len = (last - first + 1).div_ceil(LANES) * LANES;
             table.rows.push(KernelRow {
                 dy,
                 dx_start: x0 + first as i32,
-                len,
+                len: last - first + 1,
             });
-            table.starts.push(table.weights.len());
-            let mut padded = w[first..=last].to_vec();
-            padded.resize(len, 0.0);
-            table.weights.extend_from_slice(&padded);
+            table.weights.extend_from_slice(&w[first..=last]);
         }
+        let padded = table.weights.len().div_ceil(LANES) * LANES;
+        table.weights.resize(padded, 0.0);
         Some(table)
     }
 
@@ -120,22 +120,36 @@ pub(crate) fn delta_fused<const D: usize, const TOR: bool, R: Rows>(
     buf: &mut TermBuffers,
 ) -> f64 {
     let n = table.weights.len();
-    buf.reserve(n);
-    let (ga, gb) = (&mut buf.a[..n], &mut buf.b[..n]);
-    for (row, &start) in table.rows.iter().zip(&table.starts) {
+    // Each packed row has LANES spare values: spans are copied in whole chunks of LANES (fixed
+    // size copies, no call to memmove), the next span overwriting the excess.
+    let m = n + LANES;
+    buf.reserve_packed(m, D);
+    let TermBuffers { a, b, packed } = buf;
+    // Gather the union window's values, row span after row span, into one packed buffer per
+    // dimension; the tail (zero weights) holds finite values.
+    let mut at = 0;
+    for row in &table.rows {
         let x0 = rows.column(ax, row.dx_start);
         let y = rows.wrap_row(ay, row.dy);
-        let slices: [&[f32]; D] = std::array::from_fn(|k| &rows.row_at(k, y)[x0..x0 + row.len]);
-        let span = start..start + row.len;
-        row_terms2::<D, TOR>(
-            &slices,
-            sa,
-            sb,
-            inv_s2,
-            &mut ga[span.clone()],
-            &mut gb[span],
-        );
+        let chunks = row.len.div_ceil(LANES);
+        for k in 0..D {
+            // The source row is padded so that whole chunks past the span stay inside it (the
+            // same reads as a span padded to LANES).
+            let src = &rows.row_at(k, y)[x0..x0 + chunks * LANES];
+            let dst = &mut packed[k * m + at..k * m + at + chunks * LANES];
+            for (d, s) in dst.chunks_exact_mut(LANES).zip(src.chunks_exact(LANES)) {
+                let s: &[f32; LANES] = s.try_into().unwrap_or(&[0.0; LANES]);
+                d.copy_from_slice(s);
+            }
+        }
+        at += row.len;
     }
+    for k in 0..D {
+        packed[k * m + at..k * m + n].fill(0.0);
+    }
+    let q: [&[f32]; D] = std::array::from_fn(|k| &packed[k * m..k * m + n]);
+    let (ga, gb) = (&mut a[..n], &mut b[..n]);
+    row_terms2::<D, TOR>(&q, sa, sb, inv_s2, ga, gb);
     let mut acc = [0.0f64; LANES];
     dot_delta_into(&mut acc, &table.weights, ga, gb);
     2.0 * lane_sum(acc)

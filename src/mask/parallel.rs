@@ -255,8 +255,9 @@ fn run_tile_body<const D: usize, const TOR: bool>(
             continue;
         };
         let d = delta_fused::<D, TOR, _>(&buf, table, la, &sa, &sb, input.inv_s2, &mut terms);
-        let accept =
-            d < 0.0 || (input.temperature > 0.0 && rng.next_f64() < (-d / input.temperature).exp());
+        let accept = d < 0.0
+            || (input.temperature > 0.0
+                && crate::mask::anneal::metropolis(&mut rng, d, input.temperature));
         if accept {
             for k in 0..D {
                 let ia = (k * rows + la.1) * stride + la.0;

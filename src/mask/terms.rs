@@ -46,6 +46,8 @@ pub(crate) struct TermBuffers {
     pub a: Vec<f32>,
     /// Terms of the second point.
     pub b: Vec<f32>,
+    /// Gathered sample values, one packed row per dimension.
+    pub packed: Vec<f32>,
 }
 
 impl TermBuffers {
@@ -55,6 +57,15 @@ impl TermBuffers {
         if self.a.len() < len {
             self.a.resize(len, 0.0);
             self.b.resize(len, 0.0);
+        }
+    }
+
+    /// As [`TermBuffers::reserve`], with room for `dim` packed rows of `len` values.
+    #[inline]
+    pub fn reserve_packed(&mut self, len: usize, dim: usize) {
+        self.reserve(len);
+        if self.packed.len() < len * dim {
+            self.packed.resize(len * dim, 0.0);
         }
     }
 }
