@@ -50,7 +50,7 @@ fn main() -> anyhow::Result<()> {
         for &acc in &list(&args, "acc", "0.2") {
             for &end in &list(&args, "end", "1e-3") {
                 for &radius in &list(&args, "radius", "3") {
-                    for &tol in &list(&args, "tol", "1e-4") {
+                    for &tol in &list(&args, "tol", "1e-2") {
                         for &seed in &list(&args, "seeds", "1") {
                             let spec = GenerateSpec {
                                 width: size,

@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use crate::mask::converge::{mask_figures, measure_reference, LONG_RUN_FACTOR};
+use crate::mask::converge::{
+    mask_figures, measure_reference, ConvergenceReference, LONG_RUN_FACTOR,
+};
 use crate::mask::{
     generate_with_progress, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams,
     GenerateSpec, ImageKernel, Mask, Proposal, Schedule,
@@ -36,6 +38,15 @@ pub struct Args {
     /// Length of the reference run relative to the default schedule.
     #[arg(long, default_value_t = LONG_RUN_FACTOR)]
     pub long_factor: f64,
+    /// Schedule lengths (swap attempts per pixel) judged against the reference; the default
+    /// schedule's length when not given.
+    #[arg(long, value_delimiter = ',')]
+    pub swaps_per_pixel: Vec<f64>,
+    /// JSON file of reference runs: each case's reference is read from it when there (same
+    /// size, d, parameters, schedule, factor and threads) and written to it once measured, so
+    /// the slow 100× runs are made once.
+    #[arg(long)]
+    pub references: Option<std::path::PathBuf>,
 }
 
 /// Runs `bluenoise bench`.
@@ -210,14 +221,47 @@ fn si(rate: f64) -> String {
     }
 }
 
+/// The stored reference runs (none when there is no file yet).
+fn load_references(
+    path: Option<&std::path::Path>,
+) -> anyhow::Result<std::collections::BTreeMap<String, ConvergenceReference>> {
+    match path {
+        Some(p) if p.exists() => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("{} is not a reference file", p.display()))
+        }
+        _ => Ok(Default::default()),
+    }
+}
+
+/// `schedule` with its length set to `spp` swap attempts per pixel.
+fn with_length(schedule: Schedule, spp: f64) -> Schedule {
+    match schedule {
+        Schedule::Geometric {
+            start_acceptance,
+            end_ratio,
+            ..
+        } => Schedule::Geometric {
+            swaps_per_pixel: spp,
+            start_acceptance,
+            end_ratio,
+        },
+        Schedule::Greedy { .. } => Schedule::Greedy {
+            swaps_per_pixel: spp,
+        },
+    }
+}
+
 /// Time to converge by the rule of `crate::mask::converge`, per case.
 fn converge(args: &Args) -> anyhow::Result<()> {
     println!(
         "\n## Convergence (default schedule; reference run {}× longer; median of {} runs)\n",
         args.long_factor, args.repeats
     );
-    println!("| mask | d | threads | E_random | E_best | E_best/E_random | LF_best | median time | E/E_random | excess | LF | converged |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| mask | d | attempts/px | threads | E_random | E_best | E_best/E_random | LF_best | median time | E/E_random | excess | LF | converged |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for case in &args.cases {
         let (size, dim) = case
             .split_once('x')
@@ -231,46 +275,69 @@ fn converge(args: &Args) -> anyhow::Result<()> {
         };
         // The reference run uses the most threads asked for (it is the slow part).
         let most = args.threads.iter().copied().max().unwrap_or(1);
-        let reference = measure_reference(
-            &GenerateSpec {
-                threads: most,
-                ..base
-            },
-            args.long_factor,
-            4,
-        )?;
-        for &threads in &args.threads {
-            let mut times = Vec::new();
-            let mut worst = None::<(f64, f64, f64)>;
-            let mut converged = 0;
-            for r in 0..args.repeats {
-                let spec = GenerateSpec {
-                    seed: 1000 + r as u64,
-                    threads,
-                    ..base
-                };
-                let g = generate_with_progress(&spec, |_| {})?;
-                times.push(g.seconds);
-                let f = mask_figures(&g.mask, &spec.params)?;
-                let excess = reference.excess(f.energy);
-                if reference.is_converged(f.energy, f.low_frequency_power) {
-                    converged += 1;
+        let long = GenerateSpec {
+            threads: most,
+            ..base
+        };
+        let key = format!(
+            "{size}x{size} d={dim} {:?} {:?} {:?} tolerance={:e} seed={} threads={most} factor={}",
+            long.params, long.schedule, long.proposal, long.tolerance, long.seed, args.long_factor
+        );
+        let mut stored = load_references(args.references.as_deref())?;
+        let reference = match stored.get(&key) {
+            Some(r) => *r,
+            None => {
+                let r = measure_reference(&long, args.long_factor, 4)?;
+                if let Some(path) = &args.references {
+                    stored.insert(key, r);
+                    let text = serde_json::to_string_pretty(&stored)?;
+                    std::fs::write(path, text)
+                        .with_context(|| format!("cannot write {}", path.display()))?;
                 }
-                if worst.is_none_or(|w| excess > w.1) {
-                    worst = Some((f.energy / reference.e_random, excess, f.low_frequency_power));
-                }
+                r
             }
-            let (ratio, excess, lf) = worst.unwrap_or_default();
-            println!(
-                "| {size}×{size} | {dim} | {threads} | {:.6e} | {:.6e} | {:.5} | {:.4} | {:.3} s | {ratio:.5} | {:.1}% | {lf:.4} | {converged}/{} |",
-                reference.e_random,
-                reference.e_best,
-                reference.e_best / reference.e_random,
-                reference.lf_best,
-                median(times),
-                100.0 * excess,
-                args.repeats
-            );
+        };
+        let lengths = if args.swaps_per_pixel.is_empty() {
+            vec![Schedule::default().swaps_per_pixel()]
+        } else {
+            args.swaps_per_pixel.clone()
+        };
+        for &spp in &lengths {
+            for &threads in &args.threads {
+                let mut times = Vec::new();
+                let mut worst = None::<(f64, f64, f64)>;
+                let mut converged = 0;
+                for r in 0..args.repeats {
+                    let spec = GenerateSpec {
+                        seed: 1000 + r as u64,
+                        threads,
+                        schedule: with_length(Schedule::default(), spp),
+                        ..base
+                    };
+                    let g = generate_with_progress(&spec, |_| {})?;
+                    times.push(g.seconds);
+                    let f = mask_figures(&g.mask, &spec.params)?;
+                    let excess = reference.excess(f.energy);
+                    if reference.is_converged(f.energy, f.low_frequency_power) {
+                        converged += 1;
+                    }
+                    if worst.is_none_or(|w| excess > w.1) {
+                        worst =
+                            Some((f.energy / reference.e_random, excess, f.low_frequency_power));
+                    }
+                }
+                let (ratio, excess, lf) = worst.unwrap_or_default();
+                println!(
+                    "| {size}×{size} | {dim} | {spp} | {threads} | {:.6e} | {:.6e} | {:.5} | {:.4} | {:.3} s | {ratio:.5} | {:.1}% | {lf:.4} | {converged}/{} |",
+                    reference.e_random,
+                    reference.e_best,
+                    reference.e_best / reference.e_random,
+                    reference.lf_best,
+                    median(times),
+                    100.0 * excess,
+                    args.repeats
+                );
+            }
         }
     }
     println!(
