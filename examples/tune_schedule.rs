@@ -5,7 +5,8 @@
 //! threads=2 spp=128,256 acc=0.2,0.05 end=1e-3 radius=3 tol=1e-4 seeds=1,2 ebest=3.11e4`
 //!
 //! Lists are comma-separated; every combination runs. `ebest=` and `lfbest=` (from a long
-//! reference run) add the excess and LF ratio of the convergence rule.
+//! reference run) add the excess and LF ratio of the convergence rule. `init=ordered` (or
+//! `white`) changes the start; `acc=0` runs greedy swaps.
 
 use std::collections::HashMap;
 use std::time::Instant;
@@ -37,6 +38,11 @@ fn main() -> anyhow::Result<()> {
     let dim = list(&args, "dim", "2")[0] as usize;
     let threads = list(&args, "threads", "2")[0] as usize;
     let params = EnergyParams::default();
+    let init = match args.get("init").map(String::as_str) {
+        Some("ordered") => Init::Ordered,
+        Some("white") => Init::White,
+        _ => Init::Stratified,
+    };
     let start = Mask::from_init(Init::Stratified, size, size, dim, 1)?;
     let e_random = match args.get("erandom") {
         Some(v) => v.parse()?,
@@ -58,14 +64,21 @@ fn main() -> anyhow::Result<()> {
                                 dim,
                                 seed: seed as u64,
                                 threads,
+                                init,
                                 tolerance: tol,
                                 proposal: Proposal::Local {
                                     radius: radius as usize,
                                 },
-                                schedule: Schedule::Geometric {
-                                    swaps_per_pixel: spp,
-                                    start_acceptance: acc,
-                                    end_ratio: end,
+                                schedule: if acc == 0.0 {
+                                    Schedule::Greedy {
+                                        swaps_per_pixel: spp,
+                                    }
+                                } else {
+                                    Schedule::Geometric {
+                                        swaps_per_pixel: spp,
+                                        start_acceptance: acc,
+                                        end_ratio: end,
+                                    }
                                 },
                                 ..GenerateSpec::default()
                             };

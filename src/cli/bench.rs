@@ -10,7 +10,7 @@ use crate::mask::converge::{
 };
 use crate::mask::{
     generate_with_progress, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams,
-    GenerateSpec, ImageKernel, Mask, Proposal, Schedule,
+    GenerateSpec, ImageKernel, Init, Mask, Proposal, Schedule,
 };
 use crate::rng::Rng;
 
@@ -47,6 +47,13 @@ pub struct Args {
     /// the slow 100× runs are made once.
     #[arg(long)]
     pub references: Option<std::path::PathBuf>,
+    /// Starting mask of the convergence runs (and of their reference run).
+    #[arg(long, value_enum, default_value_t = super::generate::InitArg::Stratified)]
+    pub init: super::generate::InitArg,
+    /// Greedy swaps (T = 0) instead of the annealing schedule, for the convergence runs and
+    /// their reference.
+    #[arg(long)]
+    pub greedy: bool,
 }
 
 /// Runs `bluenoise bench`.
@@ -267,10 +274,19 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             .split_once('x')
             .and_then(|(s, d)| Some((s.parse::<usize>().ok()?, d.parse::<usize>().ok()?)))
             .with_context(|| format!("case = {case} is invalid: must be SIDExD, e.g. 128x2"))?;
+        let schedule = if args.greedy {
+            Schedule::Greedy {
+                swaps_per_pixel: Schedule::default().swaps_per_pixel(),
+            }
+        } else {
+            Schedule::default()
+        };
         let base = GenerateSpec {
             width: size,
             height: size,
             dim,
+            init: args.init.into(),
+            schedule,
             ..GenerateSpec::default()
         };
         // The reference run uses the most threads asked for (it is the slow part).
@@ -280,8 +296,14 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             ..base
         };
         let key = format!(
-            "{size}x{size} d={dim} {:?} {:?} {:?} tolerance={:e} seed={} threads={most} factor={}",
-            long.params, long.schedule, long.proposal, long.tolerance, long.seed, args.long_factor
+            "{size}x{size} d={dim} {:?} {:?} {:?} {:?} tolerance={:e} seed={} threads={most} factor={}",
+            long.params,
+            long.init,
+            long.schedule,
+            long.proposal,
+            long.tolerance,
+            long.seed,
+            args.long_factor
         );
         let mut stored = load_references(args.references.as_deref())?;
         let reference = match stored.get(&key) {
@@ -298,7 +320,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             }
         };
         let lengths = if args.swaps_per_pixel.is_empty() {
-            vec![Schedule::default().swaps_per_pixel()]
+            vec![base.schedule.swaps_per_pixel()]
         } else {
             args.swaps_per_pixel.clone()
         };
@@ -311,7 +333,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
                     let spec = GenerateSpec {
                         seed: 1000 + r as u64,
                         threads,
-                        schedule: with_length(Schedule::default(), spp),
+                        schedule: with_length(base.schedule, spp),
                         ..base
                     };
                     let g = generate_with_progress(&spec, |_| {})?;
@@ -341,8 +363,13 @@ fn converge(args: &Args) -> anyhow::Result<()> {
         }
     }
     println!(
-        "\n(E/E_random, excess and LF: the worst of the runs. Schedule: {:?}, proposal: {:?})",
-        Schedule::default(),
+        "\n(E/E_random, excess and LF: the worst of the runs. Start: {:?}; schedule: {}; proposal: {:?})",
+        Init::from(args.init),
+        if args.greedy {
+            "greedy".to_string()
+        } else {
+            format!("{:?}", Schedule::default())
+        },
         Proposal::default()
     );
     Ok(())

@@ -87,6 +87,18 @@ pub enum InitArg {
     White,
     /// Stratified values, shuffled (exactly uniform marginals).
     Stratified,
+    /// Stratified values in void-and-cluster order (blue before any swap; best for d = 1).
+    Ordered,
+}
+
+impl From<InitArg> for Init {
+    fn from(init: InitArg) -> Self {
+        match init {
+            InitArg::White => Init::White,
+            InitArg::Stratified => Init::Stratified,
+            InitArg::Ordered => Init::Ordered,
+        }
+    }
 }
 
 impl Args {
@@ -129,10 +141,7 @@ impl Args {
             method,
             params: self.energy.params(),
             seed: self.seed,
-            init: match self.init {
-                InitArg::White => Init::White,
-                InitArg::Stratified => Init::Stratified,
-            },
+            init: self.init.into(),
             proposal,
             schedule,
             budget,

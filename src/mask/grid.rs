@@ -27,6 +27,10 @@ pub enum Init {
     /// a perfectly uniform histogram. This is the default for that reason.
     #[default]
     Stratified,
+    /// The stratified values sorted along a space-filling curve of the value space and
+    /// assigned in void-and-cluster rank order (see `mask::ordered`): blue before any swap.
+    /// Void-and-cluster is O(N²), so at most `MAX_VAC_PIXELS` pixels.
+    Ordered,
 }
 
 impl std::fmt::Display for Init {
@@ -34,6 +38,7 @@ impl std::fmt::Display for Init {
         f.write_str(match self {
             Init::White => "white",
             Init::Stratified => "stratified",
+            Init::Ordered => "ordered",
         })
     }
 }
@@ -123,6 +128,7 @@ impl Mask {
         match init {
             Init::White => Self::white(width, height, dim, seed),
             Init::Stratified => Self::stratified(width, height, dim, seed),
+            Init::Ordered => crate::mask::ordered::ordered(width, height, dim, seed),
         }
     }
 

@@ -9,6 +9,7 @@ mod energy;
 mod generate;
 mod grid;
 mod kernel;
+mod ordered;
 mod parallel;
 mod params;
 mod planes;

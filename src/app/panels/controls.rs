@@ -148,7 +148,7 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
         ComboBox::from_label("Start")
             .selected_text(r.init.to_string())
             .show_ui(ui, |ui| {
-                for i in [Init::Stratified, Init::White] {
+                for i in [Init::Stratified, Init::Ordered, Init::White] {
                     ui.selectable_value(&mut r.init, i, i.to_string());
                 }
             });
