@@ -29,7 +29,7 @@ pub enum Init {
     Stratified,
     /// The stratified values sorted along a space-filling curve of the value space and
     /// assigned in void-and-cluster rank order (see `mask::ordered`): blue before any swap.
-    /// Void-and-cluster is O(N²), so at most `MAX_VAC_PIXELS` pixels.
+    /// Void-and-cluster's searches are O(N²), so at most `MAX_VAC_PIXELS` pixels.
     Ordered,
 }
 
