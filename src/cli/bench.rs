@@ -1,4 +1,5 @@
-//! `bluenoise bench`: throughput and convergence figures of the annealer, printed as markdown
+//! `bluenoise bench`: the annealer's throughput and convergence, the live analysis cost and the
+//! preview speed, printed as markdown
 //! tables (medians of several runs), the source of BENCHMARKS.md.
 
 use std::time::Instant;
@@ -17,7 +18,7 @@ use crate::rng::Rng;
 /// Arguments of `bluenoise bench`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// What to measure: `throughput`, `converge` or `all`.
+    /// What to measure: `throughput`, `converge`, `spectrum`, `render` or `all`.
     #[arg(long, default_value = "all")]
     pub only: String,
     /// Mask sides for the throughput table.
@@ -69,8 +70,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     match args.only.as_str() {
         "throughput" => throughput(&args),
         "converge" => converge(&args),
-        "all" => throughput(&args).and_then(|_| converge(&args)),
-        other => anyhow::bail!("only = {other} is invalid: must be throughput, converge or all"),
+        "spectrum" => spectrum(&args),
+        "render" => render(&args),
+        "all" => throughput(&args)
+            .and_then(|_| spectrum(&args))
+            .and_then(|_| render(&args))
+            .and_then(|_| converge(&args)),
+        other => anyhow::bail!(
+            "only = {other} is invalid: must be throughput, converge, spectrum, render or all"
+        ),
     }
 }
 
@@ -163,6 +171,72 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
             row += &format!(" {} | {:.0}× |", si(scalar), single / scalar);
             println!("{row}");
         }
+    }
+    Ok(())
+}
+
+/// Cost of the explorer's live analysis: the full spectrum set (per dimension the 2D power
+/// spectrum, radial profile, anisotropy, low-frequency power and 4 threshold layers).
+fn spectrum(args: &Args) -> anyhow::Result<()> {
+    println!(
+        "\n## Live analysis (full spectrum set, median of {} runs)\n",
+        args.repeats
+    );
+    println!("| mask | d | time per analysis | analyses/s |\n|---|---|---|---|");
+    for (side, dim) in [(64, 1), (128, 2), (256, 2)] {
+        let mask = Mask::stratified(side, side, dim, 1)?;
+        let mut analyzer = crate::spectrum::SpectrumAnalyzer::new();
+        std::hint::black_box(analyzer.analyze(&mask));
+        let times: Vec<f64> = (0..args.repeats)
+            .map(|_| {
+                let start = Instant::now();
+                for _ in 0..10 {
+                    std::hint::black_box(analyzer.analyze(&mask));
+                }
+                start.elapsed().as_secs_f64() / 10.0
+            })
+            .collect();
+        let t = median(times);
+        println!(
+            "| {side}×{side} | {dim} | {:.2} ms | {:.0} |",
+            1e3 * t,
+            1.0 / t
+        );
+    }
+    Ok(())
+}
+
+/// Preview speed: passes (one sample per pixel) per second of every scene at 512×512 and of
+/// the default scene at 256×256, with the renderer's own worker threads.
+fn render(args: &Args) -> anyhow::Result<()> {
+    use crate::render::{Renderer, SceneId};
+    println!(
+        "\n## Preview (passes/s of 8-pass runs, median of {} runs)\n",
+        args.repeats
+    );
+    println!("| scene | d | size | passes/s | samples/s |\n|---|---|---|---|---|");
+    let mut cases: Vec<(SceneId, usize)> = SceneId::ALL.iter().map(|&id| (id, 512)).collect();
+    cases.push((SceneId::SoftShadows, 256));
+    for (id, side) in cases {
+        let scene = id.scene();
+        let mask = Mask::stratified(128, 128, scene.dim(), 1)?;
+        let mut r = Renderer::new(&scene, side, side, crate::sampling::Offsets::Blue(mask), 1)?;
+        r.add_pass();
+        let rates: Vec<f64> = (0..args.repeats)
+            .map(|_| {
+                let start = Instant::now();
+                for _ in 0..8 {
+                    r.add_pass();
+                }
+                8.0 / start.elapsed().as_secs_f64()
+            })
+            .collect();
+        let rate = median(rates);
+        println!(
+            "| {id} | {} | {side}×{side} | {rate:.0} | {:.1} M |",
+            scene.dim(),
+            rate * (side * side) as f64 / 1e6
+        );
     }
     Ok(())
 }
@@ -363,7 +437,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
         }
     }
     println!(
-        "\n(E/E_random, excess and LF: the worst of the runs. Start: {:?}; schedule: {}; proposal: {:?})",
+        "\n(E/E_random, excess and LF of the run with the largest excess. Start: {:?}; schedule: {}; proposal: {:?})",
         Init::from(args.init),
         if args.greedy {
             "greedy".to_string()

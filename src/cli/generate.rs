@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(long, default_value_t = 3)]
     pub radius: usize,
     /// Swap attempts (the schedule is fitted to them). Without --swaps or --seconds the
-    /// annealer runs its default schedule to the end (the convergence rule).
+    /// annealer runs its schedule to the end (256 attempts per pixel by default).
     #[arg(long, conflicts_with = "seconds")]
     pub swaps: Option<u64>,
     /// Wall-time budget in seconds (the schedule is fitted to it).

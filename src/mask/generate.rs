@@ -1,10 +1,13 @@
-//! One call from a description to a finished mask: the annealer run to its convergence rule,
-//! or a baseline.
+//! One call from a description to a finished mask: the annealer run to the end of its
+//! schedule, or a baseline.
 //!
-//! **Convergence rule** (no budget given): the default schedule
-//! ([`crate::mask::Schedule::default`], geometric cooling over 256 swap attempts per pixel with
-//! local partners) runs to its end, then the energy is recomputed. BENCHMARKS.md shows that
-//! this meets the benchmark criterion of [`crate::mask::converge`] at the sizes measured.
+//! **Stopping rule** (no budget given): the schedule (by default
+//! [`crate::mask::Schedule::default`], geometric cooling over 256 swap attempts per pixel with
+//! local partners) runs to its end, then the energy is recomputed. The default is sized for
+//! the explorer, not for the benchmark criterion of [`crate::mask::converge`]: BENCHMARKS.md
+//! measures it at ≈ 3% excess, the energy half of that criterion from ≈ 1024 attempts per
+//! pixel, the spectral half from ≈ 2048; at d = 1 [`crate::mask::Init::Ordered`] with greedy
+//! swaps meets the criterion in a few hundredths of a second.
 
 use std::time::Instant;
 
@@ -64,7 +67,7 @@ pub struct GenerateSpec {
     pub proposal: Proposal,
     /// The annealer's schedule; its length is replaced by the budget when one is given.
     pub schedule: Schedule,
-    /// Work to do: `None` runs the schedule to its end (the convergence rule).
+    /// Work to do: `None` runs the schedule to its end (the stopping rule).
     #[serde(skip)]
     pub budget: Option<Budget>,
     /// σ of void-and-cluster's filter.
@@ -122,7 +125,7 @@ pub struct Generated {
     pub seconds: f64,
 }
 
-/// Makes the mask `spec` describes (see the module's convergence rule).
+/// Makes the mask `spec` describes (see the module's stopping rule).
 pub fn generate(spec: &GenerateSpec) -> Result<Mask> {
     generate_with_progress(spec, |_| {}).map(|g| g.mask)
 }
