@@ -9,15 +9,25 @@
 //! alone lies below every annealed mask and greedy swaps barely move it; at d = 2 it is a better
 //! start for annealing. The values are the stratified start's, so the histogram is the same.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::mask::grid::Mask;
-use crate::mask::void_cluster::{void_and_cluster, DEFAULT_VAC_SIGMA};
+use crate::mask::void_cluster::{void_and_cluster, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};
 
 /// Bits per coordinate of the curve keys.
 const KEY_BITS: u32 = 16;
 
 /// The ordered start of a `width × height` mask of dimension `dim` from `seed`.
 pub(crate) fn ordered(width: usize, height: usize, dim: usize, seed: u64) -> Result<Mask> {
+    if width.saturating_mul(height) > MAX_VAC_PIXELS {
+        return Err(Error::invalid(
+            "init",
+            "ordered",
+            format!(
+                "the ordered start needs void-and-cluster ranks, made for at most \
+                 {MAX_VAC_PIXELS} pixels ({width}x{height} asked); use the stratified start"
+            ),
+        ));
+    }
     let ranks = void_and_cluster(width, height, DEFAULT_VAC_SIGMA, seed)?;
     let values = Mask::stratified(width, height, dim, seed)?;
     let n = width * height;
@@ -98,6 +108,12 @@ mod tests {
         }
         seen.insert(cells[63]);
         assert_eq!(seen.len(), 64);
+    }
+
+    #[test]
+    fn masks_too_large_for_void_and_cluster_are_rejected_by_name() {
+        let e = ordered(600, 600, 2, 1).unwrap_err().to_string();
+        assert!(e.contains("init") && e.contains("600x600"), "{e}");
     }
 
     #[test]
