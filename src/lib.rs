@@ -7,8 +7,8 @@
 //! and step-wise; they never use threads of their own, channels or egui. The `app` module (the
 //! egui explorer, feature `gui`) and [`cli`] drive them.
 #![warn(missing_docs)]
-// `unsafe` appears once, in `mask::simd`: the call of an AVX2 build of a hot loop, made only
-// after the CPU check (see that module).
+// `unsafe` appears only in `mask::simd`: the calls of the AVX2 and AVX-512 builds of a hot
+// loop, each made only after the CPU check (see that module).
 #![deny(unsafe_code)]
 
 pub mod error;

@@ -398,11 +398,12 @@ fn annealed_64x64_masks_have_far_less_low_frequency_power_than_white_noise() {
 
 #[test]
 fn simd_and_baseline_builds_of_the_hot_loops_give_the_same_masks() {
-    // The AVX2 copies of the inner loops perform the same IEEE operations in the same order as
-    // the baseline build, so masks and energies must match bit for bit (on CPUs without AVX2
-    // both runs take the baseline path and the test checks determinism only).
-    let run = |threads: usize, dim: usize, simd: bool| {
-        bluenoise::mask::set_simd_enabled(simd);
+    // The AVX2 and AVX-512 copies of the inner loops perform the same IEEE operations in the
+    // same order as the baseline build, so masks and energies must match bit for bit (levels
+    // the CPU lacks fall back to narrower ones, and the test then checks determinism only).
+    use bluenoise::mask::{set_simd_max, SimdLevel};
+    let run = |threads: usize, dim: usize, level: SimdLevel| {
+        set_simd_max(level);
         let config = AnnealConfig {
             threads,
             seed: 9,
@@ -414,15 +415,17 @@ fn simd_and_baseline_builds_of_the_hot_loops_give_the_same_masks() {
         let full = energy_fast(a.mask(), &EnergyParams::default())
             .unwrap()
             .value;
-        bluenoise::mask::set_simd_enabled(true);
+        set_simd_max(SimdLevel::Avx512);
         (a.into_mask(), e.to_bits(), full.to_bits())
     };
     for (threads, dim) in [(1, 1), (1, 2), (2, 3), (1, 4)] {
-        let fast = run(threads, dim, true);
-        let plain = run(threads, dim, false);
-        assert!(
-            fast == plain,
-            "{threads} threads, d = {dim}: SIMD and baseline differ"
-        );
+        let plain = run(threads, dim, SimdLevel::Baseline);
+        for level in [SimdLevel::Avx2, SimdLevel::Avx512] {
+            let fast = run(threads, dim, level);
+            assert!(
+                fast == plain,
+                "{threads} threads, d = {dim}: {level} and baseline differ"
+            );
+        }
     }
 }

@@ -11,7 +11,7 @@ use crate::mask::converge::{
 };
 use crate::mask::{
     generate_with_progress, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams,
-    GenerateSpec, ImageKernel, Init, Mask, Proposal, Schedule,
+    GenerateSpec, ImageKernel, Init, Mask, Proposal, Schedule, SimdLevel,
 };
 use crate::rng::Rng;
 
@@ -135,11 +135,19 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
         header += &format!(" annealer, {t} thread{} |", if *t == 1 { "" } else { "s" });
         rule += "---|";
     }
-    // The same 1-thread annealer with its AVX2 loops turned off, where the CPU has them.
-    let simd = crate::mask::simd_level() == "avx2";
-    if simd {
-        header += " 1 thread, SSE2 build | AVX2 gain |";
-        rule += "---|---|";
+    // The same 1-thread annealer capped at each narrower instruction set the CPU has.
+    let top = crate::mask::simd_level();
+    let narrower: Vec<SimdLevel> = [SimdLevel::Avx2, SimdLevel::Baseline]
+        .into_iter()
+        .filter(|&l| l < top)
+        .collect();
+    for l in &narrower {
+        header += &format!(" 1 thread, {l} build |");
+        rule += "---|";
+    }
+    if !narrower.is_empty() {
+        header += &format!(" {top} gain over baseline |");
+        rule += "---|";
     }
     header += " scalar ΔE baseline | ratio (1 thread) |";
     rule += "---|---|";
@@ -157,15 +165,19 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
                 }
                 row += &format!(" {} |", si(rate));
             }
-            if simd {
-                crate::mask::set_simd_enabled(false);
-                let plain = anneal_rate(size, dim, 1, swaps, args.repeats);
-                crate::mask::set_simd_enabled(true);
-                let plain = plain?;
-                if single == 0.0 {
-                    single = anneal_rate(size, dim, 1, swaps, args.repeats)?;
-                }
-                row += &format!(" {} | {:.1}× |", si(plain), single / plain);
+            if single == 0.0 && !narrower.is_empty() {
+                single = anneal_rate(size, dim, 1, swaps, args.repeats)?;
+            }
+            let mut plain = single;
+            for &l in &narrower {
+                crate::mask::set_simd_max(l);
+                let rate = anneal_rate(size, dim, 1, swaps, args.repeats);
+                crate::mask::set_simd_max(SimdLevel::Avx512);
+                plain = rate?;
+                row += &format!(" {} |", si(plain));
+            }
+            if !narrower.is_empty() {
+                row += &format!(" {:.1}× |", single / plain);
             }
             let scalar = scalar_rate(size, dim, args.repeats)?;
             row += &format!(" {} | {:.0}× |", si(scalar), single / scalar);

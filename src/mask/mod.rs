@@ -31,5 +31,5 @@ pub use kernel::{
 pub use params::{
     EnergyParams, SampleDistance, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, MAX_SIGMA, MIN_SIGMA,
 };
-pub use simd::{set_simd_enabled, simd_level};
+pub use simd::{set_simd_enabled, set_simd_max, simd_level, simd_supported, SimdLevel};
 pub use void_cluster::{void_and_cluster, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};

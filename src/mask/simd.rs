@@ -1,48 +1,83 @@
 //! Run-time choice of the instruction set for the annealer's hot loops.
 //!
-//! The inner loops (`terms`, `delta`) are written as plain fixed-width lane loops that the
-//! compiler vectorises for whatever the build targets; the default x86-64 target only has
-//! SSE2 (4 `f32` lanes). [`with_simd!`] compiles a hot loop a second time with AVX2 enabled
-//! (8 lanes per instruction) and picks that copy at run time when the CPU has AVX2. Both
-//! copies perform the same IEEE operations in the same order (no fused multiply-adds, fixed
-//! lane order), so they give bit-identical masks; the choice only changes speed. The one
-//! `unsafe` call is guarded by the CPU check made just before it.
+//! The inner loops (`terms`, `delta`) are written as plain lane loops that the compiler
+//! vectorises for whatever the build targets; the default x86-64 target only has SSE2 (4 `f32`
+//! lanes). [`with_simd!`] compiles a hot loop twice more, with AVX2 (8 lanes per instruction)
+//! and with AVX-512F (16), and picks the widest copy the CPU supports at run time. Every copy
+//! performs the same IEEE operations in the same order (no fused multiply-adds, fixed lane
+//! order), so all give bit-identical masks; the choice only changes speed. The `unsafe` calls
+//! are each guarded by the CPU check made just before them.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicU8, Ordering};
 
-static DISABLED: AtomicBool = AtomicBool::new(false);
-
-/// Turns the AVX2 copies of the hot loops off (`false`) or back on, for the whole process:
-/// the benchmarks measure the baseline build this way. Masks do not depend on it.
-pub fn set_simd_enabled(enabled: bool) {
-    DISABLED.store(!enabled, Ordering::Relaxed);
+/// An instruction-set level of the hot loops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum SimdLevel {
+    /// As built (SSE2 on x86-64).
+    Baseline = 0,
+    /// AVX2.
+    Avx2 = 1,
+    /// AVX-512F.
+    Avx512 = 2,
 }
 
-/// The instruction set the hot loops run with now: `"avx2"` or `"baseline"`.
-pub fn simd_level() -> &'static str {
-    if avx2() {
-        "avx2"
-    } else {
-        "baseline"
+impl std::fmt::Display for SimdLevel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SimdLevel::Baseline => "baseline",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
+        })
     }
 }
 
-/// Whether the AVX2 copies are allowed and the CPU has AVX2.
-#[inline]
-pub(crate) fn avx2() -> bool {
+static MAX_LEVEL: AtomicU8 = AtomicU8::new(SimdLevel::Avx512 as u8);
+
+/// Caps the instruction set of the hot loops for the whole process (the benchmarks compare
+/// levels this way). Masks do not depend on it.
+pub fn set_simd_max(level: SimdLevel) {
+    MAX_LEVEL.store(level as u8, Ordering::Relaxed);
+}
+
+/// Turns the SIMD copies of the hot loops off (`false`: baseline build) or back on.
+pub fn set_simd_enabled(enabled: bool) {
+    set_simd_max(if enabled {
+        SimdLevel::Avx512
+    } else {
+        SimdLevel::Baseline
+    });
+}
+
+/// The widest level this CPU supports, ignoring the cap.
+pub fn simd_supported() -> SimdLevel {
     #[cfg(target_arch = "x86_64")]
     {
-        !DISABLED.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx2")
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return SimdLevel::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return SimdLevel::Avx2;
+        }
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+    SimdLevel::Baseline
+}
+
+/// The level the hot loops run with now: the supported one, capped by [`set_simd_max`].
+pub fn simd_level() -> SimdLevel {
+    let cap = MAX_LEVEL.load(Ordering::Relaxed);
+    let supported = simd_supported();
+    if (supported as u8) <= cap {
+        supported
+    } else if cap >= SimdLevel::Avx2 as u8 {
+        SimdLevel::Avx2
+    } else {
+        SimdLevel::Baseline
     }
 }
 
 /// Defines `fn $name<const D: usize, const TOR: bool>(args) -> ret` that runs `$body` (an
-/// `#[inline(always)]` generic function with the same signature) compiled with AVX2 when the
-/// CPU has it, and as built otherwise.
+/// `#[inline(always)]` generic function with the same signature) compiled for the widest
+/// instruction set of [`simd_level`].
 macro_rules! with_simd {
     ($(#[$meta:meta])* $vis:vis fn $name:ident = $body:ident (
         $($arg:ident : $ty:ty),* $(,)?
@@ -55,11 +90,23 @@ macro_rules! with_simd {
                 fn avx2_copy<const D: usize, const TOR: bool>($($arg: $ty),*) -> $ret {
                     $body::<D, TOR>($($arg),*)
                 }
-                if $crate::mask::simd::avx2() {
-                    // SAFETY: `avx2()` has just checked that this CPU supports AVX2, the only
-                    // requirement of calling a function compiled with `target_feature(avx2)`.
+                #[target_feature(enable = "avx512f")]
+                fn avx512_copy<const D: usize, const TOR: bool>($($arg: $ty),*) -> $ret {
+                    $body::<D, TOR>($($arg),*)
+                }
+                match $crate::mask::simd::simd_level() {
+                    // SAFETY: `simd_level()` only returns Avx512 when the CPU supports
+                    // AVX-512F, the only requirement of calling a function compiled with it.
                     #[allow(unsafe_code)]
-                    return unsafe { avx2_copy::<D, TOR>($($arg),*) };
+                    $crate::mask::simd::SimdLevel::Avx512 => {
+                        return unsafe { avx512_copy::<D, TOR>($($arg),*) }
+                    }
+                    // SAFETY: likewise for AVX2.
+                    #[allow(unsafe_code)]
+                    $crate::mask::simd::SimdLevel::Avx2 => {
+                        return unsafe { avx2_copy::<D, TOR>($($arg),*) }
+                    }
+                    $crate::mask::simd::SimdLevel::Baseline => {}
                 }
             }
             $body::<D, TOR>($($arg),*)
