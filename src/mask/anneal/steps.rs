@@ -1,0 +1,249 @@
+//! The annealer's inner loops: proposals, the Metropolis test, ΔE through the model, and the
+//! sequential and tiled runs of attempts.
+
+use std::time::Instant;
+
+use super::{Annealer, Model, COLLAPSE, TEMPERATURE_BLOCK};
+use crate::mask::config::Proposal;
+use crate::mask::delta::{delta_fused, delta_two_pass, wrap_offset};
+use crate::mask::parallel::PhaseInput;
+use crate::mask::terms::TermBuffers;
+use crate::rng::Rng;
+
+/// Draws a swap proposal (a, b), a ≠ b, or `None` when the drawn partner is `a` itself.
+#[inline(always)]
+pub(super) fn propose(
+    rng: &mut Rng,
+    proposal: Proposal,
+    w: usize,
+    h: usize,
+) -> Option<(usize, usize)> {
+    let n = w * h;
+    let a = rng.index(n);
+    let b = match proposal {
+        Proposal::Global => {
+            let b = rng.index(n - 1);
+            if b >= a {
+                b + 1
+            } else {
+                b
+            }
+        }
+        Proposal::Local { radius } => {
+            let side = 2 * radius + 1;
+            let centre = side * side / 2;
+            let mut k = rng.index(side * side - 1);
+            if k >= centre {
+                k += 1;
+            }
+            let ox = (k % side) as i64 - radius as i64;
+            let oy = (k / side) as i64 - radius as i64;
+            let bx = ((a % w) as i64 + ox).rem_euclid(w as i64) as usize;
+            let by = ((a / w) as i64 + oy).rem_euclid(h as i64) as usize;
+            by * w + bx
+        }
+    };
+    (a != b).then_some((a, b))
+}
+
+/// Beyond this ΔE/T the acceptance probability exp(−ΔE/T) < 2⁻⁵³ is below the resolution of
+/// the uniform draw it is compared with: such swaps are rejected without drawing (or `exp`).
+pub(crate) const METROPOLIS_CUTOFF: f64 = 37.0;
+
+/// The Metropolis test of an uphill ΔE = `d` > 0 at temperature `t` > 0. Swaps with
+/// d/t > [`METROPOLIS_CUTOFF`] are rejected without a draw (exp(−37) ≈ 8.5e-17 < 2⁻⁵³, the
+/// smallest non-zero draw), a saving measured at 3% of the run at low temperatures.
+#[inline(always)]
+pub(crate) fn metropolis(rng: &mut Rng, d: f64, t: f64) -> bool {
+    let x = d / t;
+    x <= METROPOLIS_CUTOFF && rng.next_f64() < (-x).exp()
+}
+
+/// ΔE of swapping a and b in the current state.
+#[inline(always)]
+pub(super) fn delta<const D: usize, const TOR: bool>(
+    model: &Model,
+    scratch: &mut Vec<f32>,
+    terms: &mut TermBuffers,
+    a: usize,
+    b: usize,
+) -> f64 {
+    let (w, h) = (model.kernel.width(), model.kernel.height());
+    let (pa, pb) = ((a % w, a / w), (b % w, b / w));
+    let sa: [f32; D] = std::array::from_fn(|k| model.planes.get(k, pa.0, pa.1));
+    let sb: [f32; D] = std::array::from_fn(|k| model.planes.get(k, pb.0, pb.1));
+    let (ox, oy) = (wrap_offset(pa.0, pb.0, w), wrap_offset(pa.1, pb.1, h));
+    match model.local.get(ox, oy) {
+        Some(table) => {
+            delta_fused::<D, TOR, _>(&model.planes, table, pa, &sa, &sb, model.inv_s2, terms)
+        }
+        None => delta_two_pass::<D, TOR>(
+            &model.planes,
+            &model.kernel,
+            pa,
+            pb,
+            &sa,
+            &sb,
+            model.inv_s2,
+            scratch,
+            terms,
+        ),
+    }
+}
+
+/// (Σ ΔE, count) over the sampled proposals with ΔE > 0, and (Σ |ΔE|, count) over those with
+/// ΔE ≠ 0.
+pub(super) fn sample_uphill<const D: usize, const TOR: bool>(
+    ann: &mut Annealer,
+    seed: u64,
+) -> ((f64, u64), (f64, u64)) {
+    let mut rng = Rng::new(seed);
+    let (w, h) = (ann.mask.width(), ann.mask.height());
+    let samples = ann.mask.pixel_count().clamp(256, 4096);
+    let (mut up, mut changed) = ((0.0, 0u64), (0.0, 0u64));
+    for _ in 0..samples {
+        if let Some((a, b)) = propose(&mut rng, ann.config.proposal, w, h) {
+            let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
+            if d > 0.0 {
+                up.0 += d;
+                up.1 += 1;
+            }
+            if d != 0.0 {
+                changed.0 += d.abs();
+                changed.1 += 1;
+            }
+        }
+    }
+    (up, changed)
+}
+
+crate::mask::simd::with_simd! {
+    /// Serial attempts for `count` (or until `deadline`).
+    pub(super) fn run_attempts = run_attempts_body(
+        ann: &mut Annealer,
+        count: u64,
+        deadline: Option<Instant>,
+    ) -> (u64, u64)
+}
+
+#[inline(always)]
+fn run_attempts_body<const D: usize, const TOR: bool>(
+    ann: &mut Annealer,
+    count: u64,
+    deadline: Option<Instant>,
+) -> (u64, u64) {
+    let (w, h) = (ann.mask.width(), ann.mask.height());
+    let proposal = ann.config.proposal;
+    let mut temperature = ann.temperature();
+    let (mut tried, mut accepted) = (0u64, 0u64);
+    while tried < count {
+        if let Some(end) = deadline {
+            if tried.is_multiple_of(128) && Instant::now() >= end {
+                break;
+            }
+        }
+        let t = ann.attempts;
+        if t.is_multiple_of(TEMPERATURE_BLOCK) || t == ann.schedule_attempts {
+            temperature = ann.temperature();
+        }
+        if t == ann.next_recompute || t == ann.schedule_attempts {
+            ann.recompute();
+            if t == ann.next_recompute {
+                ann.next_recompute += ann.recompute_interval();
+            }
+        }
+        ann.attempts += 1;
+        tried += 1;
+        let Some((a, b)) = propose(&mut ann.rng, proposal, w, h) else {
+            continue;
+        };
+        let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
+        let accept = if d < 0.0 {
+            true
+        } else if temperature > 0.0 {
+            metropolis(&mut ann.rng, d, temperature)
+        } else {
+            false
+        };
+        if accept {
+            ann.model.planes.swap(a, b);
+            ann.mask.swap_pixels(a, b);
+            ann.energy += d;
+            ann.peak_since_full = ann.peak_since_full.max(ann.energy);
+            if ann.energy < COLLAPSE * ann.peak_since_full {
+                ann.recompute();
+            }
+            accepted += 1;
+        }
+    }
+    ann.accepted += accepted;
+    (tried, accepted)
+}
+
+pub(super) fn run_tiled<const D: usize, const TOR: bool>(
+    ann: &mut Annealer,
+    count: u64,
+    deadline: Option<Instant>,
+) -> (u64, u64) {
+    let start_attempts = ann.attempts;
+    let target = match deadline {
+        Some(_) => u64::MAX,
+        None => ann.requested.saturating_add(count),
+    };
+    let mut accepted = 0u64;
+    while ann.attempts < target {
+        if deadline.is_some_and(|end| Instant::now() >= end) {
+            break;
+        }
+        if ann.attempts >= ann.next_recompute {
+            ann.recompute();
+            while ann.next_recompute <= ann.attempts {
+                ann.next_recompute += ann.recompute_interval();
+            }
+        }
+        if ann.attempts >= ann.schedule_attempts && !ann.end_recomputed {
+            ann.recompute();
+            ann.end_recomputed = true;
+        }
+        let model = &ann.model;
+        let radius = match ann.config.proposal {
+            Proposal::Local { radius } => radius,
+            Proposal::Global => 0,
+        };
+        // Invariant: run_tiled is only called when the model has a tiling.
+        let Some(tiling) = model.tiling.as_ref() else {
+            break;
+        };
+        let input = PhaseInput {
+            planes: &model.planes,
+            local: &model.local,
+            radius,
+            inv_s2: model.inv_s2,
+            temperature: ann.temperature(),
+            seed: ann.config.seed,
+            phase: ann.phase,
+        };
+        let outcomes = tiling.run_phase::<D, TOR>(&input);
+        for outcome in outcomes {
+            ann.energy += outcome.delta;
+            ann.peak_since_full = ann.peak_since_full.max(ann.energy);
+            ann.attempts += outcome.attempts;
+            accepted += outcome.swaps.len() as u64;
+            for (a, b) in outcome.swaps {
+                ann.model.planes.swap(a, b);
+                ann.mask.swap_pixels(a, b);
+            }
+        }
+        if ann.energy < COLLAPSE * ann.peak_since_full {
+            ann.recompute();
+        }
+        ann.phase += 1;
+    }
+    ann.requested = if deadline.is_some() {
+        ann.attempts
+    } else {
+        target
+    };
+    ann.accepted += accepted;
+    (ann.attempts - start_attempts, accepted)
+}
