@@ -329,24 +329,6 @@ fn load_references(
     }
 }
 
-/// `schedule` with its length set to `spp` swap attempts per pixel.
-fn with_length(schedule: Schedule, spp: f64) -> Schedule {
-    match schedule {
-        Schedule::Geometric {
-            start_acceptance,
-            end_ratio,
-            ..
-        } => Schedule::Geometric {
-            swaps_per_pixel: spp,
-            start_acceptance,
-            end_ratio,
-        },
-        Schedule::Greedy { .. } => Schedule::Greedy {
-            swaps_per_pixel: spp,
-        },
-    }
-}
-
 /// Time to converge by the rule of `crate::mask::converge`, per case.
 fn converge(args: &Args) -> anyhow::Result<()> {
     println!(
@@ -355,6 +337,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
     );
     println!("| mask | d | attempts/px | threads | E_random | E_best | E_best/E_random | LF_best | median time | E/E_random | excess | LF | converged |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut stored = load_references(args.references.as_deref())?;
     for case in &args.cases {
         let (size, dim) = case
             .split_once('x')
@@ -391,7 +374,6 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             long.seed,
             args.long_factor
         );
-        let mut stored = load_references(args.references.as_deref())?;
         let reference = match stored.get(&key) {
             Some(r) => *r,
             None => {
@@ -419,7 +401,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
                     let spec = GenerateSpec {
                         seed: 1000 + r as u64,
                         threads,
-                        schedule: with_length(base.schedule, spp),
+                        schedule: base.schedule.with_swaps_per_pixel(spp),
                         ..base
                     };
                     let g = generate_with_progress(&spec, |_| {})?;

@@ -74,6 +74,24 @@ impl Schedule {
         }
     }
 
+    /// The same schedule with its length set to `spp` swap attempts per pixel.
+    pub fn with_swaps_per_pixel(self, spp: f64) -> Self {
+        match self {
+            Schedule::Geometric {
+                start_acceptance,
+                end_ratio,
+                ..
+            } => Schedule::Geometric {
+                swaps_per_pixel: spp,
+                start_acceptance,
+                end_ratio,
+            },
+            Schedule::Greedy { .. } => Schedule::Greedy {
+                swaps_per_pixel: spp,
+            },
+        }
+    }
+
     /// Checks the numbers, naming a bad one.
     pub fn validate(&self) -> Result<()> {
         let spp = self.swaps_per_pixel();
@@ -209,4 +227,35 @@ pub struct StepStats {
     pub degenerate: bool,
     /// Fraction of the schedule done, in [0, 1].
     pub progress: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn with_swaps_per_pixel_changes_only_the_length() {
+        let g = Schedule::Geometric {
+            swaps_per_pixel: 256.0,
+            start_acceptance: 0.05,
+            end_ratio: 1e-2,
+        };
+        assert_eq!(
+            g.with_swaps_per_pixel(1024.0),
+            Schedule::Geometric {
+                swaps_per_pixel: 1024.0,
+                start_acceptance: 0.05,
+                end_ratio: 1e-2,
+            }
+        );
+        let greedy = Schedule::Greedy {
+            swaps_per_pixel: 8.0,
+        };
+        assert_eq!(
+            greedy.with_swaps_per_pixel(32.0),
+            Schedule::Greedy {
+                swaps_per_pixel: 32.0
+            }
+        );
+    }
 }

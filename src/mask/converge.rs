@@ -12,7 +12,6 @@
 //! fast one at [`crate::mask::DEFAULT_TOLERANCE`], whose bound is far below these margins).
 
 use crate::error::{Error, Result};
-use crate::mask::config::Schedule;
 use crate::mask::energy::FastEnergy;
 use crate::mask::generate::{generate_with_progress, GenerateSpec};
 use crate::mask::grid::Mask;
@@ -93,20 +92,9 @@ pub fn measure_reference(
         permutations,
         derive_seed(spec.seed, 0xE4A),
     )?;
-    let schedule = match spec.schedule {
-        Schedule::Geometric {
-            swaps_per_pixel,
-            start_acceptance,
-            end_ratio,
-        } => Schedule::Geometric {
-            swaps_per_pixel: swaps_per_pixel * factor,
-            start_acceptance,
-            end_ratio,
-        },
-        Schedule::Greedy { swaps_per_pixel } => Schedule::Greedy {
-            swaps_per_pixel: swaps_per_pixel * factor,
-        },
-    };
+    let schedule = spec
+        .schedule
+        .with_swaps_per_pixel(spec.schedule.swaps_per_pixel() * factor);
     let long = GenerateSpec {
         schedule,
         budget: None,
