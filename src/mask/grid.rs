@@ -251,16 +251,22 @@ impl Mask {
     }
 }
 
-/// A centred multi-jittered set of `n` points, with the grid a×b chosen as close to square as
-/// `n`'s divisors allow. Returns the x and y coordinates, already shuffled over the indices.
-fn multi_jittered(n: usize, rng: &mut Rng) -> (Vec<f32>, Vec<f32>) {
-    // a columns, b rows, a * b = n, a the largest divisor ≤ sqrt(n).
+/// The grid a × b (a ≤ b, a · b = n, a the largest divisor of n up to √n) of a stratified pair
+/// of dimensions: the masks' multi-jittered pairs and the render patterns' pairs share it.
+pub fn grid_shape(n: usize) -> (usize, usize) {
     let mut a = (n as f64).sqrt() as usize;
     while a > 1 && !n.is_multiple_of(a) {
         a -= 1;
     }
     let a = a.max(1);
-    let b = n / a;
+    (a, n / a)
+}
+
+/// A centred multi-jittered set of `n` points, with the grid a×b chosen as close to square as
+/// `n`'s divisors allow. Returns the x and y coordinates, already shuffled over the indices.
+fn multi_jittered(n: usize, rng: &mut Rng) -> (Vec<f32>, Vec<f32>) {
+    // a columns, b rows, a * b = n, a the largest divisor ≤ sqrt(n).
+    let (a, b) = grid_shape(n);
     let mut x = vec![0usize; n];
     let mut y = vec![0usize; n];
     // Canonical arrangement on integer ranks: point (i, j) has x-rank i*b + j, y-rank j*a + i.

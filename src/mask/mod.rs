@@ -24,12 +24,12 @@ pub use config::{
 pub use delta::swap_delta_scalar;
 pub use energy::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};
 pub use generate::{generate, generate_with_progress, GenerateSpec, Generated, Method};
-pub use grid::{check_shape, unit_f32, Init, Mask, BELOW_ONE, MAX_DIM, MAX_SIDE};
+pub use grid::{check_shape, grid_shape, unit_f32, Init, Mask, BELOW_ONE, MAX_DIM, MAX_SIDE};
 pub use kernel::{
     sample_term_f64, ImageKernel, DEFAULT_ANNEAL_TOLERANCE, DEFAULT_TOLERANCE, MAX_KERNEL_WORK,
 };
 pub use params::{
     EnergyParams, SampleDistance, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, MAX_SIGMA, MIN_SIGMA,
 };
-pub use simd::{set_simd_enabled, set_simd_max, simd_level, simd_supported, SimdLevel};
+pub use simd::{set_simd_max, simd_level, simd_supported, SimdLevel};
 pub use void_cluster::{void_and_cluster, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};

@@ -39,15 +39,6 @@ pub fn set_simd_max(level: SimdLevel) {
     MAX_LEVEL.store(level as u8, Ordering::Relaxed);
 }
 
-/// Turns the SIMD copies of the hot loops off (`false`: baseline build) or back on.
-pub fn set_simd_enabled(enabled: bool) {
-    set_simd_max(if enabled {
-        SimdLevel::Avx512
-    } else {
-        SimdLevel::Baseline
-    });
-}
-
 /// The widest level this CPU supports, ignoring the cap.
 pub fn simd_supported() -> SimdLevel {
     #[cfg(target_arch = "x86_64")]

@@ -15,6 +15,9 @@ use crate::error::{Error, Result};
 use crate::mask::{unit_f32, MAX_DIM};
 use crate::rng::Rng;
 
+/// The grid of a stratified pair of dimensions (shared with the masks' stratified start).
+pub use crate::mask::grid_shape;
+
 /// Largest pattern size accepted (samples per pattern).
 pub const MAX_PATTERN_SIZE: usize = 1 << 20;
 
@@ -24,16 +27,6 @@ pub struct Pattern {
     size: usize,
     dim: usize,
     values: Vec<f32>,
-}
-
-/// The grid a × b (a ≤ b, a · b = n) used for a pair of dimensions.
-pub fn grid_shape(n: usize) -> (usize, usize) {
-    let mut a = (n as f64).sqrt() as usize;
-    while a > 1 && !n.is_multiple_of(a) {
-        a -= 1;
-    }
-    let a = a.max(1);
-    (a, n / a)
 }
 
 impl Pattern {
