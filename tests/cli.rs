@@ -1,4 +1,4 @@
-//! Integration tests of the `bluenoise` binary's generate and analyze subcommands, run in a
+//! Integration tests of the `bluenoise` binary's generate, analyze and bench subcommands, run in
 //! temporary folder.
 
 use std::path::Path;
@@ -149,4 +149,66 @@ fn existing_files_are_kept_unless_overwrite_is_given() {
     let mut with = args.to_vec();
     with.push("--overwrite");
     assert!(bluenoise(dir.path(), &with).status.success());
+}
+
+#[test]
+fn bench_converge_stores_its_reference_once_and_reuses_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "bench",
+        "--only",
+        "converge",
+        "--cases",
+        "16x1",
+        "--init",
+        "ordered",
+        "--greedy",
+        "--long-factor",
+        "2",
+        "--swaps-per-pixel",
+        "4,8",
+        "--threads",
+        "1",
+        "--repeats",
+        "1",
+        "--references",
+        "refs.json",
+    ];
+    let first = bluenoise(dir.path(), &args);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let stored = std::fs::read_to_string(dir.path().join("refs.json")).unwrap();
+    let refs: serde_json::Value = serde_json::from_str(&stored).unwrap();
+    let entries = refs.as_object().unwrap();
+    assert_eq!(entries.len(), 1, "one reference per case: {stored}");
+    let (key, r) = entries.iter().next().unwrap();
+    assert!(
+        key.starts_with("16x16 d=1") && key.contains("Ordered"),
+        "{key}"
+    );
+    assert!(r["e_best"].as_f64().unwrap() < r["e_random"].as_f64().unwrap());
+    // A row per judged length, each naming it.
+    let out = String::from_utf8_lossy(&first.stdout).into_owned();
+    let rows: Vec<&str> = out.lines().filter(|l| l.starts_with("| 16×16")).collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    assert!(
+        rows[0].contains("| 4 |") && rows[1].contains("| 8 |"),
+        "{out}"
+    );
+    // The second run reads the file: same reference columns, file unchanged.
+    let second = bluenoise(dir.path(), &args);
+    assert!(second.status.success(), "{}", stderr(&second));
+    let again = String::from_utf8_lossy(&second.stdout).into_owned();
+    let cols = |l: &str| {
+        l.split('|')
+            .skip(5)
+            .take(4)
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    let rows2: Vec<&str> = again.lines().filter(|l| l.starts_with("| 16×16")).collect();
+    assert_eq!(cols(rows[0]), cols(rows2[0]));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("refs.json")).unwrap(),
+        stored
+    );
 }

@@ -247,3 +247,22 @@ pub(super) fn run_tiled<const D: usize, const TOR: bool>(
     ann.accepted += accepted;
     (ann.attempts - start_attempts, accepted)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metropolis_rejects_beyond_the_cutoff_and_accepts_at_the_boltzmann_rate() {
+        let mut rng = Rng::new(3);
+        assert!((0..10_000).all(|_| !metropolis(&mut rng, 37.5, 1.0)));
+        assert!((0..10_000).all(|_| metropolis(&mut rng, 1e-12, 1.0)));
+        // exp(−ln 2) = 1/2: over 40 000 draws the rate's standard deviation is 0.0025.
+        let n = 40_000;
+        let hits = (0..n)
+            .filter(|_| metropolis(&mut rng, std::f64::consts::LN_2 * 3.0, 3.0))
+            .count();
+        let rate = hits as f64 / n as f64;
+        assert!((rate - 0.5).abs() < 0.0125, "{rate}");
+    }
+}
