@@ -1,5 +1,5 @@
-//! Integration tests of the `bluenoise` binary's generate, analyze and bench subcommands, run in
-//! temporary folder.
+//! Integration tests of the `bluenoise` binary's generate, analyze and bench subcommands,
+//! run in a temporary folder.
 
 use std::path::Path;
 use std::process::{Command, Output};
