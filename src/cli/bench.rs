@@ -335,8 +335,8 @@ fn converge(args: &Args) -> anyhow::Result<()> {
         "\n## Convergence (default schedule; reference run {}× longer; median of {} runs)\n",
         args.long_factor, args.repeats
     );
-    println!("| mask | d | attempts/px | threads | E_random | E_best | E_best/E_random | LF_best | median time | E/E_random | excess | LF | converged |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| mask | d | attempts/px | threads | E_random | E_best | E_best/E_random | LF_best | median time | E/E_random | excess | LF | mean LF / LF_best | converged |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut stored = load_references(args.references.as_deref())?;
     for case in &args.cases {
         let (size, dim) = case
@@ -397,6 +397,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
                 let mut times = Vec::new();
                 let mut worst = None::<(f64, f64, f64)>;
                 let mut converged = 0;
+                let mut lf_sum = 0.0;
                 for r in 0..args.repeats {
                     let spec = GenerateSpec {
                         seed: 1000 + r as u64,
@@ -408,6 +409,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
                     times.push(g.seconds);
                     let f = mask_figures(&g.mask, &spec.params)?;
                     let excess = reference.excess(f.energy);
+                    lf_sum += f.low_frequency_power;
                     if reference.is_converged(f.energy, f.low_frequency_power) {
                         converged += 1;
                     }
@@ -418,20 +420,22 @@ fn converge(args: &Args) -> anyhow::Result<()> {
                 }
                 let (ratio, excess, lf) = worst.unwrap_or_default();
                 println!(
-                    "| {size}×{size} | {dim} | {spp} | {threads} | {:.6e} | {:.6e} | {:.5} | {:.4} | {:.3} s | {ratio:.5} | {:.1}% | {lf:.4} | {converged}/{} |",
+                    "| {size}×{size} | {dim} | {spp} | {threads} | {:.6e} | {:.6e} | {:.5} | {:.4} | {:.3} s | {ratio:.5} | {:.1}% | {lf:.4} | {:.2} | {converged}/{} |",
                     reference.e_random,
                     reference.e_best,
                     reference.e_best / reference.e_random,
                     reference.lf_best,
                     median(times),
                     100.0 * excess,
+                    lf_sum / args.repeats as f64 / reference.lf_best,
                     args.repeats
                 );
             }
         }
     }
     println!(
-        "\n(E/E_random, excess and LF of the run with the largest excess. Start: {:?}; schedule: {}; proposal: {:?})",
+        "\n(E/E_random, excess and LF of the run with the largest excess; mean LF over the runs, whose \
+         spread is 1/sqrt(runs) of one mask's. Start: {:?}; schedule: {}; proposal: {:?})",
         Init::from(args.init),
         if args.greedy {
             "greedy".to_string()
