@@ -98,6 +98,46 @@ fn changing_sigma_i_reaches_the_running_annealer() {
 }
 
 #[test]
+fn the_best_d1_method_button_switches_a_d1_run_to_ordered_and_greedy() {
+    const BUTTON: &str = "Use the best d = 1 method";
+    // The default scene consumes d = 2: no button.
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    assert!(h.query_by_label(BUTTON).is_none(), "offered at d = 2");
+
+    let mut settings = small_settings();
+    settings.run.dim_from_scene = false;
+    settings.run.dim = 1;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    h.get_by_label(BUTTON).click();
+    h.step();
+    let run = &h.state().settings.run;
+    assert_eq!(run.init, bluenoise::mask::Init::Ordered);
+    assert_eq!(run.schedule, ScheduleChoice::Greedy);
+    assert_eq!(run.swaps_per_pixel, 32.0);
+    // The run restarts with it and ends at the schedule's 32 attempts per pixel, lower than
+    // its start.
+    drive(&mut h, "the greedy run to converge", this, |a| {
+        a.status()
+            .is_some_and(|s| s.state == RunState::Converged && s.mask.dim() == 1)
+    });
+    let s = h.state().status().unwrap();
+    assert_eq!(s.swaps_tried, 32 * 32 * 32);
+    assert!(
+        s.energy < s.start_energy,
+        "{} vs {}",
+        s.energy,
+        s.start_energy
+    );
+    h.step();
+    assert!(
+        h.query_by_label(BUTTON).is_none(),
+        "still offered once chosen"
+    );
+}
+
+#[test]
 fn the_preview_toggle_switches_between_blue_and_white() {
     let mut h = app_harness(small_settings());
     drive(

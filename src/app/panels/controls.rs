@@ -7,10 +7,13 @@ use super::super::anneal_worker::RunState;
 use super::super::explorer::Explorer;
 use super::super::files::DialogKind;
 use super::super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
-use crate::mask::{Init, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA};
+use crate::mask::{Init, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA, MAX_VAC_PIXELS};
 
 /// Schedule lengths offered, in swap attempts per pixel.
 const SCHEDULE_LENGTHS: [f64; 8] = [8.0, 16.0, 32.0, 64.0, 128.0, 256.0, 512.0, 1024.0];
+
+/// The button that switches a d = 1 run to its best measured method.
+const FASTEST_D1: &str = "Use the best d = 1 method";
 
 /// Mask sides offered.
 const SIDES: [usize; 7] = [16, 32, 64, 128, 256, 512, 1024];
@@ -65,6 +68,7 @@ pub fn run_buttons(app: &mut Explorer, ui: &mut Ui) {
 pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
     let before = app.settings.run.clone();
     let scene_before = app.settings.preview.scene.clone();
+    let dim = app.run_dim();
     ui.heading("Energy");
     let r = &mut app.settings.run;
     ui.add(
@@ -152,6 +156,22 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
                     ui.selectable_value(&mut r.init, i, i.to_string());
                 }
             });
+        let fastest = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy);
+        let offered = dim == 1 && !fastest && r.width * r.height <= MAX_VAC_PIXELS;
+        if offered
+            && ui
+                .button(FASTEST_D1)
+                .on_hover_text(
+                    "Ordered start and 32 greedy swaps per pixel: measured (BENCHMARKS.md) \
+                     below the energy of an anneal 100× longer, with 20× less low-frequency \
+                     power, in under 0.1 s at 64×64",
+                )
+                .clicked()
+        {
+            r.init = Init::Ordered;
+            r.schedule = ScheduleChoice::Greedy;
+            r.swaps_per_pixel = 32.0;
+        }
     } else if r.method == MethodChoice::VoidAndCluster {
         labelled(
             ui,
