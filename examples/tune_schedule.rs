@@ -6,13 +6,16 @@
 //!
 //! Lists are comma-separated; every combination runs. `ebest=` and `lfbest=` (from a long
 //! reference run) add the excess and LF ratio of the convergence rule. `init=ordered` (or
-//! `white`) changes the start; `acc=0` runs greedy swaps.
+//! `white`) changes the start; `acc=0` runs greedy swaps; `vf=` and `vk=` set the value moves'
+//! fraction and neighbours (0.7 and 64 by default; `vf=0` turns them off).
 
 use std::collections::HashMap;
 use std::time::Instant;
 
 use bluenoise::mask::converge::{mask_figures, random_energy};
-use bluenoise::mask::{generate, EnergyParams, GenerateSpec, Init, Mask, Proposal, Schedule};
+use bluenoise::mask::{
+    generate, EnergyParams, GenerateSpec, Init, Mask, Proposal, Schedule, ValueMoves,
+};
 
 fn list(args: &HashMap<String, String>, key: &str, default: &str) -> Vec<f64> {
     args.get(key)
@@ -51,6 +54,11 @@ fn main() -> anyhow::Result<()> {
     let e_best: Option<f64> = args.get("ebest").map(|v| v.parse()).transpose()?;
     let lf_best: Option<f64> = args.get("lfbest").map(|v| v.parse()).transpose()?;
     println!("size {size} dim {dim} threads {threads} E_random {e_random:.6e}");
+    let value_moves = ValueMoves {
+        fraction: list(&args, "vf", "0.7")[0],
+        neighbours: list(&args, "vk", "64")[0] as usize,
+    };
+    println!("value moves: {value_moves:?}");
     println!("spp\tacc\tend\tradius\ttol\tseed\tseconds\tE/E_random\texcess\tLF\tLF/LF_best");
     for &spp in &list(&args, "spp", "256") {
         for &acc in &list(&args, "acc", "0.2") {
@@ -66,6 +74,7 @@ fn main() -> anyhow::Result<()> {
                                 threads,
                                 init,
                                 tolerance: tol,
+                                value_moves,
                                 proposal: Proposal::Local {
                                     radius: radius as usize,
                                 },

@@ -1,10 +1,11 @@
 //! Integration tests of the mask core: energy evaluators, ΔE against recomputes, the annealer's
 //! determinism and progress, the baselines and `generate`.
 
+use bluenoise::mask::converge::mask_figures;
 use bluenoise::mask::{
     energy_exact, energy_fast, generate, swap_delta_scalar, AnnealConfig, Annealer, Budget,
     EnergyParams, FastEnergy, GenerateSpec, ImageKernel, Init, Mask, Method, Proposal,
-    SampleDistance, Schedule,
+    SampleDistance, Schedule, ValueMoves,
 };
 use bluenoise::rng::Rng;
 use bluenoise::Error;
@@ -86,6 +87,82 @@ fn fast_and_scalar_delta_agree_with_the_exact_energy_change() {
             (after - before - d).abs() < 1e-9,
             "{} vs {d}",
             after - before
+        );
+    }
+}
+
+#[test]
+fn annealer_delta_of_pairs_far_apart_matches_the_fast_energy_change() {
+    // Pairs outside each other's window take the two packed single-window passes (value
+    // moves); near pairs the union tables; both must equal the change of the truncated energy.
+    for (d, distance) in [(2, SampleDistance::Plain), (3, SampleDistance::Toroidal)] {
+        let params = EnergyParams {
+            sample_distance: distance,
+            ..EnergyParams::default()
+        };
+        let config = AnnealConfig {
+            params,
+            ..AnnealConfig::default()
+        };
+        let (w, h) = (40, 36);
+        let mut annealer = Annealer::new(Mask::white(w, h, d, 8).unwrap(), config).unwrap();
+        let fast = FastEnergy::new(w, h, d, &params, config.tolerance).unwrap();
+        let mut mask = annealer.mask().clone();
+        let mut rng = Rng::new(4);
+        for i in 0..40 {
+            let a = rng.index(w * h);
+            // Alternate far partners (across the torus) and near ones.
+            let b = if i % 2 == 0 {
+                (a + w * h / 2 + w / 2) % (w * h)
+            } else {
+                (a + 1) % (w * h)
+            };
+            let before = fast.evaluate(&mask).unwrap().value;
+            let delta = annealer.swap_delta(a, b);
+            mask.swap_pixels(a, b);
+            let after = fast.evaluate(&mask).unwrap().value;
+            // Both are f64 sums of the same f32 terms (about 10⁴ of them, each ≤ 1).
+            assert!(
+                (after - before - delta).abs() < 1e-9 * after,
+                "d={d} pair {a},{b}: {} vs {delta}",
+                after - before
+            );
+            mask.swap_pixels(a, b);
+        }
+    }
+}
+
+#[test]
+fn value_moves_reach_a_lower_energy_and_less_low_frequency_power_than_local_swaps() {
+    let params = EnergyParams::default();
+    let run = |value_moves: ValueMoves, seed: u64| {
+        let spec = GenerateSpec {
+            width: 64,
+            height: 64,
+            dim: 2,
+            seed,
+            value_moves,
+            schedule: Schedule::default().with_swaps_per_pixel(32.0),
+            ..GenerateSpec::default()
+        };
+        mask_figures(&generate(&spec).unwrap(), &params).unwrap()
+    };
+    for seed in [1, 2] {
+        let on = run(ValueMoves::default(), seed);
+        let off = run(ValueMoves::OFF, seed);
+        // Measured (BENCHMARKS.md) at this length: E/E_random ≈ 0.9661 against ≈ 0.9676, a
+        // gap of ≈ 0.15% of E where seeds differ by ≈ 0.01%; LF about half.
+        assert!(
+            on.energy < off.energy * (1.0 - 5e-4),
+            "seed {seed}: {} vs {}",
+            on.energy,
+            off.energy
+        );
+        assert!(
+            on.low_frequency_power < 0.8 * off.low_frequency_power,
+            "seed {seed}: LF {} vs {}",
+            on.low_frequency_power,
+            off.low_frequency_power
         );
     }
 }

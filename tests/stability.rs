@@ -5,7 +5,7 @@
 use bluenoise::mask::{
     energy_exact, energy_fast, generate, swap_delta_scalar, void_and_cluster, AnnealConfig,
     Annealer, Budget, EnergyParams, FastEnergy, GenerateSpec, ImageKernel, Mask, Proposal,
-    SampleDistance, Schedule,
+    SampleDistance, Schedule, ValueMoves,
 };
 use bluenoise::rng::Rng;
 use bluenoise::spectrum::{
@@ -638,6 +638,8 @@ enum Bad {
     Tolerance(f64),
     Seconds(f64),
     VacSigma(f64),
+    ValueFraction(f64),
+    ValueNeighbours(usize),
 }
 
 fn bad_float() -> impl Strategy<Value = f64> {
@@ -664,6 +666,13 @@ fn bad_input() -> impl Strategy<Value = Bad> {
         prop_oneof![bad_float(), 1.0f64..1e10].prop_map(Bad::Tolerance),
         bad_float().prop_map(Bad::Seconds),
         prop_oneof![bad_float(), 1000.5f64..1e300].prop_map(Bad::VacSigma),
+        prop_oneof![
+            prop::sample::select(vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY]),
+            -1e300f64..-1e-300,
+            1.0001f64..1e10
+        ]
+        .prop_map(Bad::ValueFraction),
+        prop_oneof![Just(0usize), 4097usize..1_000_000].prop_map(Bad::ValueNeighbours),
     ]
 }
 
@@ -740,6 +749,18 @@ proptest! {
             Bad::EndRatio(v) => {
                 let c = AnnealConfig { schedule: geometric(256.0, 0.2, v), ..config };
                 expect_named(Annealer::new(mask(), c), "end_ratio", &v.to_string())?;
+            }
+            Bad::ValueFraction(v) => {
+                let vm = ValueMoves { fraction: v, ..ValueMoves::default() };
+                let c = AnnealConfig { value_moves: vm, ..config };
+                expect_named(Annealer::new(mask(), c), "value_fraction", &v.to_string())?;
+                let spec = GenerateSpec { width: 4, height: 3, value_moves: vm, ..GenerateSpec::default() };
+                expect_named(generate(&spec), "value_fraction", &v.to_string())?;
+            }
+            Bad::ValueNeighbours(k) => {
+                let vm = ValueMoves { neighbours: k, ..ValueMoves::default() };
+                let c = AnnealConfig { value_moves: vm, ..config };
+                expect_named(Annealer::new(mask(), c), "value_neighbours", &k.to_string())?;
             }
             Bad::Tolerance(v) => {
                 let c = AnnealConfig { tolerance: v, ..config };

@@ -98,6 +98,20 @@ fn changing_sigma_i_reaches_the_running_annealer() {
 }
 
 #[test]
+fn the_value_moves_slider_restarts_the_run_with_the_new_share() {
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    let first = h.state().status().unwrap().generation;
+    assert_eq!(h.state().settings.run.value_fraction, 0.7);
+    h.get_by_role_and_label(Role::Slider, "Value moves")
+        .set_value_accesskit(0.0);
+    drive(&mut h, "a run with the new share", this, |a| {
+        a.status().is_some_and(|s| s.generation > first)
+    });
+    assert_eq!(h.state().settings.run.value_fraction, 0.0);
+}
+
+#[test]
 fn the_best_d1_method_button_switches_a_d1_run_to_ordered_and_greedy() {
     const BUTTON: &str = "Use the best d = 1 method";
     // The default scene consumes d = 2: no button.

@@ -9,7 +9,7 @@ use super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
 use super::worker::Worker;
 use crate::mask::{
     energy_fast, void_and_cluster, AnnealConfig, Annealer, Budget, EnergyParams, Init, Mask,
-    Proposal, Schedule,
+    Proposal, Schedule, ValueMoves,
 };
 use crate::rng::derive_seed;
 
@@ -37,6 +37,8 @@ pub struct RunConfig {
     pub proposal: ProposalChoice,
     /// Radius of local proposals.
     pub local_radius: usize,
+    /// Share of attempts that are value moves.
+    pub value_fraction: f64,
     /// Cooling schedule.
     pub schedule: ScheduleChoice,
     /// Schedule length in swap attempts per pixel.
@@ -215,6 +217,10 @@ fn anneal_config(c: &RunConfig) -> AnnealConfig {
                 end_ratio,
             },
             ScheduleChoice::Greedy => Schedule::Greedy { swaps_per_pixel },
+        },
+        value_moves: ValueMoves {
+            fraction: c.value_fraction,
+            ..ValueMoves::default()
         },
         seed: c.seed,
         ..AnnealConfig::default()
@@ -528,6 +534,7 @@ mod tests {
             method: MethodChoice::Anneal,
             proposal: ProposalChoice::Local,
             local_radius: 3,
+            value_fraction: 0.7,
             schedule: ScheduleChoice::Greedy,
             swaps_per_pixel: 8.0,
             init: Init::Stratified,

@@ -280,6 +280,7 @@ impl Explorer {
             method: r.method,
             proposal: r.proposal,
             local_radius: r.local_radius,
+            value_fraction: r.value_fraction,
             schedule: r.schedule,
             swaps_per_pixel: r.swaps_per_pixel,
             init: r.init,

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::mask::{Init, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_VAC_SIGMA};
+use crate::mask::{Init, ValueMoves, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_VAC_SIGMA};
 
 /// Everything the explorer remembers between runs.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -121,6 +121,9 @@ pub struct RunSettings {
     pub proposal: ProposalChoice,
     /// Partner radius of local proposals, in pixels.
     pub local_radius: usize,
+    /// Share of swap attempts that are value moves (partner: the holder of a nearby value
+    /// anywhere in the mask).
+    pub value_fraction: f64,
     /// Cooling schedule.
     pub schedule: ScheduleChoice,
     /// Length of the cooling schedule in swap attempts per pixel; the run stops (converged)
@@ -146,8 +149,9 @@ impl Default for RunSettings {
             method: MethodChoice::Anneal,
             proposal: ProposalChoice::Local,
             local_radius: 3,
+            value_fraction: ValueMoves::default().fraction,
             schedule: ScheduleChoice::Geometric,
-            swaps_per_pixel: 256.0,
+            swaps_per_pixel: 64.0,
             init: Init::Stratified,
             vac_sigma: DEFAULT_VAC_SIGMA,
         }

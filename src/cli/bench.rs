@@ -11,7 +11,7 @@ use crate::mask::converge::{
 };
 use crate::mask::{
     generate_with_progress, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams,
-    GenerateSpec, ImageKernel, Init, Mask, Proposal, Schedule, SimdLevel,
+    GenerateSpec, ImageKernel, Init, Mask, Proposal, Schedule, SimdLevel, ValueMoves,
 };
 use crate::rng::Rng;
 
@@ -55,6 +55,9 @@ pub struct Args {
     /// their reference.
     #[arg(long)]
     pub greedy: bool,
+    /// The value moves of every annealer the bench runs.
+    #[command(flatten)]
+    pub value_moves: super::generate::ValueMoveArgs,
 }
 
 /// Runs `bluenoise bench`.
@@ -112,9 +115,15 @@ fn median(mut xs: Vec<f64>) -> f64 {
 }
 
 /// An annealer a quarter into the default schedule (a typical temperature).
-fn warm_annealer(size: usize, dim: usize, threads: usize) -> anyhow::Result<Annealer> {
+fn warm_annealer(
+    size: usize,
+    dim: usize,
+    threads: usize,
+    value_moves: ValueMoves,
+) -> anyhow::Result<Annealer> {
     let config = AnnealConfig {
         threads,
+        value_moves,
         ..AnnealConfig::default()
     };
     let mut a = Annealer::new(Mask::stratified(size, size, dim, 1)?, config)?;
@@ -125,9 +134,10 @@ fn warm_annealer(size: usize, dim: usize, threads: usize) -> anyhow::Result<Anne
 /// Swap attempts per second of the annealer, and ΔE evaluations per second of the scalar
 /// baseline over the same kind of local pairs, each the median of `repeats` timings.
 fn throughput(args: &Args) -> anyhow::Result<()> {
+    let vm = args.value_moves.value_moves();
     println!(
-        "\n## Throughput (swap attempts/s, median of {} runs)\n",
-        args.repeats
+        "\n## Throughput (swap attempts/s, median of {} runs; value moves {:?})\n",
+        args.repeats, vm
     );
     let mut header = String::from("| mask | d |");
     let mut rule = String::from("|---|---|");
@@ -159,19 +169,19 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
             let mut single = 0.0;
             let swaps = (4 * n).max(200_000);
             for &threads in &args.threads {
-                let rate = anneal_rate(size, dim, threads, swaps, args.repeats)?;
+                let rate = anneal_rate(size, dim, threads, swaps, args.repeats, vm)?;
                 if threads == 1 {
                     single = rate;
                 }
                 row += &format!(" {} |", si(rate));
             }
             if single == 0.0 && !narrower.is_empty() {
-                single = anneal_rate(size, dim, 1, swaps, args.repeats)?;
+                single = anneal_rate(size, dim, 1, swaps, args.repeats, vm)?;
             }
             let mut plain = single;
             for &l in &narrower {
                 crate::mask::set_simd_max(l);
-                let rate = anneal_rate(size, dim, 1, swaps, args.repeats);
+                let rate = anneal_rate(size, dim, 1, swaps, args.repeats, vm);
                 crate::mask::set_simd_max(SimdLevel::Avx512);
                 plain = rate?;
                 row += &format!(" {} |", si(plain));
@@ -260,8 +270,9 @@ fn anneal_rate(
     threads: usize,
     swaps: u64,
     repeats: usize,
+    value_moves: ValueMoves,
 ) -> anyhow::Result<f64> {
-    let mut a = warm_annealer(size, dim, threads)?;
+    let mut a = warm_annealer(size, dim, threads, value_moves)?;
     let rates: Vec<f64> = (0..repeats)
         .map(|_| {
             let s = a.step(Budget::Swaps(swaps));
@@ -273,7 +284,7 @@ fn anneal_rate(
 
 fn scalar_rate(size: usize, dim: usize, repeats: usize) -> anyhow::Result<f64> {
     let params = EnergyParams::default();
-    let a = warm_annealer(size, dim, 1)?;
+    let a = warm_annealer(size, dim, 1, ValueMoves::OFF)?;
     let mask = a.mask().clone();
     let kernel = ImageKernel::new(size, size, params.sigma_image, a.config().tolerance)?;
     let mut rng = Rng::new(7);
@@ -356,6 +367,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             dim,
             init: args.init.into(),
             schedule,
+            value_moves: args.value_moves.value_moves(),
             ..GenerateSpec::default()
         };
         // The reference run uses the most threads asked for (it is the slow part).
@@ -365,11 +377,12 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             ..base
         };
         let key = format!(
-            "{size}x{size} d={dim} {:?} {:?} {:?} {:?} tolerance={:e} seed={} threads={most} factor={}",
+            "{size}x{size} d={dim} {:?} {:?} {:?} {:?} {:?} tolerance={:e} seed={} threads={most} factor={}",
             long.params,
             long.init,
             long.schedule,
             long.proposal,
+            long.value_moves,
             long.tolerance,
             long.seed,
             args.long_factor
@@ -435,14 +448,15 @@ fn converge(args: &Args) -> anyhow::Result<()> {
     }
     println!(
         "\n(E/E_random, excess and LF of the run with the largest excess; mean LF over the runs, whose \
-         spread is 1/sqrt(runs) of one mask's. Start: {:?}; schedule: {}; proposal: {:?})",
+         spread is 1/sqrt(runs) of one mask's. Start: {:?}; schedule: {}; proposal: {:?}; {:?})",
         Init::from(args.init),
         if args.greedy {
             "greedy".to_string()
         } else {
             format!("{:?}", Schedule::default())
         },
-        Proposal::default()
+        Proposal::default(),
+        args.value_moves.value_moves()
     );
     Ok(())
 }

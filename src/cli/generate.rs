@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::io::{write_mask, Format, Sidecar};
 use crate::mask::{
     energy_fast, generate_with_progress, Budget, GenerateSpec, Init, Method, Proposal, Schedule,
-    StepStats,
+    StepStats, ValueMoves,
 };
 use crate::spectrum::SpectrumAnalyzer;
 
@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(long, default_value_t = 3)]
     pub radius: usize,
     /// Swap attempts (the schedule is fitted to them). Without --swaps or --seconds the
-    /// annealer runs its schedule to the end (256 attempts per pixel by default).
+    /// annealer runs its schedule to the end (64 attempts per pixel by default).
     #[arg(long, conflicts_with = "seconds")]
     pub swaps: Option<u64>,
     /// Wall-time budget in seconds (the schedule is fitted to it).
@@ -57,6 +57,9 @@ pub struct Args {
     /// Only accept swaps that lower the energy (T = 0).
     #[arg(long)]
     pub greedy: bool,
+    /// The value moves.
+    #[command(flatten)]
+    pub value_moves: ValueMoveArgs,
     /// Output file: .npy (float32, shape (H, W, d)), .png (16-bit) or .exr; the sidecar goes
     /// beside it with the extension .json.
     #[arg(long, default_value = "mask.npy")]
@@ -67,6 +70,28 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// The `--value-fraction` and `--value-neighbours` flags (generate and bench).
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct ValueMoveArgs {
+    /// Share of swap attempts that pair a pixel with the holder of a nearby value anywhere in
+    /// the mask (value moves; 0 turns them off).
+    #[arg(long, default_value_t = ValueMoves::default().fraction)]
+    pub value_fraction: f64,
+    /// About how many of the nearest values a value move's partner is drawn from.
+    #[arg(long, default_value_t = ValueMoves::default().neighbours)]
+    pub value_neighbours: usize,
+}
+
+impl ValueMoveArgs {
+    /// The library's value-move settings (validated by the library when it runs).
+    pub fn value_moves(&self) -> ValueMoves {
+        ValueMoves {
+            fraction: self.value_fraction,
+            neighbours: self.value_neighbours,
+        }
+    }
 }
 
 /// `--method` values.
@@ -143,6 +168,7 @@ impl Args {
             seed: self.seed,
             init: self.init.into(),
             proposal,
+            value_moves: self.value_moves.value_moves(),
             schedule,
             budget,
             threads: self.threads,
@@ -182,6 +208,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         sidecar.swaps_accepted = Some(generated.accepted);
         let extra = serde_json::json!({
             "proposal": spec.proposal,
+            "value_moves": spec.value_moves,
             "schedule": spec.schedule,
             "tolerance": spec.tolerance,
             "threads": spec.threads,

@@ -24,6 +24,60 @@ pub enum Proposal {
     },
 }
 
+/// Largest `neighbours` of [`ValueMoves`].
+pub const MAX_VALUE_NEIGHBOURS: usize = 4096;
+
+/// Swap partners drawn in value space, mixed with the [`Proposal`]s: with probability
+/// `fraction` an attempt pairs its first pixel with the pixel, anywhere in the mask, holding a
+/// value drawn from about the `neighbours` values nearest its own (see
+/// `mask::value_moves`). Small, often accepted changes that carry values across the mask in
+/// one step: far faster convergence than local proposals alone (BENCHMARKS.md).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ValueMoves {
+    /// Probability that an attempt is a value move (0 turns them off, 1 leaves no local
+    /// proposals).
+    pub fraction: f64,
+    /// About how many of the nearest values a partner is drawn from (1..=4096).
+    pub neighbours: usize,
+}
+
+impl ValueMoves {
+    /// No value moves: every partner comes from the [`Proposal`].
+    pub const OFF: ValueMoves = ValueMoves {
+        fraction: 0.0,
+        neighbours: 64,
+    };
+
+    /// Checks both fields, naming a bad value.
+    pub fn validate(&self) -> Result<()> {
+        if !(0.0..=1.0).contains(&self.fraction) {
+            return Err(Error::invalid(
+                "value_fraction",
+                self.fraction,
+                "must be between 0 and 1",
+            ));
+        }
+        if !(1..=MAX_VALUE_NEIGHBOURS).contains(&self.neighbours) {
+            return Err(Error::invalid(
+                "value_neighbours",
+                self.neighbours,
+                format!("must be between 1 and {MAX_VALUE_NEIGHBOURS}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Default for ValueMoves {
+    fn default() -> Self {
+        ValueMoves {
+            fraction: 0.7,
+            neighbours: 64,
+        }
+    }
+}
+
 impl Default for Proposal {
     fn default() -> Self {
         Proposal::Local { radius: 3 }
@@ -56,7 +110,7 @@ pub enum Schedule {
 impl Default for Schedule {
     fn default() -> Self {
         Schedule::Geometric {
-            swaps_per_pixel: 256.0,
+            swaps_per_pixel: 64.0,
             start_acceptance: 0.2,
             end_ratio: 1e-3,
         }
@@ -133,6 +187,8 @@ pub struct AnnealConfig {
     pub params: EnergyParams,
     /// How swap partners are chosen.
     pub proposal: Proposal,
+    /// Partners drawn in value space, mixed with the proposals.
+    pub value_moves: ValueMoves,
     /// The temperature schedule.
     pub schedule: Schedule,
     /// Seed of every random choice of the anneal.
@@ -151,6 +207,7 @@ impl Default for AnnealConfig {
         AnnealConfig {
             params: EnergyParams::default(),
             proposal: Proposal::default(),
+            value_moves: ValueMoves::default(),
             schedule: Schedule::default(),
             seed: 1,
             tolerance: DEFAULT_ANNEAL_TOLERANCE,
@@ -164,6 +221,7 @@ impl AnnealConfig {
     pub fn validate(&self) -> Result<()> {
         self.params.validate()?;
         self.schedule.validate()?;
+        self.value_moves.validate()?;
         if let Proposal::Local { radius } = self.proposal {
             if !(1..=MAX_LOCAL_RADIUS).contains(&radius) {
                 return Err(Error::invalid(

@@ -32,6 +32,9 @@ pub(crate) struct LocalTables {
     /// Indexed by (oy + r)(2r + 1) + (ox + r); `None` where the union of the windows would wrap
     /// round the torus onto itself (small masks), which the two-pass form handles.
     tables: Vec<Option<OffsetTable>>,
+    /// One window's own weights k(0, q) (0 at q = 0), packed the same way, for pairs outside
+    /// each other's windows (value moves); `None` when the window wraps round the torus.
+    window: Option<OffsetTable>,
 }
 
 impl LocalTables {
@@ -45,7 +48,43 @@ impl LocalTables {
                 tables.push(Self::offset_table(kernel, ox, oy));
             }
         }
-        LocalTables { radius: r, tables }
+        LocalTables {
+            radius: r,
+            tables,
+            window: Self::window_table(kernel),
+        }
+    }
+
+    fn window_table(kernel: &ImageKernel) -> Option<OffsetTable> {
+        let (xw, yw) = (kernel.x, kernel.y);
+        if 2 * xw.len() > kernel.width() || 2 * yw.len() > kernel.height() {
+            return None;
+        }
+        let mut table = OffsetTable::default();
+        for dy in yw.lo..=yw.hi {
+            let w: Vec<f64> = (xw.lo..=xw.hi)
+                .map(|dx| kernel.weight(dx, dy) as f64)
+                .collect();
+            let Some(first) = w.iter().position(|&v| v != 0.0) else {
+                continue;
+            };
+            let last = w.iter().rposition(|&v| v != 0.0).unwrap_or(first);
+            table.rows.push(KernelRow {
+                dy,
+                dx_start: xw.lo + first as i32,
+                len: last - first + 1,
+            });
+            table.weights.extend_from_slice(&w[first..=last]);
+        }
+        let padded = table.weights.len().div_ceil(LANES) * LANES;
+        table.weights.resize(padded, 0.0);
+        Some(table)
+    }
+
+    /// The single-window table (see [`LocalTables`]'s `window`).
+    #[inline]
+    pub fn window(&self) -> Option<&OffsetTable> {
+        self.window.as_ref()
     }
 
     fn offset_table(kernel: &ImageKernel, ox: i32, oy: i32) -> Option<OffsetTable> {

@@ -2,18 +2,18 @@
 //! schedule, or a baseline.
 //!
 //! **Stopping rule** (no budget given): the schedule (by default
-//! [`crate::mask::Schedule::default`], geometric cooling over 256 swap attempts per pixel with
-//! local partners) runs to its end, then the energy is recomputed. The default is sized for
-//! the explorer, not for the benchmark criterion of [`crate::mask::converge`]: BENCHMARKS.md
-//! measures it at ≈ 3% excess, the energy half of that criterion from ≈ 1024 attempts per
-//! pixel, the spectral half from ≈ 2048; at d = 1 [`crate::mask::Init::Ordered`] with greedy
-//! swaps meets the criterion in a few hundredths of a second.
+//! [`crate::mask::Schedule::default`], geometric cooling over 64 swap attempts per pixel with
+//! local partners and [`crate::mask::ValueMoves`]) runs to its end, then the energy is
+//! recomputed. The default is sized for the explorer; BENCHMARKS.md measures it against the
+//! benchmark criterion of [`crate::mask::converge`] and against the earlier local-only
+//! annealer; at d = 1 [`crate::mask::Init::Ordered`] with greedy swaps meets the criterion in
+//! a few hundredths of a second.
 
 use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::mask::anneal::Annealer;
-use crate::mask::config::{AnnealConfig, Budget, Proposal, Schedule, StepStats};
+use crate::mask::config::{AnnealConfig, Budget, Proposal, Schedule, StepStats, ValueMoves};
 use crate::mask::grid::{Init, Mask};
 use crate::mask::kernel::DEFAULT_ANNEAL_TOLERANCE;
 use crate::mask::params::EnergyParams;
@@ -65,6 +65,8 @@ pub struct GenerateSpec {
     pub init: Init,
     /// The annealer's partner choice.
     pub proposal: Proposal,
+    /// The annealer's value moves.
+    pub value_moves: ValueMoves,
     /// The annealer's schedule; its length is replaced by the budget when one is given.
     pub schedule: Schedule,
     /// Work to do: `None` runs the schedule to its end (the stopping rule).
@@ -89,6 +91,7 @@ impl Default for GenerateSpec {
             seed: 1,
             init: Init::default(),
             proposal: Proposal::default(),
+            value_moves: ValueMoves::default(),
             schedule: Schedule::default(),
             budget: None,
             vac_sigma: DEFAULT_VAC_SIGMA,
@@ -104,6 +107,7 @@ impl GenerateSpec {
         AnnealConfig {
             params: self.params,
             proposal: self.proposal,
+            value_moves: self.value_moves,
             schedule: self.schedule,
             seed: self.seed,
             tolerance: self.tolerance,

@@ -15,11 +15,13 @@ mod params;
 mod planes;
 mod simd;
 mod terms;
+mod value_moves;
 mod void_cluster;
 
 pub use anneal::Annealer;
 pub use config::{
-    AnnealConfig, Budget, Proposal, Schedule, StepStats, MAX_LOCAL_RADIUS, MAX_THREADS,
+    AnnealConfig, Budget, Proposal, Schedule, StepStats, ValueMoves, MAX_LOCAL_RADIUS, MAX_THREADS,
+    MAX_VALUE_NEIGHBOURS,
 };
 pub use delta::swap_delta_scalar;
 pub use energy::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};

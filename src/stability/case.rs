@@ -5,7 +5,7 @@ use std::time::Instant;
 use crate::error::Error;
 use crate::mask::{
     energy_exact, energy_fast, AnnealConfig, Annealer, Budget, EnergyEstimate, EnergyParams,
-    FastEnergy, ImageKernel, Init, Mask, Proposal, Schedule, DEFAULT_ANNEAL_TOLERANCE,
+    FastEnergy, ImageKernel, Init, Mask, Proposal, Schedule, ValueMoves, DEFAULT_ANNEAL_TOLERANCE,
 };
 
 /// Largest relative difference allowed between the running energy (a sum of ΔE's) and a full
@@ -94,6 +94,7 @@ impl Case {
         AnnealConfig {
             params: self.params,
             proposal: Proposal::Local { radius: 3 },
+            value_moves: ValueMoves::default(),
             schedule: Schedule::Geometric {
                 swaps_per_pixel: 1e9,
                 start_acceptance: 0.5,

@@ -135,6 +135,11 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
                     .suffix(" px"),
             );
         }
+        ui.add(Slider::new(&mut r.value_fraction, 0.0..=1.0).text("Value moves"))
+            .on_hover_text(
+                "Share of swap attempts whose partner holds one of the nearest values, anywhere \
+                 in the mask (0 = local partners only). Far faster convergence (BENCHMARKS.md).",
+            );
         ComboBox::from_label("Schedule")
             .selected_text(r.schedule.label())
             .show_ui(ui, |ui| {

@@ -13,6 +13,7 @@ use crate::mask::parallel::Tiling;
 use crate::mask::params::{EnergyParams, SampleDistance};
 use crate::mask::planes::Planes;
 use crate::mask::terms::{dispatch, TermBuffers};
+use crate::mask::value_moves::ValueIndex;
 use crate::rng::{derive_seed, Rng};
 
 mod steps;
@@ -31,6 +32,8 @@ const TEMPERATURE_BLOCK: u64 = 1024;
 const COLLAPSE: f64 = 1e-3;
 /// Stream of the calibration's random choices.
 const CALIBRATION_STREAM: u64 = 0xCA1B;
+/// Stream of the value moves between tiled phases.
+const VALUE_STREAM: u64 = 0x7A1E;
 
 /// The energy machinery for one set of parameters.
 #[derive(Clone, Debug)]
@@ -127,6 +130,8 @@ pub struct Annealer {
     degenerate: bool,
     scratch: Vec<f32>,
     terms: TermBuffers,
+    /// The value-space index of value moves (`None` when they are off).
+    values: Option<ValueIndex>,
 }
 
 impl Annealer {
@@ -157,6 +162,7 @@ impl Annealer {
         let energy = model.energy(mask.dim());
         check_energy(energy, &model.kernel, &config.params, &mask)?;
         let schedule_attempts = schedule_length(&config.schedule, mask.pixel_count());
+        let values = value_index(&mask, &config);
         let mut annealer = Annealer {
             rng: Rng::new(config.seed),
             mask,
@@ -177,6 +183,7 @@ impl Annealer {
             degenerate: false,
             scratch: Vec::new(),
             terms: TermBuffers::default(),
+            values,
         };
         annealer.next_recompute = annealer.recompute_interval();
         annealer.calibrate();
@@ -277,6 +284,7 @@ impl Annealer {
         self.energy = energy;
         self.peak_since_full = energy;
         self.config.params = params;
+        self.values = value_index(&self.mask, &self.config);
         self.drift = 0.0;
         self.calibrate();
         Ok(())
@@ -340,7 +348,7 @@ impl Annealer {
         } else {
             let dim = self.mask.dim();
             let tor = self.model.toroidal;
-            if self.model.tiling.is_some() {
+            if self.model.tiling.is_some() && self.config.value_moves.fraction < 1.0 {
                 dispatch!(dim, tor, run_tiled(self, count, deadline))
             } else {
                 dispatch!(dim, tor, run_attempts(self, count, deadline))
@@ -415,6 +423,17 @@ fn check_energy(
         params.sigma_image,
         params.sigma_sample
     )))
+}
+
+/// The value index when value moves are on and the mask has pixels to pair.
+fn value_index(mask: &Mask, config: &AnnealConfig) -> Option<ValueIndex> {
+    (config.value_moves.fraction > 0.0 && mask.pixel_count() > 1).then(|| {
+        ValueIndex::new(
+            mask,
+            config.value_moves.neighbours,
+            config.params.sample_distance == SampleDistance::Toroidal,
+        )
+    })
 }
 
 fn schedule_length(schedule: &Schedule, pixels: usize) -> u64 {

@@ -3,12 +3,14 @@
 
 use std::time::Instant;
 
-use super::{Annealer, Model, COLLAPSE, TEMPERATURE_BLOCK};
+use super::{Annealer, Model, COLLAPSE, TEMPERATURE_BLOCK, VALUE_STREAM};
 use crate::mask::config::Proposal;
 use crate::mask::delta::{delta_fused, delta_two_pass, wrap_offset};
 use crate::mask::parallel::PhaseInput;
+use crate::mask::planes::Planes;
 use crate::mask::terms::TermBuffers;
-use crate::rng::Rng;
+use crate::mask::value_moves::ValueIndex;
+use crate::rng::{derive_seed, Rng};
 
 /// Draws a swap proposal (a, b), a ≠ b, or `None` when the drawn partner is `a` itself.
 #[inline(always)]
@@ -46,6 +48,22 @@ pub(super) fn propose(
     (a != b).then_some((a, b))
 }
 
+/// A value move (a, b): a uniform, b the pixel holding a value drawn near a's (see
+/// `mask::value_moves`); `None` when the draw finds no other pixel.
+#[inline(always)]
+fn propose_value<const D: usize>(
+    rng: &mut Rng,
+    planes: &Planes,
+    values: &ValueIndex,
+    w: usize,
+    n: usize,
+) -> Option<(usize, usize)> {
+    let a = rng.index(n);
+    let s: [f32; D] = std::array::from_fn(|k| planes.get(k, a % w, a / w));
+    let b = values.propose(rng, &s)?;
+    (a != b).then_some((a, b))
+}
+
 /// Beyond this ΔE/T the acceptance probability exp(−ΔE/T) < 2⁻⁵³ is below the resolution of
 /// the uniform draw it is compared with: such swaps are rejected without drawing (or `exp`).
 pub(crate) const METROPOLIS_CUTOFF: f64 = 37.0;
@@ -73,11 +91,19 @@ pub(super) fn delta<const D: usize, const TOR: bool>(
     let sa: [f32; D] = std::array::from_fn(|k| model.planes.get(k, pa.0, pa.1));
     let sb: [f32; D] = std::array::from_fn(|k| model.planes.get(k, pb.0, pb.1));
     let (ox, oy) = (wrap_offset(pa.0, pb.0, w), wrap_offset(pa.1, pb.1, h));
-    match model.local.get(ox, oy) {
-        Some(table) => {
-            delta_fused::<D, TOR, _>(&model.planes, table, pa, &sa, &sb, model.inv_s2, terms)
+    if let Some(table) = model.local.get(ox, oy) {
+        return delta_fused::<D, TOR, _>(&model.planes, table, pa, &sa, &sb, model.inv_s2, terms);
+    }
+    match model.local.window() {
+        // b outside a's window (and so a outside b's): ΔE is the sum over a's window of
+        // k(a,q)·(g(s_b,q) − g(s_a,q)) plus the same over b's window with a and b exchanged
+        // (q = a, b carry weight 0), two packed passes.
+        Some(window) if model.kernel.weight(ox, oy) == 0.0 => {
+            let planes = &model.planes;
+            delta_fused::<D, TOR, _>(planes, window, pa, &sa, &sb, model.inv_s2, terms)
+                + delta_fused::<D, TOR, _>(planes, window, pb, &sb, &sa, model.inv_s2, terms)
         }
-        None => delta_two_pass::<D, TOR>(
+        _ => delta_two_pass::<D, TOR>(
             &model.planes,
             &model.kernel,
             pa,
@@ -134,6 +160,7 @@ fn run_attempts_body<const D: usize, const TOR: bool>(
 ) -> (u64, u64) {
     let (w, h) = (ann.mask.width(), ann.mask.height());
     let proposal = ann.config.proposal;
+    let fraction = ann.config.value_moves.fraction;
     let mut temperature = ann.temperature();
     let (mut tried, mut accepted) = (0u64, 0u64);
     while tried < count {
@@ -154,7 +181,13 @@ fn run_attempts_body<const D: usize, const TOR: bool>(
         }
         ann.attempts += 1;
         tried += 1;
-        let Some((a, b)) = propose(&mut ann.rng, proposal, w, h) else {
+        let pair = match &ann.values {
+            Some(values) if ann.rng.next_f64() < fraction => {
+                propose_value::<D>(&mut ann.rng, &ann.model.planes, values, w, w * h)
+            }
+            _ => propose(&mut ann.rng, proposal, w, h),
+        };
+        let Some((a, b)) = pair else {
             continue;
         };
         let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
@@ -166,18 +199,64 @@ fn run_attempts_body<const D: usize, const TOR: bool>(
             false
         };
         if accept {
-            ann.model.planes.swap(a, b);
-            ann.mask.swap_pixels(a, b);
-            ann.energy += d;
-            ann.peak_since_full = ann.peak_since_full.max(ann.energy);
-            if ann.energy < COLLAPSE * ann.peak_since_full {
-                ann.recompute();
-            }
+            apply_swap(ann, a, b, d);
             accepted += 1;
         }
     }
     ann.accepted += accepted;
     (tried, accepted)
+}
+
+/// Makes the accepted swap a ↔ b of energy change `d`.
+#[inline(always)]
+fn apply_swap(ann: &mut Annealer, a: usize, b: usize, d: f64) {
+    ann.model.planes.swap(a, b);
+    ann.mask.swap_pixels(a, b);
+    if let Some(values) = ann.values.as_mut() {
+        values.swap(a, b);
+    }
+    ann.energy += d;
+    ann.peak_since_full = ann.peak_since_full.max(ann.energy);
+    if ann.energy < COLLAPSE * ann.peak_since_full {
+        ann.recompute();
+    }
+}
+
+crate::mask::simd::with_simd! {
+    /// `count` value-move attempts at `temperature`, one after another (between the tiled
+    /// phases, which only make local swaps); returns the swaps accepted.
+    fn run_value_batch = run_value_batch_body(
+        ann: &mut Annealer,
+        count: u64,
+        temperature: f64,
+        rng: &mut Rng,
+    ) -> u64
+}
+
+#[inline(always)]
+fn run_value_batch_body<const D: usize, const TOR: bool>(
+    ann: &mut Annealer,
+    count: u64,
+    temperature: f64,
+    rng: &mut Rng,
+) -> u64 {
+    let (w, h) = (ann.mask.width(), ann.mask.height());
+    let mut accepted = 0;
+    for _ in 0..count {
+        let Some(values) = ann.values.as_ref() else {
+            break;
+        };
+        let Some((a, b)) = propose_value::<D>(rng, &ann.model.planes, values, w, w * h) else {
+            continue;
+        };
+        let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
+        let accept = d < 0.0 || (temperature > 0.0 && metropolis(rng, d, temperature));
+        if accept {
+            apply_swap(ann, a, b, d);
+            accepted += 1;
+        }
+    }
+    accepted
 }
 
 pub(super) fn run_tiled<const D: usize, const TOR: bool>(
@@ -214,28 +293,46 @@ pub(super) fn run_tiled<const D: usize, const TOR: bool>(
         let Some(tiling) = model.tiling.as_ref() else {
             break;
         };
+        let temperature = ann.temperature();
         let input = PhaseInput {
             planes: &model.planes,
             local: &model.local,
             radius,
             inv_s2: model.inv_s2,
-            temperature: ann.temperature(),
+            temperature,
             seed: ann.config.seed,
             phase: ann.phase,
         };
         let outcomes = tiling.run_phase::<D, TOR>(&input);
+        let mut local_attempts = 0;
         for outcome in outcomes {
             ann.energy += outcome.delta;
             ann.peak_since_full = ann.peak_since_full.max(ann.energy);
             ann.attempts += outcome.attempts;
+            local_attempts += outcome.attempts;
             accepted += outcome.swaps.len() as u64;
             for (a, b) in outcome.swaps {
                 ann.model.planes.swap(a, b);
                 ann.mask.swap_pixels(a, b);
+                if let Some(values) = ann.values.as_mut() {
+                    values.swap(a, b);
+                }
             }
         }
         if ann.energy < COLLAPSE * ann.peak_since_full {
             ann.recompute();
+        }
+        // The value moves of the phase, in proportion to its local attempts (step() only
+        // tiles when the fraction is below 1).
+        let fraction = ann.config.value_moves.fraction;
+        if ann.values.is_some() && fraction > 0.0 {
+            let count = (local_attempts as f64 * fraction / (1.0 - fraction)).round() as u64;
+            let mut rng = Rng::new(derive_seed(
+                derive_seed(ann.config.seed, VALUE_STREAM),
+                ann.phase,
+            ));
+            accepted += run_value_batch::<D, TOR>(ann, count, temperature, &mut rng);
+            ann.attempts += count;
         }
         ann.phase += 1;
     }

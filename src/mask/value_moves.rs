@@ -1,0 +1,182 @@
+//! Swap partners drawn in value space ("value moves").
+//!
+//! A local proposal pairs a pixel with a neighbour, whose value is usually far from its own: a
+//! large change, mostly rejected once the mask is cold, and a value travels only by such
+//! steps, a few pixels at a time. A value move pairs pixel a with the pixel, anywhere in the
+//! mask, that holds one of the values nearest to a's: a small change of both neighbourhoods
+//! that is often accepted, and that carries a value across the mask in one step. Mixed with
+//! local proposals they lower the energy and the low-frequency power far faster than local
+//! proposals alone (measured in BENCHMARKS.md, "Value moves").
+//!
+//! The values never change during an anneal (swaps permute them), so they are indexed once: a
+//! grid of cells over the value space, each listing the values inside it. A value move draws
+//! a point uniformly in the box of side 2/c around a's value (c cells per axis, reflected at
+//! the borders of [0, 1)^d for the plain distance, wrapped for the toroidal one) and takes a
+//! uniformly drawn value of the cell that point falls in; c is chosen so that the box holds
+//! about `neighbours` values. The pixel holding a value is tracked through every swap.
+
+use crate::mask::grid::Mask;
+use crate::rng::Rng;
+
+/// The value grid has at most this many cells per value.
+const MAX_CELLS_PER_VALUE: f64 = 2.0;
+
+/// The values of a mask in a grid of value space, and which pixel holds each.
+#[derive(Clone, Debug)]
+pub(crate) struct ValueIndex {
+    dim: usize,
+    /// Cells per axis.
+    cells: usize,
+    toroidal: bool,
+    /// Values of cell i: `members[cell_start[i]..cell_start[i + 1]]`.
+    cell_start: Vec<u32>,
+    /// Value ids (pixels of the mask the index was built from), sorted by cell.
+    members: Vec<u32>,
+    /// Pixel holding each value id.
+    pixel_of: Vec<u32>,
+    /// Value id held by each pixel.
+    value_at: Vec<u32>,
+}
+
+impl ValueIndex {
+    /// The index of `mask`'s values, with boxes of about `neighbours` values.
+    pub fn new(mask: &Mask, neighbours: usize, toroidal: bool) -> Self {
+        let (n, dim) = (mask.pixel_count(), mask.dim());
+        // A box of side 2/c holds (2/c)^d · n values on average.
+        let ideal = 2.0 * (n as f64 / neighbours.max(1) as f64).powf(1.0 / dim as f64);
+        let mut cells = ideal.floor().max(1.0) as usize;
+        while cells > 1 && (cells as f64).powi(dim as i32) > MAX_CELLS_PER_VALUE * n as f64 {
+            cells -= 1;
+        }
+        let total = cells.pow(dim as u32);
+        let cell_of: Vec<usize> = (0..n).map(|p| cell_index(mask.pixel(p), cells)).collect();
+        let mut cell_start = vec![0u32; total + 1];
+        for &c in &cell_of {
+            cell_start[c + 1] += 1;
+        }
+        for i in 0..total {
+            cell_start[i + 1] += cell_start[i];
+        }
+        let mut fill: Vec<u32> = cell_start[..total].to_vec();
+        let mut members = vec![0u32; n];
+        for (p, &c) in cell_of.iter().enumerate() {
+            members[fill[c] as usize] = p as u32;
+            fill[c] += 1;
+        }
+        ValueIndex {
+            dim,
+            cells,
+            toroidal,
+            cell_start,
+            members,
+            pixel_of: (0..n as u32).collect(),
+            value_at: (0..n as u32).collect(),
+        }
+    }
+
+    /// A partner for the pixel whose value is `s`: the pixel holding a value drawn near `s`
+    /// (possibly the pixel itself). `None` when the drawn cell is empty.
+    #[inline]
+    pub fn propose(&self, rng: &mut Rng, s: &[f32]) -> Option<usize> {
+        let c = self.cells as f64;
+        let mut cell = 0usize;
+        for k in (0..self.dim).rev() {
+            let u = s[k] as f64 + (2.0 * rng.next_f64() - 1.0) / c;
+            let u = if self.toroidal {
+                u.rem_euclid(1.0)
+            } else if u < 0.0 {
+                -u
+            } else if u >= 1.0 {
+                2.0 - u
+            } else {
+                u
+            };
+            let x = ((u * c) as usize).min(self.cells - 1);
+            cell = cell * self.cells + x;
+        }
+        let (lo, hi) = (
+            self.cell_start[cell] as usize,
+            self.cell_start[cell + 1] as usize,
+        );
+        if lo == hi {
+            return None;
+        }
+        let id = self.members[lo + rng.index(hi - lo)];
+        Some(self.pixel_of[id as usize] as usize)
+    }
+
+    /// Records that pixels `a` and `b` swapped their values.
+    #[inline]
+    pub fn swap(&mut self, a: usize, b: usize) {
+        let (ia, ib) = (self.value_at[a], self.value_at[b]);
+        self.value_at.swap(a, b);
+        self.pixel_of[ia as usize] = b as u32;
+        self.pixel_of[ib as usize] = a as u32;
+    }
+}
+
+/// The cell of value `v` in a grid of `cells` per axis (last axis slowest).
+fn cell_index(v: &[f32], cells: usize) -> usize {
+    let mut cell = 0usize;
+    for k in (0..v.len()).rev() {
+        let x = ((v[k] as f64 * cells as f64) as usize).min(cells - 1);
+        cell = cell * cells + x;
+    }
+    cell
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn partners_hold_near_values_and_follow_the_swaps() {
+        let mut mask = Mask::stratified(64, 64, 2, 3).unwrap();
+        let mut index = ValueIndex::new(&mask, 32, false);
+        let mut rng = Rng::new(9);
+        // Scramble, keeping the index in step.
+        for _ in 0..5000 {
+            let (a, b) = (rng.index(4096), rng.index(4096));
+            mask.swap_pixels(a, b);
+            index.swap(a, b);
+        }
+        // The box's half side is 1/c = about √(32/4096)/2 ≈ 0.044 (c = 22 here): every partner's
+        // value lies within one box half side plus one cell (the drawn point's cell) of a's
+        // per coordinate, and the partners of one value are many different pixels.
+        let c = index.cells as f32;
+        assert_eq!(index.cells, 22);
+        let mut partners = std::collections::HashSet::new();
+        let a = 1234;
+        for _ in 0..2000 {
+            let Some(b) = index.propose(&mut rng, mask.pixel(a)) else {
+                continue;
+            };
+            for k in 0..2 {
+                let d = (mask.pixel(a)[k] - mask.pixel(b)[k]).abs();
+                assert!(d <= 2.0 / c + 1e-6, "coordinate {k}: {d}");
+            }
+            partners.insert(b);
+        }
+        // About (2/c)² · 4096 ≈ 34 values are reachable; nearly all should be drawn.
+        assert!(partners.len() >= 20, "{}", partners.len());
+        // Swaps keep value_at and pixel_of inverse.
+        for p in 0..4096 {
+            assert_eq!(index.pixel_of[index.value_at[p] as usize] as usize, p);
+        }
+    }
+
+    #[test]
+    fn every_cell_lists_exactly_its_values() {
+        let mask = Mask::stratified(16, 16, 3, 5).unwrap();
+        let index = ValueIndex::new(&mask, 8, true);
+        assert_eq!(index.members.len(), 256);
+        let total = index.cells.pow(3);
+        assert!(total as f64 <= MAX_CELLS_PER_VALUE * 256.0);
+        for cell in 0..total {
+            let (lo, hi) = (index.cell_start[cell], index.cell_start[cell + 1]);
+            for &id in &index.members[lo as usize..hi as usize] {
+                assert_eq!(cell_index(mask.pixel(id as usize), index.cells), cell);
+            }
+        }
+    }
+}
