@@ -130,6 +130,7 @@ fn the_best_d1_method_button_switches_a_d1_run_to_ordered_and_greedy() {
     assert_eq!(run.init, bluenoise::mask::Init::Ordered);
     assert_eq!(run.schedule, ScheduleChoice::Greedy);
     assert_eq!(run.swaps_per_pixel, 32.0);
+    assert_eq!(run.value_fraction, 0.0);
     // The run restarts with it and ends at the schedule's 32 attempts per pixel, lower than
     // its start.
     drive(&mut h, "the greedy run to converge", this, |a| {

@@ -161,21 +161,23 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
                     ui.selectable_value(&mut r.init, i, i.to_string());
                 }
             });
-        let fastest = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy);
+        let fastest = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy)
+            && r.value_fraction == 0.0;
         let offered = dim == 1 && !fastest && r.width * r.height <= MAX_VAC_PIXELS;
         if offered
             && ui
                 .button(FASTEST_D1)
                 .on_hover_text(
-                    "Ordered start and 32 greedy swaps per pixel: measured (BENCHMARKS.md) \
-                     below the energy of an anneal 100× longer, with 20× less low-frequency \
-                     power, in under 0.1 s at 64×64",
+                    "Ordered start and 32 greedy local swaps per pixel: in under 0.1 s at \
+                     64×64, the energy of an anneal 100× longer with a tenth of its \
+                     low-frequency power (BENCHMARKS.md)",
                 )
                 .clicked()
         {
             r.init = Init::Ordered;
             r.schedule = ScheduleChoice::Greedy;
             r.swaps_per_pixel = 32.0;
+            r.value_fraction = 0.0;
         }
     } else if r.method == MethodChoice::VoidAndCluster {
         labelled(
