@@ -25,6 +25,37 @@ pub(crate) struct OffsetTable {
     weights: Vec<f64>,
 }
 
+impl OffsetTable {
+    /// The table of `weight(dx, dy)` over `rows` × `columns`: each row's span from its first
+    /// to its last non-zero weight, packed one after another, zero-padded at the end to a
+    /// multiple of [`LANES`].
+    fn packed(
+        rows: std::ops::RangeInclusive<i32>,
+        columns: std::ops::RangeInclusive<i32>,
+        weight: impl Fn(i32, i32) -> f64,
+    ) -> Self {
+        let mut table = OffsetTable::default();
+        let x0 = *columns.start();
+        for dy in rows {
+            let w: Vec<f64> = columns.clone().map(|dx| weight(dx, dy)).collect();
+            let Some(first) = w.iter().position(|&v| v != 0.0) else {
+                continue;
+            };
+            // A non-zero entry exists, so rposition finds one.
+            let last = w.iter().rposition(|&v| v != 0.0).unwrap_or(first);
+            table.rows.push(KernelRow {
+                dy,
+                dx_start: x0 + first as i32,
+                len: last - first + 1,
+            });
+            table.weights.extend_from_slice(&w[first..=last]);
+        }
+        let padded = table.weights.len().div_ceil(LANES) * LANES;
+        table.weights.resize(padded, 0.0);
+        table
+    }
+}
+
 /// Precomputed union-window weights for every partner offset within a radius.
 #[derive(Clone, Debug)]
 pub(crate) struct LocalTables {
@@ -60,25 +91,11 @@ impl LocalTables {
         if 2 * xw.len() > kernel.width() || 2 * yw.len() > kernel.height() {
             return None;
         }
-        let mut table = OffsetTable::default();
-        for dy in yw.lo..=yw.hi {
-            let w: Vec<f64> = (xw.lo..=xw.hi)
-                .map(|dx| kernel.weight(dx, dy) as f64)
-                .collect();
-            let Some(first) = w.iter().position(|&v| v != 0.0) else {
-                continue;
-            };
-            let last = w.iter().rposition(|&v| v != 0.0).unwrap_or(first);
-            table.rows.push(KernelRow {
-                dy,
-                dx_start: xw.lo + first as i32,
-                len: last - first + 1,
-            });
-            table.weights.extend_from_slice(&w[first..=last]);
-        }
-        let padded = table.weights.len().div_ceil(LANES) * LANES;
-        table.weights.resize(padded, 0.0);
-        Some(table)
+        Some(OffsetTable::packed(
+            yw.lo..=yw.hi,
+            xw.lo..=xw.hi,
+            |dx, dy| kernel.weight(dx, dy) as f64,
+        ))
     }
 
     /// The single-window table (see [`LocalTables`]'s `window`).
@@ -94,33 +111,15 @@ impl LocalTables {
         if (ox == 0 && oy == 0) || !fits {
             return None;
         }
-        let mut table = OffsetTable::default();
         let (x0, x1) = (xw.lo.min(xw.lo + ox), xw.hi.max(xw.hi + ox));
-        for dy in yw.lo.min(yw.lo + oy)..=yw.hi.max(yw.hi + oy) {
-            let w: Vec<f64> = (x0..=x1)
-                .map(|dx| {
-                    if (dx == 0 && dy == 0) || (dx == ox && dy == oy) {
-                        0.0
-                    } else {
-                        kernel.weight(dx, dy) as f64 - kernel.weight(dx - ox, dy - oy) as f64
-                    }
-                })
-                .collect();
-            let Some(first) = w.iter().position(|&v| v != 0.0) else {
-                continue;
-            };
-            // A non-zero entry exists, so rposition finds one.
-            let last = w.iter().rposition(|&v| v != 0.0).unwrap_or(first);
-            table.rows.push(KernelRow {
-                dy,
-                dx_start: x0 + first as i32,
-                len: last - first + 1,
-            });
-            table.weights.extend_from_slice(&w[first..=last]);
-        }
-        let padded = table.weights.len().div_ceil(LANES) * LANES;
-        table.weights.resize(padded, 0.0);
-        Some(table)
+        let rows = yw.lo.min(yw.lo + oy)..=yw.hi.max(yw.hi + oy);
+        Some(OffsetTable::packed(rows, x0..=x1, |dx, dy| {
+            if (dx == 0 && dy == 0) || (dx == ox && dy == oy) {
+                0.0
+            } else {
+                kernel.weight(dx, dy) as f64 - kernel.weight(dx - ox, dy - oy) as f64
+            }
+        }))
     }
 
     /// The table for partner offset (ox, oy), if it is within the radius and does not wrap.
