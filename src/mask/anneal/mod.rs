@@ -96,13 +96,15 @@ impl Model {
 
 /// Simulated annealing of a mask (Georgiev & Fajardo 2016), driven step by step.
 ///
-/// Each attempt picks a pixel a uniformly and a partner b (anywhere, or within a radius),
+/// Each attempt picks a pixel a uniformly and a partner b (anywhere, or within a radius, or,
+/// for a share of the attempts, the holder of a value near a's: [`crate::mask::ValueMoves`]),
 /// computes ΔE of swapping their values in O(window) and accepts it by the Metropolis rule at
 /// the schedule's temperature. The running energy is checked against a full recompute every
 /// 64 attempts per pixel; the relative drift is reported and the running value reset.
 ///
 /// With `threads > 1` (and local proposals on a mask large enough for two tiles per axis) the
-/// attempts run in parallel tiles (see `parallel`): a different, equally valid sequence of
+/// local attempts run in parallel tiles (see `parallel`) and the value moves one after another
+/// between the tiled phases (in proportion to their share): a different, equally valid sequence of
 /// swaps, the same for every thread count ≥ 2; steps then end on whole phases (about
 /// N/4 attempts), and budgets in swaps are met cumulatively.
 #[derive(Clone, Debug)]
@@ -242,7 +244,7 @@ impl Annealer {
 
     /// Whether the attempts run in parallel tiles.
     pub fn is_tiled(&self) -> bool {
-        self.model.tiling.is_some()
+        self.model.tiling.is_some() && self.config.value_moves.fraction < 1.0
     }
 
     /// Why the annealer cannot make progress, when [`StepStats::degenerate`] is set: no
@@ -348,7 +350,7 @@ impl Annealer {
         } else {
             let dim = self.mask.dim();
             let tor = self.model.toroidal;
-            if self.model.tiling.is_some() && self.config.value_moves.fraction < 1.0 {
+            if self.is_tiled() {
                 dispatch!(dim, tor, run_tiled(self, count, deadline))
             } else {
                 dispatch!(dim, tor, run_attempts(self, count, deadline))
