@@ -112,6 +112,38 @@ fn the_value_moves_slider_restarts_the_run_with_the_new_share() {
 }
 
 #[test]
+fn the_fastest_short_run_button_switches_a_d2_run_to_ordered_greedy_and_value_moves() {
+    const BUTTON: &str = "Use the fastest short-run method";
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    let first = h.state().status().unwrap().generation;
+    h.get_by_label(BUTTON).click();
+    h.step();
+    let run = &h.state().settings.run;
+    assert_eq!(run.init, bluenoise::mask::Init::Ordered);
+    assert_eq!(run.schedule, ScheduleChoice::Greedy);
+    assert_eq!(run.value_fraction, 0.7);
+    let length = run.swaps_per_pixel as u64;
+    drive(&mut h, "the new run to converge", this, |a| {
+        a.status()
+            .is_some_and(|s| s.generation > first && s.state == RunState::Converged)
+    });
+    let s = h.state().status().unwrap();
+    assert_eq!(s.swaps_tried, 32 * 32 * length);
+    assert!(
+        s.energy < s.start_energy,
+        "{} vs {}",
+        s.energy,
+        s.start_energy
+    );
+    h.step();
+    assert!(
+        h.query_by_label(BUTTON).is_none(),
+        "still offered once chosen"
+    );
+}
+
+#[test]
 fn the_best_d1_method_button_switches_a_d1_run_to_ordered_and_greedy() {
     const BUTTON: &str = "Use the best d = 1 method";
     // The default scene consumes d = 2: no button.

@@ -7,13 +7,16 @@ use super::super::anneal_worker::RunState;
 use super::super::explorer::Explorer;
 use super::super::files::DialogKind;
 use super::super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
-use crate::mask::{Init, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA, MAX_VAC_PIXELS};
+use crate::mask::{Init, ValueMoves, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA, MAX_VAC_PIXELS};
 
 /// Schedule lengths offered, in swap attempts per pixel.
 const SCHEDULE_LENGTHS: [f64; 8] = [8.0, 16.0, 32.0, 64.0, 128.0, 256.0, 512.0, 1024.0];
 
 /// The button that switches a d = 1 run to its best measured method.
 const FASTEST_D1: &str = "Use the best d = 1 method";
+
+/// The button that switches a d ≥ 2 run to the best method of short runs.
+const FASTEST_SHORT: &str = "Use the fastest short-run method";
 
 /// Mask sides offered.
 const SIDES: [usize; 7] = [16, 32, 64, 128, 256, 512, 1024];
@@ -161,10 +164,11 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
                     ui.selectable_value(&mut r.init, i, i.to_string());
                 }
             });
-        let fastest = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy)
-            && r.value_fraction == 0.0;
-        let offered = dim == 1 && !fastest && r.width * r.height <= MAX_VAC_PIXELS;
-        if offered
+        let greedy_ordered = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy);
+        let fits = r.width * r.height <= MAX_VAC_PIXELS;
+        let offer_d1 = dim == 1 && fits && !(greedy_ordered && r.value_fraction == 0.0);
+        let offer_short = dim >= 2 && fits && !(greedy_ordered && r.value_fraction > 0.0);
+        if offer_d1
             && ui
                 .button(FASTEST_D1)
                 .on_hover_text(
@@ -178,6 +182,23 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
             r.schedule = ScheduleChoice::Greedy;
             r.swaps_per_pixel = 32.0;
             r.value_fraction = 0.0;
+        }
+        if offer_short
+            && ui
+                .button(FASTEST_SHORT)
+                .on_hover_text(
+                    "Ordered start, greedy swaps and value moves: the best masks of short runs \
+                     (128×128 d = 2 at 64 swaps per pixel: lower energy and less low-frequency \
+                     power than annealing, BENCHMARKS.md); annealing keeps improving on long \
+                     schedules",
+                )
+                .clicked()
+        {
+            r.init = Init::Ordered;
+            r.schedule = ScheduleChoice::Greedy;
+            if r.value_fraction == 0.0 {
+                r.value_fraction = ValueMoves::default().fraction;
+            }
         }
     } else if r.method == MethodChoice::VoidAndCluster {
         labelled(
