@@ -255,10 +255,7 @@ fn run_tile_body<const D: usize, const TOR: bool>(
             continue;
         };
         let d = delta_fused::<D, TOR, _>(&buf, table, la, &sa, &sb, input.inv_s2, &mut terms);
-        let accept = d < 0.0
-            || (input.temperature > 0.0
-                && crate::mask::anneal::metropolis(&mut rng, d, input.temperature));
-        if accept {
+        if crate::mask::anneal::accepts(&mut rng, d, input.temperature) {
             for k in 0..D {
                 let ia = (k * rows + la.1) * stride + la.0;
                 let ib = (k * rows + lb.1) * stride + lb.0;

@@ -91,8 +91,7 @@ impl ValueIndex {
             } else {
                 u
             };
-            let x = ((u * c) as usize).min(self.cells - 1);
-            cell = cell * self.cells + x;
+            cell = cell * self.cells + axis_cell(u, self.cells);
         }
         let (lo, hi) = (
             self.cell_start[cell] as usize,
@@ -117,12 +116,15 @@ impl ValueIndex {
 
 /// The cell of value `v` in a grid of `cells` per axis (last axis slowest).
 fn cell_index(v: &[f32], cells: usize) -> usize {
-    let mut cell = 0usize;
-    for k in (0..v.len()).rev() {
-        let x = ((v[k] as f64 * cells as f64) as usize).min(cells - 1);
-        cell = cell * cells + x;
-    }
-    cell
+    v.iter()
+        .rev()
+        .fold(0, |cell, &x| cell * cells + axis_cell(x as f64, cells))
+}
+
+/// The cell along one axis of a coordinate in [0, 1).
+#[inline]
+fn axis_cell(u: f64, cells: usize) -> usize {
+    ((u * cells as f64) as usize).min(cells - 1)
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@ use crate::mask::value_moves::ValueIndex;
 use crate::rng::{derive_seed, Rng};
 
 mod steps;
-pub(crate) use steps::metropolis;
+pub(crate) use steps::accepts;
 use steps::{delta, run_attempts, run_tiled, sample_uphill};
 
 /// The temperature is held for blocks of this many attempts (so it depends only on the attempt

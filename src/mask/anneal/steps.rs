@@ -77,6 +77,13 @@ pub(crate) fn metropolis(rng: &mut Rng, d: f64, t: f64) -> bool {
     x <= METROPOLIS_CUTOFF && rng.next_f64() < (-x).exp()
 }
 
+/// Whether a swap of energy change `d` is accepted at temperature `t`: always downhill, never
+/// uphill (or flat) at T = 0, else by [`metropolis`].
+#[inline(always)]
+pub(crate) fn accepts(rng: &mut Rng, d: f64, t: f64) -> bool {
+    d < 0.0 || (t > 0.0 && metropolis(rng, d, t))
+}
+
 /// ΔE of swapping a and b in the current state.
 #[inline(always)]
 pub(super) fn delta<const D: usize, const TOR: bool>(
@@ -191,14 +198,7 @@ fn run_attempts_body<const D: usize, const TOR: bool>(
             continue;
         };
         let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
-        let accept = if d < 0.0 {
-            true
-        } else if temperature > 0.0 {
-            metropolis(&mut ann.rng, d, temperature)
-        } else {
-            false
-        };
-        if accept {
+        if accepts(&mut ann.rng, d, temperature) {
             apply_swap(ann, a, b, d);
             accepted += 1;
         }
@@ -207,14 +207,20 @@ fn run_attempts_body<const D: usize, const TOR: bool>(
     (tried, accepted)
 }
 
-/// Makes the accepted swap a ↔ b of energy change `d`.
+/// Swaps the values of a and b in the mask, the model's planes and the value index.
 #[inline(always)]
-fn apply_swap(ann: &mut Annealer, a: usize, b: usize, d: f64) {
+fn swap_values(ann: &mut Annealer, a: usize, b: usize) {
     ann.model.planes.swap(a, b);
     ann.mask.swap_pixels(a, b);
     if let Some(values) = ann.values.as_mut() {
         values.swap(a, b);
     }
+}
+
+/// Makes the accepted swap a ↔ b of energy change `d`.
+#[inline(always)]
+fn apply_swap(ann: &mut Annealer, a: usize, b: usize, d: f64) {
+    swap_values(ann, a, b);
     ann.energy += d;
     ann.peak_since_full = ann.peak_since_full.max(ann.energy);
     if ann.energy < COLLAPSE * ann.peak_since_full {
@@ -250,8 +256,7 @@ fn run_value_batch_body<const D: usize, const TOR: bool>(
             continue;
         };
         let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
-        let accept = d < 0.0 || (temperature > 0.0 && metropolis(rng, d, temperature));
-        if accept {
+        if accepts(rng, d, temperature) {
             apply_swap(ann, a, b, d);
             accepted += 1;
         }
@@ -312,11 +317,7 @@ pub(super) fn run_tiled<const D: usize, const TOR: bool>(
             local_attempts += outcome.attempts;
             accepted += outcome.swaps.len() as u64;
             for (a, b) in outcome.swaps {
-                ann.model.planes.swap(a, b);
-                ann.mask.swap_pixels(a, b);
-                if let Some(values) = ann.values.as_mut() {
-                    values.swap(a, b);
-                }
+                swap_values(ann, a, b);
             }
         }
         if ann.energy < COLLAPSE * ann.peak_since_full {
