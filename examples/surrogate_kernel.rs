@@ -16,7 +16,9 @@
 //! excess and LF ratio are reported against; `polish`: greedy attempts/px with the exact energy
 //! afterwards.
 
-use std::collections::HashMap;
+mod common;
+use common::list;
+
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -25,15 +27,6 @@ use bluenoise::mask::{
     sample_term_f64, AnnealConfig, Annealer, Budget, EnergyParams, ImageKernel, Mask, Schedule,
 };
 use bluenoise::rng::Rng;
-
-fn arg(args: &HashMap<String, String>, key: &str, default: f64) -> f64 {
-    args.get(key)
-        .map(|v| {
-            v.parse()
-                .unwrap_or_else(|_| panic!("{key}: bad number {v}"))
-        })
-        .unwrap_or(default)
-}
 
 /// The truncated Fourier series of the sample term.
 struct FourierKernel {
@@ -211,24 +204,18 @@ impl Surrogate {
 }
 
 fn main() -> anyhow::Result<()> {
-    let args: HashMap<String, String> = std::env::args()
-        .skip(1)
-        .filter_map(|a| {
-            a.split_once('=')
-                .map(|(k, v)| (k.to_string(), v.to_string()))
-        })
-        .collect();
-    let size = arg(&args, "size", 64.0) as usize;
-    let dim = arg(&args, "dim", 2.0) as usize;
-    let m = arg(&args, "m", 3.0) as i32;
-    let spp = arg(&args, "spp", 1024.0);
-    let acc = arg(&args, "acc", 0.2);
-    let end = arg(&args, "end", 1e-3);
-    let radius = arg(&args, "radius", 3.0) as i32;
-    let seed = arg(&args, "seed", 1000.0) as u64;
-    let e_random = arg(&args, "erandom", f64::NAN);
-    let e_best = arg(&args, "ebest", f64::NAN);
-    let lf_best = arg(&args, "lfbest", f64::NAN);
+    let args = common::args();
+    let size = list(&args, "size", "64")[0] as usize;
+    let dim = list(&args, "dim", "2")[0] as usize;
+    let m = list(&args, "m", "3")[0] as i32;
+    let spp = list(&args, "spp", "1024")[0];
+    let acc = list(&args, "acc", "0.2")[0];
+    let end = list(&args, "end", "1e-3")[0];
+    let radius = list(&args, "radius", "3")[0] as i32;
+    let seed = list(&args, "seed", "1000")[0] as u64;
+    let e_random = list(&args, "erandom", "NaN")[0];
+    let e_best = list(&args, "ebest", "NaN")[0];
+    let lf_best = list(&args, "lfbest", "NaN")[0];
     anyhow::ensure!(
         size >= 17,
         "size must be at least 17 (the window must not wrap)"
@@ -324,7 +311,7 @@ fn main() -> anyhow::Result<()> {
         &mask,
     )?;
     // Greedy swaps with the exact (truncated) energy from the surrogate's mask.
-    let polish = arg(&args, "polish", 0.0);
+    let polish = list(&args, "polish", "0")[0];
     if polish > 0.0 {
         let t2 = Instant::now();
         let config = AnnealConfig {

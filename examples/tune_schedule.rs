@@ -9,7 +9,9 @@
 //! `white`) changes the start; `acc=0` runs greedy swaps; `vf=` and `vk=` set the value moves'
 //! fraction and neighbours (0.7 and 64 by default; `vf=0` turns them off).
 
-use std::collections::HashMap;
+mod common;
+use common::list;
+
 use std::time::Instant;
 
 use bluenoise::mask::converge::{mask_figures, random_energy};
@@ -17,26 +19,8 @@ use bluenoise::mask::{
     generate, EnergyParams, GenerateSpec, Init, Mask, Proposal, Schedule, ValueMoves,
 };
 
-fn list(args: &HashMap<String, String>, key: &str, default: &str) -> Vec<f64> {
-    args.get(key)
-        .map(String::as_str)
-        .unwrap_or(default)
-        .split(',')
-        .map(|v| {
-            v.parse()
-                .unwrap_or_else(|_| panic!("{key}: bad number {v}"))
-        })
-        .collect()
-}
-
 fn main() -> anyhow::Result<()> {
-    let args: HashMap<String, String> = std::env::args()
-        .skip(1)
-        .filter_map(|a| {
-            a.split_once('=')
-                .map(|(k, v)| (k.to_string(), v.to_string()))
-        })
-        .collect();
+    let args = common::args();
     let size = list(&args, "size", "64")[0] as usize;
     let dim = list(&args, "dim", "2")[0] as usize;
     let threads = list(&args, "threads", "2")[0] as usize;

@@ -5,33 +5,17 @@
 //! `cargo run --release --no-default-features --example value_moves -- size=64 spp=256
 //! frac=0,0.2 k=8 erandom=3.222166e4 ebest=3.108751e4 lfbest=0.0115`
 
-use std::collections::HashMap;
+mod common;
+use common::list;
+
 use std::time::Instant;
 
 use bluenoise::mask::converge::mask_figures;
-use bluenoise::mask::{swap_delta_scalar, EnergyParams, ImageKernel, Mask};
+use bluenoise::mask::{curve_key, swap_delta_scalar, EnergyParams, ImageKernel, Mask};
 use bluenoise::rng::Rng;
 
-fn list(args: &HashMap<String, String>, key: &str, default: &str) -> Vec<f64> {
-    args.get(key)
-        .map(String::as_str)
-        .unwrap_or(default)
-        .split(',')
-        .map(|v| {
-            v.parse()
-                .unwrap_or_else(|_| panic!("{key}: bad number {v}"))
-        })
-        .collect()
-}
-
 fn main() -> anyhow::Result<()> {
-    let args: HashMap<String, String> = std::env::args()
-        .skip(1)
-        .filter_map(|a| {
-            a.split_once('=')
-                .map(|(k, v)| (k.to_string(), v.to_string()))
-        })
-        .collect();
+    let args = common::args();
     let size = list(&args, "size", "64")[0] as usize;
     let dim = list(&args, "dim", "2")[0] as usize;
     let k = list(&args, "k", "8")[0] as usize;
@@ -46,29 +30,8 @@ fn main() -> anyhow::Result<()> {
     let n = size * size;
     let start = Mask::stratified(size, size, dim, seed)?;
     let curve = list(&args, "curve", "0")[0] > 0.0;
-    let hilbert = |mut x: u32, mut y: u32| -> u64 {
-        let side = 1u32 << 16;
-        let mut d = 0u64;
-        let mut s = side / 2;
-        while s > 0 {
-            let rx = (x & s) > 0;
-            let ry = (y & s) > 0;
-            d += (s as u64) * (s as u64) * ((3 * rx as u64) ^ ry as u64);
-            if !ry {
-                if rx {
-                    x = side - 1 - x;
-                    y = side - 1 - y;
-                }
-                std::mem::swap(&mut x, &mut y);
-            }
-            s /= 2;
-        }
-        d
-    };
-    let q = |x: f32| ((x as f64 * 65536.0) as u32).min(65535);
-    let mut by_curve: Vec<(u64, usize)> = (0..n)
-        .map(|i| (hilbert(q(start.pixel(i)[0]), q(start.pixel(i)[1])), i))
-        .collect();
+    // Positions along the ordered start's curve (Hilbert at d = 2).
+    let mut by_curve: Vec<(u128, usize)> = (0..n).map(|i| (curve_key(start.pixel(i)), i)).collect();
     by_curve.sort_unstable();
     let mut curve_rank = vec![0usize; n];
     for (r, &(_, i)) in by_curve.iter().enumerate() {

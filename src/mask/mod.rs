@@ -30,6 +30,7 @@ pub use grid::{check_shape, grid_shape, unit_f32, Init, Mask, BELOW_ONE, MAX_DIM
 pub use kernel::{
     sample_term_f64, ImageKernel, DEFAULT_ANNEAL_TOLERANCE, DEFAULT_TOLERANCE, MAX_KERNEL_WORK,
 };
+pub use ordered::curve_key;
 pub use params::{
     EnergyParams, SampleDistance, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, MAX_SIGMA, MIN_SIGMA,
 };

@@ -46,9 +46,10 @@ pub(crate) fn ordered(width: usize, height: usize, dim: usize, seed: u64) -> Res
     Mask::new(width, height, dim, out)
 }
 
-/// The position of `v` along the value space's curve: the value itself for d = 1, the Hilbert
-/// index for d = 2, the Morton (bit-interleaved) index for d ≥ 3.
-fn curve_key(v: &[f32]) -> u128 {
+/// The position of `v` along the value space's curve that orders the ordered start: the value
+/// itself for d = 1, the Hilbert index for d = 2, the Morton (bit-interleaved) index for
+/// d ≥ 3, each coordinate quantised to 16 bits.
+pub fn curve_key(v: &[f32]) -> u128 {
     let side = 1u32 << KEY_BITS;
     let q = |x: f32| ((x as f64 * side as f64) as u32).min(side - 1);
     match v.len() {
