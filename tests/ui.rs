@@ -7,7 +7,9 @@
 
 use std::time::Duration;
 
-use bluenoise::app::{Explorer, OffsetMode, RunState, ScheduleChoice, Settings, Tab};
+use bluenoise::app::{
+    AnnealSnapshot, Explorer, OffsetMode, RunState, ScheduleChoice, Settings, Tab,
+};
 use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
@@ -111,25 +113,27 @@ fn the_value_moves_slider_restarts_the_run_with_the_new_share() {
     assert_eq!(h.state().settings.run.value_fraction, 0.0);
 }
 
-#[test]
-fn the_fastest_short_run_button_switches_a_d2_run_to_ordered_greedy_and_value_moves() {
-    const BUTTON: &str = "Use the fastest short-run method";
-    let mut h = app_harness(small_settings());
-    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+/// Clicks the method button `button`, checks the settings it set with `check`, waits for the
+/// run it restarts to reach the end of its schedule and checks that run: every scheduled
+/// attempt made, the energy lowered, the button no longer offered. Returns its last snapshot.
+fn run_method_button(
+    h: &mut Harness<'_, Explorer>,
+    button: &str,
+    check: impl Fn(&Settings),
+) -> AnnealSnapshot {
+    drive(h, "the first snapshot", this, |a| a.status().is_some());
     let first = h.state().status().unwrap().generation;
-    h.get_by_label(BUTTON).click();
+    h.get_by_label(button).click();
     h.step();
+    check(&h.state().settings);
     let run = &h.state().settings.run;
-    assert_eq!(run.init, bluenoise::mask::Init::Ordered);
-    assert_eq!(run.schedule, ScheduleChoice::Greedy);
-    assert_eq!(run.value_fraction, 0.7);
-    let length = run.swaps_per_pixel as u64;
-    drive(&mut h, "the new run to converge", this, |a| {
+    let attempts = (run.width * run.height) as u64 * run.swaps_per_pixel as u64;
+    drive(h, "the new run to converge", this, |a| {
         a.status()
             .is_some_and(|s| s.generation > first && s.state == RunState::Converged)
     });
-    let s = h.state().status().unwrap();
-    assert_eq!(s.swaps_tried, 32 * 32 * length);
+    let s = h.state().status().unwrap().clone();
+    assert_eq!(s.swaps_tried, attempts);
     assert!(
         s.energy < s.start_energy,
         "{} vs {}",
@@ -138,9 +142,20 @@ fn the_fastest_short_run_button_switches_a_d2_run_to_ordered_greedy_and_value_mo
     );
     h.step();
     assert!(
-        h.query_by_label(BUTTON).is_none(),
+        h.query_by_label(button).is_none(),
         "still offered once chosen"
     );
+    s
+}
+
+#[test]
+fn the_fastest_short_run_button_switches_a_d2_run_to_ordered_greedy_and_value_moves() {
+    let mut h = app_harness(small_settings());
+    run_method_button(&mut h, "Use the fastest short-run method", |s| {
+        assert_eq!(s.run.init, bluenoise::mask::Init::Ordered);
+        assert_eq!(s.run.schedule, ScheduleChoice::Greedy);
+        assert_eq!(s.run.value_fraction, 0.7);
+    });
 }
 
 #[test]
@@ -155,33 +170,14 @@ fn the_best_d1_method_button_switches_a_d1_run_to_ordered_and_greedy() {
     settings.run.dim_from_scene = false;
     settings.run.dim = 1;
     let mut h = app_harness(settings);
-    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
-    h.get_by_label(BUTTON).click();
-    h.step();
-    let run = &h.state().settings.run;
-    assert_eq!(run.init, bluenoise::mask::Init::Ordered);
-    assert_eq!(run.schedule, ScheduleChoice::Greedy);
-    assert_eq!(run.swaps_per_pixel, 32.0);
-    assert_eq!(run.value_fraction, 0.0);
-    // The run restarts with it and ends at the schedule's 32 attempts per pixel, lower than
-    // its start.
-    drive(&mut h, "the greedy run to converge", this, |a| {
-        a.status()
-            .is_some_and(|s| s.state == RunState::Converged && s.mask.dim() == 1)
+    // The run restarts with it and ends at the schedule's 32 attempts per pixel.
+    let s = run_method_button(&mut h, BUTTON, |s| {
+        assert_eq!(s.run.init, bluenoise::mask::Init::Ordered);
+        assert_eq!(s.run.schedule, ScheduleChoice::Greedy);
+        assert_eq!(s.run.swaps_per_pixel, 32.0);
+        assert_eq!(s.run.value_fraction, 0.0);
     });
-    let s = h.state().status().unwrap();
-    assert_eq!(s.swaps_tried, 32 * 32 * 32);
-    assert!(
-        s.energy < s.start_energy,
-        "{} vs {}",
-        s.energy,
-        s.start_energy
-    );
-    h.step();
-    assert!(
-        h.query_by_label(BUTTON).is_none(),
-        "still offered once chosen"
-    );
+    assert_eq!(s.mask.dim(), 1);
 }
 
 #[test]
