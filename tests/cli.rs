@@ -211,4 +211,22 @@ fn bench_converge_stores_its_reference_once_and_reuses_it() {
         std::fs::read_to_string(dir.path().join("refs.json")).unwrap(),
         stored
     );
+    // The mean-LF column: one run each, so it is that run's LF over LF_best (both printed to
+    // 4 decimals, so compared within their rounding).
+    for row in &rows {
+        let cell = |i: usize| row.split('|').nth(i).unwrap().trim().to_string();
+        let (lf_best, lf): (f64, f64) = (cell(8).parse().unwrap(), cell(12).parse().unwrap());
+        let mean: f64 = cell(13).parse().unwrap();
+        let bound = (lf + 5e-5) / (lf_best - 5e-5).max(1e-12) + 0.005;
+        assert!(mean > 0.0 && mean <= bound, "{row}");
+    }
+    // Value moves are part of the key: without them the same case is a new reference.
+    let mut off = args.to_vec();
+    off.extend(["--value-fraction", "0"]);
+    let third = bluenoise(dir.path(), &off);
+    assert!(third.status.success(), "{}", stderr(&third));
+    let refs: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("refs.json")).unwrap())
+            .unwrap();
+    assert_eq!(refs.as_object().unwrap().len(), 2, "{refs}");
 }
