@@ -424,6 +424,24 @@ fn tiled_parallel_annealing_is_the_same_for_every_thread_count() {
         sorted_values(&m2),
         sorted_values(&Mask::stratified(64, 48, 2, 3).unwrap())
     );
+    // Value moves only: nothing to tile, so 2 threads run the sequential annealer (the same
+    // mask as 1 thread).
+    let only_values = |threads: usize| {
+        let config = AnnealConfig {
+            threads,
+            seed: 5,
+            value_moves: ValueMoves {
+                fraction: 1.0,
+                ..ValueMoves::default()
+            },
+            ..AnnealConfig::default()
+        };
+        let mut a = Annealer::new(Mask::stratified(64, 48, 2, 3).unwrap(), config).unwrap();
+        assert!(!a.is_tiled(), "{threads} threads, value moves only");
+        a.step(Budget::Swaps(30_000));
+        a.mask().clone()
+    };
+    assert_eq!(only_values(2), only_values(1));
     // Too small to tile: the sequential annealer runs instead.
     let small = Annealer::new(
         Mask::stratified(8, 8, 1, 1).unwrap(),
