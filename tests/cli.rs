@@ -185,6 +185,9 @@ fn bench_converge_stores_its_reference_once_and_reuses_it() {
         key.starts_with("16x16 d=1") && key.contains("Ordered"),
         "{key}"
     );
+    // A change of the annealer's swaps (its revision) makes stored references stale.
+    let revision = format!("revision={}", bluenoise::mask::ANNEALER_REVISION);
+    assert!(key.ends_with(&revision), "{key}");
     assert!(r["e_best"].as_f64().unwrap() < r["e_random"].as_f64().unwrap());
     // A row per judged length, each naming it.
     let out = String::from_utf8_lossy(&first.stdout).into_owned();

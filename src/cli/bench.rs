@@ -377,7 +377,7 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             ..base
         };
         let key = format!(
-            "{size}x{size} d={dim} {:?} {:?} {:?} {:?} {:?} tolerance={:e} seed={} threads={most} factor={}",
+            "{size}x{size} d={dim} {:?} {:?} {:?} {:?} {:?} tolerance={:e} seed={} threads={most} factor={} revision={}",
             long.params,
             long.init,
             long.schedule,
@@ -385,7 +385,8 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             long.value_moves,
             long.tolerance,
             long.seed,
-            args.long_factor
+            args.long_factor,
+            crate::mask::ANNEALER_REVISION
         );
         let reference = match stored.get(&key) {
             Some(r) => *r,

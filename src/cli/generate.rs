@@ -50,9 +50,9 @@ pub struct Args {
     /// Wall-time budget in seconds (the schedule is fitted to it).
     #[arg(long, allow_negative_numbers = true)]
     pub seconds: Option<f64>,
-    /// Annealing threads: more than 1 makes the local swaps in parallel tiles (the result
-    /// depends on the seed, not on the thread count, for any count ≥ 2). Value moves stay on
-    /// one thread, so with the default mix this is not faster yet (BENCHMARKS.md).
+    /// Annealing threads: more than 1 makes the local swaps in parallel tiles and the value
+    /// moves in parallel strips (the result depends on the seed, not on the thread count, for
+    /// any count ≥ 2; 1 runs the sequential annealer, another equally good mask).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
     /// Only accept swaps that lower the energy (T = 0).

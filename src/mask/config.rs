@@ -196,9 +196,9 @@ pub struct AnnealConfig {
     /// Image-kernel terms below this are dropped from the annealed energy (see
     /// [`crate::mask::ImageKernel`]).
     pub tolerance: f64,
-    /// Worker threads: 1 runs the plain sequential anneal; more run swaps in non-overlapping
-    /// tiles in parallel (local proposals only), with results that do not depend on the
-    /// thread count.
+    /// Worker threads: 1 runs the plain sequential anneal; more run local swaps in
+    /// non-overlapping tiles and value moves in non-overlapping strips in parallel (local
+    /// proposals only), with results that do not depend on the thread count (≥ 2).
     pub threads: usize,
 }
 

@@ -18,7 +18,7 @@ mod terms;
 mod value_moves;
 mod void_cluster;
 
-pub use anneal::Annealer;
+pub use anneal::{Annealer, ANNEALER_REVISION};
 pub use config::{
     AnnealConfig, Budget, Proposal, Schedule, StepStats, ValueMoves, MAX_LOCAL_RADIUS, MAX_THREADS,
     MAX_VALUE_NEIGHBOURS,

@@ -9,15 +9,35 @@
 //! and their results are applied in tile order. The outcome depends on the seed, never on the
 //! number of threads or how they are scheduled. Every four phases the tile grid is shifted by
 //! a random offset so that tile borders do not stay in place.
+//!
+//! Value moves (partners anywhere in the mask) run in *strips*: the torus is cut into a fixed
+//! number of full-width horizontal strips (2 up to 256 rows, one per 128 rows beyond), shifted
+//! by a random number of rows each phase. A strip's worker draws a uniformly in the strip's
+//! inner rows (R or more rows from its edges) and b among the holders of values near a's that
+//! lie in those rows too (up to [`PARTNER_TRIES`] draws), so every read stays inside the
+//! strip and every write at least R rows inside it: the strips are independent. Each works on
+//! a private copy of its rows and of the record of which pixel holds each value; only its own
+//! values move, and they stay in its inner rows, so which drawn values count as its own does
+//! not depend on the other strips' progress. As for tiles, the outcome depends on the seed and
+//! the phase only.
 
-use crate::mask::delta::{delta_fused, LocalTables};
+use crate::mask::delta::{delta_fused, wrap_offset, LocalTables};
 use crate::mask::kernel::{ImageKernel, LANES};
 use crate::mask::planes::{Planes, Rows};
 use crate::mask::terms::TermBuffers;
+use crate::mask::value_moves::ValueIndex;
 use crate::rng::{derive_seed, Rng};
 
 /// Stream of the tile-grid offsets.
 const SHIFT_STREAM: u64 = 0x5_41F7;
+/// Stream of the strip offsets of the value moves.
+const STRIP_SHIFT_STREAM: u64 = 0x5_7819;
+/// Stream of the strips' own draws.
+const STRIP_STREAM: u64 = 0x5_7A1E;
+/// A strip's worker draws up to this many values near a's before it gives the attempt up. A
+/// strip's inner rows hold 37% (64 rows), 44% (128) or 47% (256) of the values, 23% at 512
+/// (4 strips), so 1 attempt in 10⁵ to 1 in 600 ends without a partner.
+pub(crate) const PARTNER_TRIES: usize = 24;
 
 /// The tiling of a torus side.
 #[derive(Clone, Debug)]
@@ -61,7 +81,55 @@ pub(crate) struct Tiling {
     /// Reads reach this far around a tile (kernel radius), plus the partner radius on the
     /// sides the union windows extend to.
     halo: usize,
+    /// The strips of the value moves (`None` when the strips would be too thin or the kernel
+    /// window wraps round the torus).
+    strips: Option<Strips>,
     pool: std::sync::Arc<rayon::ThreadPool>,
+}
+
+/// The strips of the parallel value moves (see the module documentation).
+#[derive(Clone, Debug)]
+struct Strips {
+    /// Strip boundaries before the shift: 0 = b₀ < b₁ < … < b_n = height.
+    bounds: Vec<usize>,
+    /// Rows kept free of writes at each edge of a strip (the kernel's reach).
+    margin: usize,
+}
+
+impl Strips {
+    fn new(height: usize, reach: usize) -> Option<Self> {
+        let count = (height / 128).clamp(2, 8);
+        let bounds: Vec<usize> = (0..=count).map(|i| i * height / count).collect();
+        // At least half of every strip's rows are inner rows.
+        let thinnest = bounds.windows(2).map(|w| w[1] - w[0]).min().unwrap_or(0);
+        (thinnest >= 4 * reach.max(1)).then_some(Strips {
+            bounds,
+            margin: reach,
+        })
+    }
+
+    /// The strips of `phase` as (first row, rows, attempts), `attempts` split in proportion to
+    /// the strips' inner rows.
+    fn plan(&self, phase: u64, height: usize, attempts: u64) -> Vec<(usize, usize, u64)> {
+        let shift = Rng::new(derive_seed(phase, STRIP_SHIFT_STREAM)).index(height);
+        let inner: Vec<u64> = self
+            .bounds
+            .windows(2)
+            .map(|w| (w[1] - w[0] - 2 * self.margin) as u64)
+            .collect();
+        let total: u64 = inner.iter().sum();
+        let mut before = 0u64;
+        self.bounds
+            .windows(2)
+            .zip(&inner)
+            .map(|(w, &rows)| {
+                let share = |upto: u64| (attempts as u128 * upto as u128 / total as u128) as u64;
+                let count = share(before + rows) - share(before);
+                before += rows;
+                ((w[0] + shift) % height, w[1] - w[0], count)
+            })
+            .collect()
+    }
 }
 
 /// What one tile did in a phase.
@@ -72,6 +140,20 @@ pub(crate) struct TileOutcome {
     /// Accepted swaps (global pixel indices), in order.
     pub swaps: Vec<(usize, usize)>,
     /// Attempts made.
+    pub attempts: u64,
+}
+
+/// A value-move phase's shared inputs.
+pub(crate) struct ValuePhaseInput<'a> {
+    pub planes: &'a Planes,
+    pub kernel: &'a ImageKernel,
+    pub local: &'a LocalTables,
+    pub values: &'a ValueIndex,
+    pub inv_s2: f32,
+    pub temperature: f64,
+    pub seed: u64,
+    pub phase: u64,
+    /// Value-move attempts of the phase, over all strips.
     pub attempts: u64,
 }
 
@@ -113,11 +195,40 @@ impl Tiling {
         }
         let x = Axis::new(kernel.width(), reach + 1, 16, reach)?;
         let y = Axis::new(kernel.height(), reach + 1, 16, reach)?;
+        let strips = local
+            .window()
+            .and_then(|_| Strips::new(kernel.height(), reach));
         Some(Tiling {
             x,
             y,
             halo: reach + radius,
+            strips,
             pool,
+        })
+    }
+
+    /// Whether value moves can run in parallel strips.
+    pub fn has_strips(&self) -> bool {
+        self.strips.is_some()
+    }
+
+    /// Runs one phase of value moves in strips on the pool (none when there are no strips); the
+    /// outcomes are in strip order.
+    pub fn run_value_phase<const D: usize, const TOR: bool>(
+        &self,
+        input: &ValuePhaseInput<'_>,
+    ) -> Vec<TileOutcome> {
+        use rayon::prelude::*;
+        let Some(strips) = self.strips.as_ref() else {
+            return Vec::new();
+        };
+        let plan = strips.plan(input.phase, input.planes.height(), input.attempts);
+        let margin = strips.margin;
+        self.pool.install(|| {
+            plan.par_iter()
+                .enumerate()
+                .map(|(i, &strip)| run_strip::<D, TOR>(input, strip, i as u64, margin))
+                .collect()
         })
     }
 
@@ -269,4 +380,157 @@ fn run_tile_body<const D: usize, const TOR: bool>(
     }
     out.attempts = attempts;
     out
+}
+
+crate::mask::simd::with_simd! {
+    /// One strip's value moves (see the module documentation).
+    fn run_strip = run_strip_body(
+        input: &ValuePhaseInput<'_>,
+        strip: (usize, usize, u64),
+        index: u64,
+        margin: usize,
+    ) -> TileOutcome
+}
+
+#[inline(always)]
+fn run_strip_body<const D: usize, const TOR: bool>(
+    input: &ValuePhaseInput<'_>,
+    (y0, rows, attempts): (usize, usize, u64),
+    index: u64,
+    margin: usize,
+) -> TileOutcome {
+    let (w, h) = (input.planes.width(), input.planes.height());
+    let mut strip = input.planes.strip(y0, rows);
+    let mut holders = input.values.holders();
+    let seed = derive_seed(input.seed, STRIP_STREAM);
+    let mut rng = Rng::new(derive_seed(seed, (input.phase << 24) ^ index));
+    // Inner rows, in the strip's coordinates.
+    let inner = margin..rows - margin;
+    let global = |x: usize, ly: usize| ((y0 + ly) % h) * w + x;
+    let mut out = TileOutcome::default();
+    let mut terms = TermBuffers::default();
+    for _ in 0..attempts {
+        let (ax, ay) = (rng.index(w), inner.start + rng.index(inner.len()));
+        let sa: [f32; D] = std::array::from_fn(|k| strip.get(k, ax, ay));
+        let mut partner = None;
+        for _ in 0..PARTNER_TRIES {
+            let Some(id) = input.values.draw(&mut rng, &sa) else {
+                continue;
+            };
+            let b = holders.pixel(id);
+            // The strip's row of b (≥ rows when b lies outside the strip).
+            let by = (b / w + h - y0) % h;
+            if inner.contains(&by) {
+                partner = Some((b % w, by));
+                break;
+            }
+        }
+        let Some((bx, by)) = partner.filter(|&p| p != (ax, ay)) else {
+            continue;
+        };
+        let sb: [f32; D] = std::array::from_fn(|k| strip.get(k, bx, by));
+        // Both rows are inner rows of a strip of at most half the torus: the row offset needs
+        // no wrapping.
+        let (ox, oy) = (wrap_offset(ax, bx, w), by as i32 - ay as i32);
+        let d = if let Some(table) = input.local.get(ox, oy) {
+            delta_fused::<D, TOR, _>(&strip, table, (ax, ay), &sa, &sb, input.inv_s2, &mut terms)
+        } else if let (Some(window), 0.0) = (input.local.window(), input.kernel.weight(ox, oy)) {
+            delta_fused::<D, TOR, _>(&strip, window, (ax, ay), &sa, &sb, input.inv_s2, &mut terms)
+                + delta_fused::<D, TOR, _>(
+                    &strip,
+                    window,
+                    (bx, by),
+                    &sb,
+                    &sa,
+                    input.inv_s2,
+                    &mut terms,
+                )
+        } else {
+            // Within each other's window but beyond the partner radius (a few offsets at the
+            // window's edge): rare for a value move, and given up here.
+            continue;
+        };
+        if crate::mask::anneal::accepts(&mut rng, d, input.temperature) {
+            strip.swap(ay * w + ax, by * w + bx);
+            let (ga, gb) = (global(ax, ay), global(bx, by));
+            holders.swap(ga, gb);
+            out.delta += d;
+            out.swaps.push((ga, gb));
+        }
+    }
+    out.attempts = attempts;
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mask::energy::{planes_energy, planes_padding};
+    use crate::mask::grid::Mask;
+    use crate::mask::params::EnergyParams;
+    use std::sync::Arc;
+
+    #[test]
+    fn strip_value_moves_stay_in_inner_rows_and_sum_to_the_energy_change() {
+        let (w, h) = (64, 48);
+        let params = EnergyParams::default();
+        let mask = Mask::white(w, h, 2, 4).unwrap();
+        let kernel = ImageKernel::with_margin(w, h, params.sigma_image, 1e-2, 3).unwrap();
+        let local = LocalTables::new(&kernel, 3);
+        let (left, right) = planes_padding(&kernel, 3);
+        let mut planes = Planes::new(&mask, left, right);
+        let values = ValueIndex::new(&mask, 64, false);
+        let tiling = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            Tiling::new(&kernel, &local, 3, Arc::new(pool)).unwrap()
+        };
+        let (two, one) = (tiling(2), tiling(1));
+        assert!(two.has_strips());
+        let e0 = planes_energy(&planes, &kernel, &params, 2);
+        let input = ValuePhaseInput {
+            planes: &planes,
+            kernel: &kernel,
+            local: &local,
+            values: &values,
+            inv_s2: 1.0,
+            temperature: 0.0,
+            seed: 3,
+            phase: 7,
+            attempts: 4000,
+        };
+        let outcomes = two.run_value_phase::<2, false>(&input);
+        // The same swaps on one thread.
+        let again = one.run_value_phase::<2, false>(&input);
+        let swaps = |o: &[TileOutcome]| o.iter().map(|t| t.swaps.clone()).collect::<Vec<_>>();
+        assert_eq!(swaps(&outcomes), swaps(&again));
+        let strips = two.strips.as_ref().unwrap();
+        let plan = strips.plan(7, h, 4000);
+        assert_eq!(outcomes.len(), 2);
+        assert_eq!(outcomes.iter().map(|o| o.attempts).sum::<u64>(), 4000);
+        let margin = strips.margin;
+        let (mut delta, mut count) = (0.0, 0);
+        for (outcome, &(y0, rows, _)) in outcomes.iter().zip(&plan) {
+            for &(a, b) in &outcome.swaps {
+                for p in [a, b] {
+                    let row = (p / w + h - y0) % h;
+                    assert!((margin..rows - margin).contains(&row), "{p} in {y0}+{rows}");
+                }
+                planes.swap(a, b);
+            }
+            delta += outcome.delta;
+            count += outcome.swaps.len();
+        }
+        // Greedy from white noise: many swaps, each lowering the energy; their ΔE's add up to
+        // the change of a full evaluation (f64 sums of the same f32 terms).
+        assert!(count > 500, "{count} swaps");
+        let e1 = planes_energy(&planes, &kernel, &params, 2);
+        assert!(delta < 0.0);
+        assert!(
+            (e1 - e0 - delta).abs() <= 1e-9 * e0,
+            "{e0} → {e1}, Σ ΔE {delta}"
+        );
+    }
 }

@@ -95,6 +95,26 @@ impl Planes {
         &self.data[start..start + self.stride]
     }
 
+    /// A copy of the `rows` rows from row `y0` on (wrapping round the torus), padded the same
+    /// way: a worker's private view of a strip of the mask. Its own rows do not wrap, so reads
+    /// must stay inside them.
+    pub fn strip(&self, y0: usize, rows: usize) -> Planes {
+        let mut data = Vec::with_capacity(self.stride * rows * self.dim);
+        for k in 0..self.dim {
+            for i in 0..rows {
+                data.extend_from_slice(self.row(k, (y0 + i) % self.height));
+            }
+        }
+        Planes {
+            width: self.width,
+            height: rows,
+            dim: self.dim,
+            pad_left: self.pad_left,
+            stride: self.stride,
+            data,
+        }
+    }
+
     /// The value of dimension `k` at pixel (x, y).
     #[inline(always)]
     pub fn get(&self, k: usize, x: usize, y: usize) -> f32 {
@@ -129,6 +149,26 @@ impl Planes {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_strip_holds_the_wrapped_rows_and_takes_its_own_swaps() {
+        let mask = Mask::white(6, 5, 2, 8).unwrap();
+        let planes = Planes::new(&mask, 3, 4);
+        // Rows 3, 4, 0 of the mask.
+        let mut strip = planes.strip(3, 3);
+        assert_eq!(strip.height(), 3);
+        for (i, y) in [3, 4, 0].into_iter().enumerate() {
+            for k in 0..2 {
+                assert_eq!(strip.row(k, i), planes.row(k, y));
+            }
+        }
+        // Local (5, row 2) is the mask's pixel 5 = (5, 0), local (1, row 0) its pixel
+        // 19 = (1, 3); swaps keep the padded copies (x = 5 is also stored at 3 + 5 − 6).
+        strip.swap(2 * 6 + 5, 1);
+        assert_eq!(strip.get(0, 5, 2), mask.pixel(19)[0]);
+        assert_eq!(strip.get(1, 1, 0), mask.pixel(5)[1]);
+        assert_eq!(strip.row(0, 2)[3 + 5 - 6], mask.pixel(19)[0]);
+    }
 
     #[test]
     fn padded_rows_hold_the_wrapped_pixels_before_and_after_swaps() {

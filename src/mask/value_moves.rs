@@ -32,10 +32,8 @@ pub(crate) struct ValueIndex {
     cell_start: Vec<u32>,
     /// Value ids (pixels of the mask the index was built from), sorted by cell.
     members: Vec<u32>,
-    /// Pixel holding each value id.
-    pixel_of: Vec<u32>,
-    /// Value id held by each pixel.
-    value_at: Vec<u32>,
+    /// Which pixel holds each value id, through every swap.
+    holders: Holders,
 }
 
 impl ValueIndex {
@@ -69,8 +67,10 @@ impl ValueIndex {
             toroidal,
             cell_start,
             members,
-            pixel_of: (0..n as u32).collect(),
-            value_at: (0..n as u32).collect(),
+            holders: Holders {
+                pixel_of: (0..n as u32).collect(),
+                value_at: (0..n as u32).collect(),
+            },
         }
     }
 
@@ -78,6 +78,14 @@ impl ValueIndex {
     /// (possibly the pixel itself). `None` when the drawn cell is empty.
     #[inline]
     pub fn propose(&self, rng: &mut Rng, s: &[f32]) -> Option<usize> {
+        Some(self.holders.pixel(self.draw(rng, s)?))
+    }
+
+    /// The id of a value drawn near `s` (see the module documentation); `None` when the drawn
+    /// cell is empty. Which pixel holds it is up to the caller's record of the swaps
+    /// ([`ValueIndex::holders`] for the index's own).
+    #[inline]
+    pub fn draw(&self, rng: &mut Rng, s: &[f32]) -> Option<u32> {
         let c = self.cells as f64;
         let mut cell = 0usize;
         for k in (0..self.dim).rev() {
@@ -100,8 +108,34 @@ impl ValueIndex {
         if lo == hi {
             return None;
         }
-        let id = self.members[lo + rng.index(hi - lo)];
-        Some(self.pixel_of[id as usize] as usize)
+        Some(self.members[lo + rng.index(hi - lo)])
+    }
+
+    /// Which pixel holds each value id, and which value id each pixel holds (a copy, for a
+    /// worker that records its own swaps).
+    pub fn holders(&self) -> Holders {
+        self.holders.clone()
+    }
+
+    /// Records that pixels `a` and `b` swapped their values.
+    #[inline]
+    pub fn swap(&mut self, a: usize, b: usize) {
+        self.holders.swap(a, b);
+    }
+}
+
+/// A record of which pixel holds each value id, kept through swaps.
+#[derive(Clone, Debug)]
+pub(crate) struct Holders {
+    pixel_of: Vec<u32>,
+    value_at: Vec<u32>,
+}
+
+impl Holders {
+    /// The pixel holding value id `id`.
+    #[inline(always)]
+    pub fn pixel(&self, id: u32) -> usize {
+        self.pixel_of[id as usize] as usize
     }
 
     /// Records that pixels `a` and `b` swapped their values.
@@ -163,7 +197,8 @@ mod tests {
         assert!(partners.len() >= 20, "{}", partners.len());
         // Swaps keep value_at and pixel_of inverse.
         for p in 0..4096 {
-            assert_eq!(index.pixel_of[index.value_at[p] as usize] as usize, p);
+            let holders = &index.holders;
+            assert_eq!(holders.pixel_of[holders.value_at[p] as usize] as usize, p);
         }
     }
 

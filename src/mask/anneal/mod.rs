@@ -20,6 +20,12 @@ mod steps;
 pub(crate) use steps::accepts;
 use steps::{delta, run_attempts, run_tiled, sample_uphill};
 
+/// Changes whenever the swaps an annealer makes for a given seed and configuration change (a
+/// new proposal scheme or parallel layout), so that stored results keyed by the configuration
+/// (the bench's reference runs) are not reused across such changes. 2: value moves in parallel
+/// strips.
+pub const ANNEALER_REVISION: u32 = 2;
+
 /// The temperature is held for blocks of this many attempts (so it depends only on the attempt
 /// index, not on how the work is split into steps).
 const TEMPERATURE_BLOCK: u64 = 1024;
@@ -103,10 +109,11 @@ impl Model {
 /// 64 attempts per pixel; the relative drift is reported and the running value reset.
 ///
 /// With `threads > 1` (and local proposals on a mask large enough for two tiles per axis) the
-/// local attempts run in parallel tiles (see `parallel`) and the value moves one after another
-/// between the tiled phases (in proportion to their share): a different, equally valid sequence of
-/// swaps, the same for every thread count ≥ 2; steps then end on whole phases (about
-/// N/4 attempts), and budgets in swaps are met cumulatively.
+/// local attempts run in parallel tiles (see `parallel`) and, after each tiled phase, the value
+/// moves of its share in parallel horizontal strips (one after another on masks too small for
+/// strips): a different, equally valid sequence of swaps, the same for every thread count ≥ 2;
+/// steps then end on whole phases (about N/4 local attempts and their share of value moves),
+/// and budgets in swaps are met cumulatively.
 #[derive(Clone, Debug)]
 pub struct Annealer {
     mask: Mask,

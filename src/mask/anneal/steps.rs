@@ -6,7 +6,7 @@ use std::time::Instant;
 use super::{Annealer, Model, COLLAPSE, TEMPERATURE_BLOCK, VALUE_STREAM};
 use crate::mask::config::Proposal;
 use crate::mask::delta::{delta_fused, delta_two_pass, wrap_offset};
-use crate::mask::parallel::PhaseInput;
+use crate::mask::parallel::{PhaseInput, ValuePhaseInput};
 use crate::mask::planes::Planes;
 use crate::mask::terms::TermBuffers;
 use crate::mask::value_moves::ValueIndex;
@@ -230,7 +230,7 @@ fn apply_swap(ann: &mut Annealer, a: usize, b: usize, d: f64) {
 
 crate::mask::simd::with_simd! {
     /// `count` value-move attempts at `temperature`, one after another (between the tiled
-    /// phases, which only make local swaps); returns the swaps accepted.
+    /// phases of a mask too small for strips); returns the swaps accepted.
     fn run_value_batch = run_value_batch_body(
         ann: &mut Annealer,
         count: u64,
@@ -260,6 +260,43 @@ fn run_value_batch_body<const D: usize, const TOR: bool>(
             apply_swap(ann, a, b, d);
             accepted += 1;
         }
+    }
+    accepted
+}
+
+/// `count` value-move attempts at `temperature` in the tiling's parallel strips (see
+/// `parallel`); returns the swaps accepted.
+fn run_value_strips<const D: usize, const TOR: bool>(
+    ann: &mut Annealer,
+    count: u64,
+    temperature: f64,
+) -> u64 {
+    let model = &ann.model;
+    let (Some(tiling), Some(values)) = (model.tiling.as_ref(), ann.values.as_ref()) else {
+        return 0;
+    };
+    let outcomes = tiling.run_value_phase::<D, TOR>(&ValuePhaseInput {
+        planes: &model.planes,
+        kernel: &model.kernel,
+        local: &model.local,
+        values,
+        inv_s2: model.inv_s2,
+        temperature,
+        seed: ann.config.seed,
+        phase: ann.phase,
+        attempts: count,
+    });
+    let mut accepted = 0;
+    for outcome in outcomes {
+        ann.energy += outcome.delta;
+        ann.peak_since_full = ann.peak_since_full.max(ann.energy);
+        accepted += outcome.swaps.len() as u64;
+        for (a, b) in outcome.swaps {
+            swap_values(ann, a, b);
+        }
+    }
+    if ann.energy < COLLAPSE * ann.peak_since_full {
+        ann.recompute();
     }
     accepted
 }
@@ -309,6 +346,7 @@ pub(super) fn run_tiled<const D: usize, const TOR: bool>(
             phase: ann.phase,
         };
         let outcomes = tiling.run_phase::<D, TOR>(&input);
+        let strips = tiling.has_strips();
         let mut local_attempts = 0;
         for outcome in outcomes {
             ann.energy += outcome.delta;
@@ -324,15 +362,20 @@ pub(super) fn run_tiled<const D: usize, const TOR: bool>(
             ann.recompute();
         }
         // The value moves of the phase, in proportion to its local attempts (step() only
-        // tiles when the fraction is below 1).
+        // tiles when the fraction is below 1): in parallel strips where the mask has them,
+        // else one after another.
         let fraction = ann.config.value_moves.fraction;
         if ann.values.is_some() && fraction > 0.0 {
             let count = (local_attempts as f64 * fraction / (1.0 - fraction)).round() as u64;
-            let mut rng = Rng::new(derive_seed(
-                derive_seed(ann.config.seed, VALUE_STREAM),
-                ann.phase,
-            ));
-            accepted += run_value_batch::<D, TOR>(ann, count, temperature, &mut rng);
+            if strips {
+                accepted += run_value_strips::<D, TOR>(ann, count, temperature);
+            } else {
+                let mut rng = Rng::new(derive_seed(
+                    derive_seed(ann.config.seed, VALUE_STREAM),
+                    ann.phase,
+                ));
+                accepted += run_value_batch::<D, TOR>(ann, count, temperature, &mut rng);
+            }
             ann.attempts += count;
         }
         ann.phase += 1;
