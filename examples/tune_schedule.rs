@@ -6,8 +6,8 @@
 //!
 //! Lists are comma-separated; every combination runs. `ebest=` and `lfbest=` (from a long
 //! reference run) add the excess and LF ratio of the convergence rule. `init=ordered` (or
-//! `white`) changes the start; `acc=0` runs greedy swaps; `vf=` and `vk=` set the value moves'
-//! fraction and neighbours (0.7 and 64 by default; `vf=0` turns them off).
+//! `white`) changes the start; `acc=0` runs greedy swaps; `vf=` and `vk=` (lists too) set the value
+//! moves' fraction and neighbours (0.7 and 64 by default; `vf=0` turns them off).
 
 mod common;
 use common::list;
@@ -38,58 +38,72 @@ fn main() -> anyhow::Result<()> {
     let e_best: Option<f64> = args.get("ebest").map(|v| v.parse()).transpose()?;
     let lf_best: Option<f64> = args.get("lfbest").map(|v| v.parse()).transpose()?;
     println!("size {size} dim {dim} threads {threads} E_random {e_random:.6e}");
-    let value_moves = ValueMoves {
-        fraction: list(&args, "vf", "0.7")[0],
-        neighbours: list(&args, "vk", "64")[0] as usize,
-    };
-    println!("value moves: {value_moves:?}");
-    println!("spp\tacc\tend\tradius\ttol\tseed\tseconds\tE/E_random\texcess\tLF\tLF/LF_best");
-    for &spp in &list(&args, "spp", "256") {
-        for &acc in &list(&args, "acc", "0.2") {
-            for &end in &list(&args, "end", "1e-3") {
-                for &radius in &list(&args, "radius", "3") {
-                    for &tol in &list(&args, "tol", "1e-2") {
-                        for &seed in &list(&args, "seeds", "1") {
-                            let spec = GenerateSpec {
-                                width: size,
-                                height: size,
-                                dim,
-                                seed: seed as u64,
-                                threads,
-                                init,
-                                tolerance: tol,
-                                value_moves,
-                                proposal: Proposal::Local {
-                                    radius: radius as usize,
-                                },
-                                schedule: if acc == 0.0 {
-                                    Schedule::Greedy {
-                                        swaps_per_pixel: spp,
-                                    }
-                                } else {
-                                    Schedule::Geometric {
-                                        swaps_per_pixel: spp,
-                                        start_acceptance: acc,
-                                        end_ratio: end,
-                                    }
-                                },
-                                ..GenerateSpec::default()
-                            };
-                            let t = Instant::now();
-                            let mask = generate(&spec)?;
-                            let secs = t.elapsed().as_secs_f64();
-                            let f = mask_figures(&mask, &params)?;
-                            let excess = e_best
-                                .map(|b| format!("{:.2}%", 100.0 * (f.energy - b) / (e_random - b)))
-                                .unwrap_or_default();
-                            let lf = lf_best
-                                .map(|b| format!("{:.3}", f.low_frequency_power / b))
-                                .unwrap_or_default();
-                            println!(
-                                "{spp}\t{acc}\t{end}\t{radius}\t{tol:e}\t{seed}\t{secs:.3}\t{:.5}\t{excess}\t{:.4}\t{lf}",
+    println!(
+        "vf\tvk\tspp\tacc\tend\tradius\ttol\tseed\tseconds\tE/E_random\texcess\tLF\tLF/LF_best"
+    );
+    let moves: Vec<ValueMoves> = list(&args, "vf", "0.7")
+        .into_iter()
+        .flat_map(|fraction| {
+            list(&args, "vk", "64")
+                .into_iter()
+                .map(move |k| ValueMoves {
+                    fraction,
+                    neighbours: k as usize,
+                })
+        })
+        .collect();
+    for value_moves in moves {
+        for &spp in &list(&args, "spp", "256") {
+            for &acc in &list(&args, "acc", "0.2") {
+                for &end in &list(&args, "end", "1e-3") {
+                    for &radius in &list(&args, "radius", "3") {
+                        for &tol in &list(&args, "tol", "1e-2") {
+                            for &seed in &list(&args, "seeds", "1") {
+                                let spec = GenerateSpec {
+                                    width: size,
+                                    height: size,
+                                    dim,
+                                    seed: seed as u64,
+                                    threads,
+                                    init,
+                                    tolerance: tol,
+                                    value_moves,
+                                    proposal: Proposal::Local {
+                                        radius: radius as usize,
+                                    },
+                                    schedule: if acc == 0.0 {
+                                        Schedule::Greedy {
+                                            swaps_per_pixel: spp,
+                                        }
+                                    } else {
+                                        Schedule::Geometric {
+                                            swaps_per_pixel: spp,
+                                            start_acceptance: acc,
+                                            end_ratio: end,
+                                        }
+                                    },
+                                    ..GenerateSpec::default()
+                                };
+                                let t = Instant::now();
+                                let mask = generate(&spec)?;
+                                let secs = t.elapsed().as_secs_f64();
+                                let f = mask_figures(&mask, &params)?;
+                                let excess = e_best
+                                    .map(|b| {
+                                        format!("{:.2}%", 100.0 * (f.energy - b) / (e_random - b))
+                                    })
+                                    .unwrap_or_default();
+                                let lf = lf_best
+                                    .map(|b| format!("{:.3}", f.low_frequency_power / b))
+                                    .unwrap_or_default();
+                                println!(
+                                "{}\t{}\t{spp}\t{acc}\t{end}\t{radius}\t{tol:e}\t{seed}\t{secs:.3}\t{:.5}\t{excess}\t{:.4}\t{lf}",
+                                value_moves.fraction,
+                                value_moves.neighbours,
                                 f.energy / e_random,
                                 f.low_frequency_power
                             );
+                            }
                         }
                     }
                 }
