@@ -233,3 +233,45 @@ fn bench_converge_stores_its_reference_once_and_reuses_it() {
             .unwrap();
     assert_eq!(refs.as_object().unwrap().len(), 2, "{refs}");
 }
+
+#[test]
+fn bench_throughput_prints_one_row_per_case_with_positive_finite_rates_and_ratios() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "bench",
+        "--only",
+        "throughput",
+        "--sizes",
+        "16",
+        "--dims",
+        "1,2",
+        "--threads",
+        "1,2",
+        "--repeats",
+        "1",
+    ];
+    let o = bluenoise(dir.path(), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let header = out
+        .lines()
+        .find(|l| l.starts_with("| mask"))
+        .unwrap_or_else(|| panic!("{out}"));
+    let columns = header.matches('|').count();
+    let rows: Vec<&str> = out.lines().filter(|l| l.starts_with("| 16×16")).collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    for (row, dim) in rows.iter().zip(["1", "2"]) {
+        assert_eq!(row.matches('|').count(), columns, "{row}");
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(cells[2], dim, "{row}");
+        // Every figure after the mask and d is a positive number (a rate with its unit, or
+        // a ratio): no NaN, inf or zero from a timing.
+        for cell in &cells[3..cells.len() - 1] {
+            let number: f64 = cell
+                .trim_end_matches(['×', 'M', 'k', ' '])
+                .parse()
+                .unwrap_or_else(|_| panic!("{cell:?} in {row}"));
+            assert!(number.is_finite() && number > 0.0, "{cell:?} in {row}");
+        }
+    }
+}

@@ -132,11 +132,13 @@ fn warm_annealer(
 }
 
 /// Swap attempts per second of the annealer, and ΔE evaluations per second of the scalar
-/// baseline over the same kind of local pairs, each the median of `repeats` timings.
+/// baseline over the same kind of local pairs. Each repeat times every variant of a row once,
+/// back to back, so that the ratios compare timings taken moments apart (this host's speed
+/// drifts over seconds); rates and ratios are the medians over the repeats.
 fn throughput(args: &Args) -> anyhow::Result<()> {
     let vm = args.value_moves.value_moves();
     println!(
-        "\n## Throughput (swap attempts/s, median of {} runs; value moves {:?})\n",
+        "\n## Throughput (swap attempts/s, median of {} interleaved runs; value moves {:?})\n",
         args.repeats, vm
     );
     let mut header = String::from("| mask | d |");
@@ -164,37 +166,105 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
     println!("{header}\n{rule}");
     for &size in &args.sizes {
         for &dim in &args.dims {
-            let n = (size * size) as u64;
-            let mut row = format!("| {size}×{size} | {dim} |");
-            let mut single = 0.0;
-            let swaps = (4 * n).max(200_000);
-            for &threads in &args.threads {
-                let rate = anneal_rate(size, dim, threads, swaps, args.repeats, vm)?;
-                if threads == 1 {
-                    single = rate;
-                }
-                row += &format!(" {} |", si(rate));
-            }
-            if single == 0.0 && !narrower.is_empty() {
-                single = anneal_rate(size, dim, 1, swaps, args.repeats, vm)?;
-            }
-            let mut plain = single;
-            for &l in &narrower {
-                crate::mask::set_simd_max(l);
-                let rate = anneal_rate(size, dim, 1, swaps, args.repeats, vm);
-                crate::mask::set_simd_max(SimdLevel::Avx512);
-                plain = rate?;
-                row += &format!(" {} |", si(plain));
-            }
-            if !narrower.is_empty() {
-                row += &format!(" {:.1}× |", single / plain);
-            }
-            let scalar = scalar_rate(size, dim, args.repeats)?;
-            row += &format!(" {} | {:.0}× |", si(scalar), single / scalar);
-            println!("{row}");
+            println!("{}", throughput_row(size, dim, args, vm, top, &narrower)?);
         }
     }
     Ok(())
+}
+
+/// One row of the throughput table (see `throughput`).
+fn throughput_row(
+    size: usize,
+    dim: usize,
+    args: &Args,
+    vm: ValueMoves,
+    top: SimdLevel,
+    narrower: &[SimdLevel],
+) -> anyhow::Result<String> {
+    let n = (size * size) as u64;
+    let swaps = (4 * n).max(200_000);
+    // The annealers: one per thread count, then the 1-thread one at each narrower level
+    // (a 1-thread annealer at the top level is always there, for the ratios).
+    let mut variants: Vec<(Annealer, SimdLevel)> = Vec::new();
+    let mut counts = args.threads.clone();
+    if !counts.contains(&1) {
+        counts.push(1);
+    }
+    for &threads in &counts {
+        variants.push((warm_annealer(size, dim, threads, vm)?, top));
+    }
+    for &l in narrower {
+        variants.push((warm_annealer(size, dim, 1, vm)?, l));
+    }
+    let single = counts.iter().position(|&t| t == 1).unwrap_or(0);
+    let scalar = ScalarBaseline::new(size, dim)?;
+    let mut rates = vec![Vec::with_capacity(args.repeats); variants.len()];
+    let mut scalar_rates = Vec::with_capacity(args.repeats);
+    for _ in 0..args.repeats {
+        for ((annealer, level), out) in variants.iter_mut().zip(&mut rates) {
+            crate::mask::set_simd_max(*level);
+            let s = annealer.step(Budget::Swaps(swaps));
+            crate::mask::set_simd_max(top);
+            out.push(s.swaps_tried as f64 / s.elapsed_seconds);
+        }
+        scalar_rates.push(scalar.rate());
+    }
+    // Ratios per repeat (timings moments apart), then their median.
+    let ratio =
+        |num: &[f64], den: &[f64]| median(num.iter().zip(den).map(|(a, b)| a / b).collect());
+    let mut row = format!("| {size}×{size} | {dim} |");
+    // The thread counts asked for, then the narrower levels (skipping an added 1-thread one).
+    let first_narrow = counts.len();
+    let shown = (0..args.threads.len()).chain(first_narrow..rates.len());
+    for r in shown.map(|i| &rates[i]) {
+        row += &format!(" {} |", si(median(r.clone())));
+    }
+    if !narrower.is_empty() {
+        let baseline = &rates[first_narrow + narrower.len() - 1];
+        row += &format!(" {:.1}× |", ratio(&rates[single], baseline));
+    }
+    row += &format!(
+        " {} | {:.0}× |",
+        si(median(scalar_rates.clone())),
+        ratio(&rates[single], &scalar_rates)
+    );
+    Ok(row)
+}
+
+/// The scalar ΔE baseline (`mask::swap_delta_scalar`) over 5000 local pairs of a warm mask.
+struct ScalarBaseline {
+    mask: Mask,
+    kernel: ImageKernel,
+    params: EnergyParams,
+    pairs: Vec<(usize, usize)>,
+}
+
+impl ScalarBaseline {
+    fn new(size: usize, dim: usize) -> anyhow::Result<Self> {
+        let params = EnergyParams::default();
+        let a = warm_annealer(size, dim, 1, ValueMoves::OFF)?;
+        let kernel = ImageKernel::new(size, size, params.sigma_image, a.config().tolerance)?;
+        let mut rng = Rng::new(7);
+        let pairs = (0..5_000).map(|_| local_pair(&mut rng, size, 3)).collect();
+        Ok(ScalarBaseline {
+            mask: a.mask().clone(),
+            kernel,
+            params,
+            pairs,
+        })
+    }
+
+    /// ΔE evaluations per second, one timing.
+    fn rate(&self) -> f64 {
+        let start = Instant::now();
+        let sum: f64 = self
+            .pairs
+            .iter()
+            .map(|&(p, q)| swap_delta_scalar(&self.mask, &self.kernel, &self.params, p, q))
+            .sum();
+        std::hint::black_box(sum);
+        self.pairs.len() as f64 / start.elapsed().as_secs_f64()
+    }
 }
 
 /// Cost of the explorer's live analysis: the full spectrum set (per dimension the 2D power
@@ -263,46 +333,7 @@ fn render(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Median swap attempts per second over `repeats` steps of `swaps` attempts.
-fn anneal_rate(
-    size: usize,
-    dim: usize,
-    threads: usize,
-    swaps: u64,
-    repeats: usize,
-    value_moves: ValueMoves,
-) -> anyhow::Result<f64> {
-    let mut a = warm_annealer(size, dim, threads, value_moves)?;
-    let rates: Vec<f64> = (0..repeats)
-        .map(|_| {
-            let s = a.step(Budget::Swaps(swaps));
-            s.swaps_tried as f64 / s.elapsed_seconds
-        })
-        .collect();
-    Ok(median(rates))
-}
-
-fn scalar_rate(size: usize, dim: usize, repeats: usize) -> anyhow::Result<f64> {
-    let params = EnergyParams::default();
-    let a = warm_annealer(size, dim, 1, ValueMoves::OFF)?;
-    let mask = a.mask().clone();
-    let kernel = ImageKernel::new(size, size, params.sigma_image, a.config().tolerance)?;
-    let mut rng = Rng::new(7);
-    let pairs: Vec<(usize, usize)> = (0..5_000).map(|_| local_pair(&mut rng, size, 3)).collect();
-    let rates = (0..repeats)
-        .map(|_| {
-            let start = Instant::now();
-            let sum: f64 = pairs
-                .iter()
-                .map(|&(p, q)| swap_delta_scalar(&mask, &kernel, &params, p, q))
-                .sum();
-            std::hint::black_box(sum);
-            pairs.len() as f64 / start.elapsed().as_secs_f64()
-        })
-        .collect();
-    Ok(median(rates))
-}
-
+/// A pixel and a partner within ±`radius` of it (wrapped), for the scalar baseline.
 fn local_pair(rng: &mut Rng, size: usize, radius: usize) -> (usize, usize) {
     let p = rng.index(size * size);
     loop {
