@@ -33,7 +33,11 @@ fn generate_writes_a_float32_npy_and_a_sidecar_with_every_parameter() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("m.json")).unwrap()).unwrap();
     assert_eq!(json["seed"], 5);
     assert_eq!(json["method"], "anneal");
-    assert_eq!(json["swaps"], 20000);
+    // Two threads (the default) end at the end of a parallel phase: a quarter of the pixels
+    // in local attempts plus 7/3 of that in value moves, so fewer than 16 × 16 extra attempts.
+    let swaps = json["swaps"].as_u64().unwrap();
+    assert!((20000..20000 + 256).contains(&swaps), "{swaps}");
+    assert_eq!(json["extra"]["threads"], 2);
     assert_eq!(json["params"]["sigma_image"], 2.1);
     assert!(json["energy"].as_f64().unwrap() > 0.0);
     assert_eq!(json["low_frequency_power"].as_array().unwrap().len(), 2);
@@ -52,6 +56,29 @@ fn generate_writes_a_float32_npy_and_a_sidecar_with_every_parameter() {
     );
     // Quiet when not on a terminal: no progress bar on stderr.
     assert!(!stderr(&o).contains('%'), "{}", stderr(&o));
+    // The sequential annealer makes exactly the attempts asked for.
+    let one = bluenoise(
+        dir.path(),
+        &[
+            "generate",
+            "--size",
+            "16",
+            "--dim",
+            "2",
+            "--seed",
+            "5",
+            "--swaps",
+            "20000",
+            "--threads",
+            "1",
+            "--out",
+            "s.npy",
+        ],
+    );
+    assert!(one.status.success(), "{}", stderr(&one));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    assert_eq!(json["swaps"], 20000);
 }
 
 #[test]

@@ -43,8 +43,10 @@ pub struct Args {
     /// Partner radius of local swaps; 0 picks partners anywhere (the paper).
     #[arg(long, default_value_t = 3)]
     pub radius: usize,
-    /// Swap attempts (the schedule is fitted to them). Without --swaps or --seconds the
-    /// annealer runs its schedule to the end (64 attempts per pixel by default).
+    /// Swap attempts (the schedule is fitted to them; on 2 or more threads the run ends with
+    /// its last parallel phase, a little past the count, and the sidecar records the attempts
+    /// made). Without --swaps or --seconds the annealer runs its schedule to the end (64
+    /// attempts per pixel by default).
     #[arg(long, conflicts_with = "seconds")]
     pub swaps: Option<u64>,
     /// Wall-time budget in seconds (the schedule is fitted to it).
@@ -52,8 +54,9 @@ pub struct Args {
     pub seconds: Option<f64>,
     /// Annealing threads: more than 1 makes the local swaps in parallel tiles and the value
     /// moves in parallel strips (the result depends on the seed, not on the thread count, for
-    /// any count ≥ 2; 1 runs the sequential annealer, another equally good mask).
-    #[arg(long, default_value_t = 1)]
+    /// any count ≥ 2; 1 runs the sequential annealer, another equally good mask). The default,
+    /// 2, uses both cores of a typical machine and gives the same mask on any machine.
+    #[arg(long, default_value_t = 2)]
     pub threads: usize,
     /// Only accept swaps that lower the energy (T = 0).
     #[arg(long)]
