@@ -44,9 +44,10 @@ pub struct Args {
     #[arg(long, default_value_t = 3)]
     pub radius: usize,
     /// Swap attempts (the schedule is fitted to them; on 2 or more threads the run ends with
-    /// its last parallel phase, a little past the count, and the sidecar records the attempts
-    /// made). Without --swaps or --seconds the annealer runs its schedule to the end (64
-    /// attempts per pixel by default).
+    /// its last parallel phase, up to about a quarter of the pixels in local attempts plus their
+    /// share of value moves past the count, under one attempt per pixel by default; the
+    /// sidecar records the attempts made). Without --swaps or --seconds the annealer runs its
+    /// schedule to the end (64 attempts per pixel by default).
     #[arg(long, conflicts_with = "seconds")]
     pub swaps: Option<u64>,
     /// Wall-time budget in seconds (the schedule is fitted to it).
