@@ -16,6 +16,11 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The JSON file `name` in `dir`.
+fn read_json(dir: &Path, name: &str) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()
+}
+
 #[test]
 fn generate_writes_a_float32_npy_and_a_sidecar_with_every_parameter() {
     let dir = tempfile::tempdir().unwrap();
@@ -29,8 +34,7 @@ fn generate_writes_a_float32_npy_and_a_sidecar_with_every_parameter() {
     assert!(o.status.success(), "{}", stderr(&o));
     let mask = bluenoise::io::read_mask(&dir.path().join("m.npy")).unwrap();
     assert_eq!((mask.width(), mask.height(), mask.dim()), (16, 16, 2));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("m.json")).unwrap()).unwrap();
+    let json = read_json(dir.path(), "m.json");
     assert_eq!(json["seed"], 5);
     assert_eq!(json["method"], "anneal");
     // Two threads (the default) end at the end of a parallel phase: a quarter of the pixels
@@ -76,8 +80,7 @@ fn generate_writes_a_float32_npy_and_a_sidecar_with_every_parameter() {
         ],
     );
     assert!(one.status.success(), "{}", stderr(&one));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    let json = read_json(dir.path(), "s.json");
     assert_eq!(json["swaps"], 20000);
 }
 
@@ -255,9 +258,7 @@ fn bench_converge_stores_its_reference_once_and_reuses_it() {
     off.extend(["--value-fraction", "0"]);
     let third = bluenoise(dir.path(), &off);
     assert!(third.status.success(), "{}", stderr(&third));
-    let refs: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("refs.json")).unwrap())
-            .unwrap();
+    let refs = read_json(dir.path(), "refs.json");
     assert_eq!(refs.as_object().unwrap().len(), 2, "{refs}");
 }
 
