@@ -200,7 +200,7 @@ fn anneal_config(c: &RunConfig) -> AnnealConfig {
             end_ratio,
             ..
         } => (start_acceptance, end_ratio),
-        Schedule::Greedy { .. } => (0.2, 1e-3),
+        Schedule::Greedy { .. } => (0.02, 3e-4),
     };
     AnnealConfig {
         params: c.params,

@@ -107,12 +107,16 @@ pub enum Schedule {
     },
 }
 
+/// The default: 64 attempts per pixel (sized for the explorer), from an acceptance of 0.02 down
+/// to 3e-4 of the start temperature. Value moves are accepted far more often than local swaps,
+/// so a cool start pays: at 128×128 d = 2 (BENCHMARKS.md, "Schedule") 0.02 / 3e-4 ends lower
+/// than 0.2 / 1e-3 at every length measured, with less low-frequency power.
 impl Default for Schedule {
     fn default() -> Self {
         Schedule::Geometric {
             swaps_per_pixel: 64.0,
-            start_acceptance: 0.2,
-            end_ratio: 1e-3,
+            start_acceptance: 0.02,
+            end_ratio: 3e-4,
         }
     }
 }
