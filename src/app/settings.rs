@@ -3,7 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::mask::{Init, ValueMoves, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_VAC_SIGMA};
+use crate::mask::{
+    Init, ValueMoves, DEFAULT_LOCAL_RADIUS, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE,
+    DEFAULT_VAC_SIGMA,
+};
 
 /// Everything the explorer remembers between runs.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -148,7 +151,7 @@ impl Default for RunSettings {
             toroidal_samples: false,
             method: MethodChoice::Anneal,
             proposal: ProposalChoice::Local,
-            local_radius: 3,
+            local_radius: DEFAULT_LOCAL_RADIUS,
             value_fraction: ValueMoves::default().fraction,
             schedule: ScheduleChoice::Geometric,
             swaps_per_pixel: 64.0,

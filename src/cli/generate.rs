@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::io::{write_mask, Format, Sidecar};
 use crate::mask::{
     energy_fast, generate_with_progress, Budget, GenerateSpec, Init, Method, Proposal, Schedule,
-    StepStats, ValueMoves,
+    StepStats, ValueMoves, DEFAULT_LOCAL_RADIUS,
 };
 use crate::spectrum::SpectrumAnalyzer;
 
@@ -41,7 +41,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = InitArg::Stratified)]
     pub init: InitArg,
     /// Partner radius of local swaps; 0 picks partners anywhere (the paper).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = DEFAULT_LOCAL_RADIUS)]
     pub radius: usize,
     /// Swap attempts (the schedule is fitted to them; on 2 or more threads the run ends with
     /// its last parallel phase, up to about a quarter of the pixels in local attempts plus their

@@ -10,6 +10,12 @@ pub const MAX_THREADS: usize = 64;
 /// Largest partner radius of local proposals.
 pub const MAX_LOCAL_RADIUS: usize = 16;
 
+/// The default partner radius of local proposals: the 8 neighbours. With value moves carrying
+/// values across the mask, the local swaps only need to settle neighbours; measured in
+/// BENCHMARKS.md ("Local radius"), radius 1 ends lower than 2 or 3 at every size and d = 2, 4
+/// (equal at d = 1) and its attempts are cheaper (smaller union windows).
+pub const DEFAULT_LOCAL_RADIUS: usize = 1;
+
 /// How swap partners are chosen. The first pixel is uniform over the mask in both cases.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Proposal {
@@ -17,7 +23,7 @@ pub enum Proposal {
     Global,
     /// The partner is at an offset (ox, oy) ≠ 0 with |ox|, |oy| ≤ `radius`, uniformly. Far
     /// swaps are almost always rejected late in the anneal; local ones are not, so this
-    /// converges much faster (the default, radius 3).
+    /// converges much faster (the default, radius [`DEFAULT_LOCAL_RADIUS`]).
     Local {
         /// Largest |ox| and |oy| of the partner offset (1..=16).
         radius: usize,
@@ -80,7 +86,9 @@ impl Default for ValueMoves {
 
 impl Default for Proposal {
     fn default() -> Self {
-        Proposal::Local { radius: 3 }
+        Proposal::Local {
+            radius: DEFAULT_LOCAL_RADIUS,
+        }
     }
 }
 

@@ -20,8 +20,8 @@ mod void_cluster;
 
 pub use anneal::{Annealer, ANNEALER_REVISION};
 pub use config::{
-    AnnealConfig, Budget, Proposal, Schedule, StepStats, ValueMoves, MAX_LOCAL_RADIUS, MAX_THREADS,
-    MAX_VALUE_NEIGHBOURS,
+    AnnealConfig, Budget, Proposal, Schedule, StepStats, ValueMoves, DEFAULT_LOCAL_RADIUS,
+    MAX_LOCAL_RADIUS, MAX_THREADS, MAX_VALUE_NEIGHBOURS,
 };
 pub use delta::swap_delta_scalar;
 pub use energy::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};
