@@ -182,8 +182,13 @@ pub fn generate_with_progress(
     let mut stats = annealer.step(Budget::Swaps(0));
     match spec.budget {
         None => {
+            // Chunks end at the schedule's end (a whole chunk past it would be spent greedy:
+            // 128 attempts per pixel instead of 8 for a 16×16 mask).
             while !stats.converged {
-                stats = annealer.step(Budget::Swaps(chunk));
+                let left = annealer
+                    .schedule_attempts()
+                    .saturating_sub(annealer.attempts());
+                stats = annealer.step(Budget::Swaps(chunk.min(left.max(1))));
                 progress(&stats);
             }
         }
@@ -225,4 +230,33 @@ pub fn generate_with_progress(
         stats,
         mask: annealer.into_mask(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_without_budget_ends_with_its_schedule() {
+        // 16×16 at 8 attempts per pixel: 2048 attempts, far less than one progress chunk.
+        for greedy in [false, true] {
+            let length = 8.0;
+            let spec = GenerateSpec {
+                width: 16,
+                height: 16,
+                threads: 1,
+                schedule: if greedy {
+                    Schedule::Greedy {
+                        swaps_per_pixel: length,
+                    }
+                } else {
+                    Schedule::default().with_swaps_per_pixel(length)
+                },
+                ..GenerateSpec::default()
+            };
+            let g = generate_with_progress(&spec, |_| {}).unwrap();
+            assert_eq!(g.stats.total_swaps, 8 * 256, "greedy {greedy}");
+            assert!(g.stats.converged);
+        }
+    }
 }
