@@ -303,3 +303,43 @@ fn bench_throughput_prints_one_row_per_case_with_positive_finite_rates_and_ratio
         }
     }
 }
+
+#[test]
+fn generate_swaps_per_pixel_sets_the_schedule_length_and_rejects_bad_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec!["generate", "--size", "16", "--dim", "2", "--out", out];
+        args.extend_from_slice(extra);
+        bluenoise(dir.path(), &args)
+    };
+    let o = run(&["--swaps-per-pixel", "8", "--threads", "1"], "l.npy");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = read_json(dir.path(), "l.json");
+    assert_eq!(
+        json["extra"]["schedule"]["Geometric"]["swaps_per_pixel"],
+        8.0
+    );
+    assert_eq!(json["extra"]["budget"], "schedule");
+    // The sequential annealer runs the 8 × 256 attempts of the schedule to its end.
+    assert_eq!(json["swaps"], 8 * 256, "{json}");
+    // Greedy swaps take the length too.
+    let o = run(&["--swaps-per-pixel", "4", "--greedy"], "g.npy");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = read_json(dir.path(), "g.json");
+    assert_eq!(json["extra"]["schedule"]["Greedy"]["swaps_per_pixel"], 4.0);
+    // A bad length is refused with a message that names it, and nothing is written.
+    for bad in ["0", "-4", "nan", "inf"] {
+        let o = run(&["--swaps-per-pixel", bad], "bad.npy");
+        assert!(!o.status.success(), "{bad} accepted");
+        assert!(
+            stderr(&o).contains("swaps_per_pixel"),
+            "{bad}: {}",
+            stderr(&o)
+        );
+        assert!(!dir.path().join("bad.npy").exists(), "{bad}");
+    }
+    // A length and a budget cannot both be given.
+    let o = run(&["--swaps-per-pixel", "8", "--swaps", "1000"], "c.npy");
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--swaps"), "{}", stderr(&o));
+}

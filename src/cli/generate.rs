@@ -47,12 +47,17 @@ pub struct Args {
     /// its last parallel phase, up to about a quarter of the pixels in local attempts plus their
     /// share of value moves past the count, under one attempt per pixel by default; the
     /// sidecar records the attempts made). Without --swaps or --seconds the annealer runs its
-    /// schedule to the end (64 attempts per pixel by default).
+    /// schedule to the end (64 attempts per pixel unless --swaps-per-pixel says otherwise).
     #[arg(long, conflicts_with = "seconds")]
     pub swaps: Option<u64>,
     /// Wall-time budget in seconds (the schedule is fitted to it).
     #[arg(long, allow_negative_numbers = true)]
     pub seconds: Option<f64>,
+    /// Length of the schedule in swap attempts per pixel (64 by default), run to its end: 192
+    /// meet BENCHMARKS.md's convergence rule at 128×128 d = 2 against the previous default's
+    /// long run. The sidecar records the schedule.
+    #[arg(long, allow_negative_numbers = true, conflicts_with_all = ["swaps", "seconds"])]
+    pub swaps_per_pixel: Option<f64>,
     /// Annealing threads: more than 1 makes the local swaps in parallel tiles and the value
     /// moves in parallel strips (the result depends on the seed, not on the thread count, for
     /// any count ≥ 2; 1 runs the sequential annealer, another equally good mask). The default,
@@ -163,6 +168,11 @@ impl Args {
             }
         } else {
             defaults
+        };
+        // Checked (positive, finite, not too long) by the library when it runs.
+        let schedule = match self.swaps_per_pixel {
+            Some(spp) => schedule.with_swaps_per_pixel(spp),
+            None => schedule,
         };
         Ok(GenerateSpec {
             width: self.width.unwrap_or(self.size),
