@@ -193,15 +193,6 @@ struct Annealing {
 
 fn anneal_config(c: &RunConfig) -> AnnealConfig {
     let swaps_per_pixel = c.swaps_per_pixel;
-    // The library's default cooling, with the chosen length.
-    let (start_acceptance, end_ratio) = match Schedule::default() {
-        Schedule::Geometric {
-            start_acceptance,
-            end_ratio,
-            ..
-        } => (start_acceptance, end_ratio),
-        Schedule::Greedy { .. } => (0.02, 3e-4),
-    };
     AnnealConfig {
         params: c.params,
         proposal: match c.proposal {
@@ -211,11 +202,8 @@ fn anneal_config(c: &RunConfig) -> AnnealConfig {
             },
         },
         schedule: match c.schedule {
-            ScheduleChoice::Geometric => Schedule::Geometric {
-                swaps_per_pixel,
-                start_acceptance,
-                end_ratio,
-            },
+            // The library's default cooling, with the chosen length.
+            ScheduleChoice::Geometric => Schedule::default().with_swaps_per_pixel(swaps_per_pixel),
             ScheduleChoice::Greedy => Schedule::Greedy { swaps_per_pixel },
         },
         value_moves: ValueMoves {
