@@ -239,8 +239,8 @@ mod tests {
     #[test]
     fn a_run_without_budget_ends_with_its_schedule() {
         // 16×16 at 8 attempts per pixel: 2048 attempts, far less than one progress chunk.
+        let length = 8.0;
         for greedy in [false, true] {
-            let length = 8.0;
             let spec = GenerateSpec {
                 width: 16,
                 height: 16,
@@ -255,7 +255,7 @@ mod tests {
                 ..GenerateSpec::default()
             };
             let g = generate_with_progress(&spec, |_| {}).unwrap();
-            assert_eq!(g.stats.total_swaps, 8 * 256, "greedy {greedy}");
+            assert_eq!(g.stats.total_swaps, length as u64 * 256, "greedy {greedy}");
             assert!(g.stats.converged);
         }
     }
