@@ -12,6 +12,7 @@ use crate::mask::converge::{
 use crate::mask::{
     generate_with_progress, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams,
     GenerateSpec, ImageKernel, Init, Mask, Proposal, Schedule, SimdLevel, ValueMoves,
+    DEFAULT_LOCAL_RADIUS,
 };
 use crate::rng::Rng;
 
@@ -245,7 +246,9 @@ impl ScalarBaseline {
         let a = warm_annealer(size, dim, 1, ValueMoves::OFF)?;
         let kernel = ImageKernel::new(size, size, params.sigma_image, a.config().tolerance)?;
         let mut rng = Rng::new(7);
-        let pairs = (0..5_000).map(|_| local_pair(&mut rng, size, 3)).collect();
+        let pairs = (0..5_000)
+            .map(|_| local_pair(&mut rng, size, DEFAULT_LOCAL_RADIUS))
+            .collect();
         Ok(ScalarBaseline {
             mask: a.mask().clone(),
             kernel,
@@ -333,7 +336,9 @@ fn render(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A pixel and a partner within ±`radius` of it (wrapped), for the scalar baseline.
+/// A pixel and a partner within ±`radius` of it (wrapped), for the scalar baseline (the
+/// annealer's default radius; the scalar ΔE loops over both full windows, so its cost does
+/// not depend on the offset).
 fn local_pair(rng: &mut Rng, size: usize, radius: usize) -> (usize, usize) {
     let p = rng.index(size * size);
     loop {
