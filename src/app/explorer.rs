@@ -133,11 +133,13 @@ pub struct Explorer {
 }
 
 impl Explorer {
-    /// The explorer as eframe creates it: settings from eframe storage (defaults if none).
+    /// The explorer as eframe creates it: settings from eframe storage, brought up to date
+    /// ([`Settings::migrated`]; defaults if none).
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let settings = cc
             .storage
             .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
+            .map(Settings::migrated)
             .unwrap_or_default();
         Self::with_settings(&cc.egui_ctx, settings)
     }

@@ -8,10 +8,17 @@ use crate::mask::{
     DEFAULT_VAC_SIGMA,
 };
 
+/// The revision of the settings this version writes (see [`Settings::migrated`]).
+pub const SETTINGS_REVISION: u32 = 1;
+
 /// Everything the explorer remembers between runs.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Settings {
+    /// The revision they were saved with: 0 for files written before revisions were recorded
+    /// (a missing field reads as 0, not as the current revision).
+    #[serde(default)]
+    pub revision: u32,
     /// What the annealer builds.
     pub run: RunSettings,
     /// How the mask, layers and spectra are shown.
@@ -20,6 +27,33 @@ pub struct Settings {
     pub preview: PreviewSettings,
     /// Export choices.
     pub export: ExportSettings,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            revision: SETTINGS_REVISION,
+            run: RunSettings::default(),
+            view: ViewSettings::default(),
+            preview: PreviewSettings::default(),
+            export: ExportSettings::default(),
+        }
+    }
+}
+
+impl Settings {
+    /// Settings loaded from storage, brought up to [`SETTINGS_REVISION`]. Revision 0 stored
+    /// every run setting, the local radius included, and its default radius was 3; the default
+    /// is 1 since 15 December 2026 (lower energy at every size measured, BENCHMARKS.md "Local
+    /// radius"), so a stored 3 (the old default, which a saved file cannot tell from a choice)
+    /// becomes the new default. Other radii, and every setting of newer files, are kept.
+    pub fn migrated(mut self) -> Self {
+        if self.revision < 1 && self.run.local_radius == 3 {
+            self.run.local_radius = DEFAULT_LOCAL_RADIUS;
+        }
+        self.revision = SETTINGS_REVISION;
+        self
+    }
 }
 
 /// How a mask is generated.
@@ -380,5 +414,25 @@ mod tests {
         assert_eq!(partial.run.seed, 7);
         assert_eq!(partial.run.width, RunSettings::default().width);
         assert_eq!(partial.view, ViewSettings::default());
+    }
+
+    #[test]
+    fn older_settings_move_to_the_new_default_radius_and_newer_ones_keep_theirs() {
+        // A file from before revisions: the old default radius 3 becomes 1, another radius stays.
+        let old: Settings = serde_json::from_str(r#"{"run":{"local_radius":3,"seed":9}}"#).unwrap();
+        assert_eq!(old.revision, 0);
+        let m = old.migrated();
+        assert_eq!(
+            (m.revision, m.run.local_radius, m.run.seed),
+            (SETTINGS_REVISION, 1, 9)
+        );
+        let other: Settings = serde_json::from_str(r#"{"run":{"local_radius":5}}"#).unwrap();
+        assert_eq!(other.migrated().run.local_radius, 5);
+        // Saved by this version: a chosen 3 is kept.
+        let mut s = Settings::default();
+        s.run.local_radius = 3;
+        let back: Settings = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back.revision, SETTINGS_REVISION);
+        assert_eq!(back.migrated().run.local_radius, 3);
     }
 }
