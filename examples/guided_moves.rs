@@ -12,7 +12,13 @@
 //! - `guide=2`: a's side only, the best G_a·δ of `m` draws;
 //! - `guide=3`: both sides, the best (G_a − G_b)·δ of `m` draws, G computed exactly per draw;
 //! - `guide=4`: as 3 from a stored field recomputed every `refresh` attempts per pixel (and, with
-//!   `upd=1`, at both pixels of every accepted swap).
+//!   `upd=1`, at both pixels of every accepted swap);
+//! - `guide=5`: the best (B_a − B_b)·δ of `m` draws, B the mask's values minus ½ blurred by a
+//!   wrapped Gaussian of σ = `blur` pixels (2 by default), recomputed every `refresh` attempts
+//!   per pixel: steering towards a balanced mask, what the annealer's steered value moves do
+//!   (`mask::balance`).
+//!
+//! `out=DIR` writes each run's mask there (`g{guide}_m{m}_s{seed}_spp{spp}.npy`).
 //!
 //! `cargo run --release --no-default-features --example guided_moves -- size=64 spp=192
 //! guide=0,3 m=8 seeds=1000,1001 erandom=3.222166e4 ebest=3.104147e4 lfbest=0.0025`
@@ -33,6 +39,10 @@ struct Run<'a> {
     knn: &'a [Vec<usize>],
     start: &'a Mask,
     sigma_s2: f64,
+    /// σ of the low-pass filter of `guide=5`, in pixels.
+    blur: f64,
+    /// A folder to write each run's mask to, if any.
+    out: Option<String>,
 }
 
 impl Run<'_> {
@@ -60,6 +70,44 @@ impl Run<'_> {
 struct Guide {
     kind: u32,
     m: usize,
+}
+
+/// The mask's values minus their mean, blurred by a Gaussian of σ = `sigma` px (wrapped).
+fn blurred(mask: &Mask, size: usize, sigma: f64) -> Vec<[f64; 2]> {
+    let r = (3.0 * sigma).ceil() as i64;
+    let taps: Vec<f64> = (-r..=r)
+        .map(|i| (-(i * i) as f64 / (2.0 * sigma * sigma)).exp())
+        .collect();
+    let norm: f64 = taps.iter().sum();
+    let n = size * size;
+    let mean = [0.5, 0.5];
+    let s = size as i64;
+    let mut tmp = vec![[0.0; 2]; n];
+    for y in 0..s {
+        for x in 0..s {
+            let mut acc = [0.0; 2];
+            for (i, t) in taps.iter().enumerate() {
+                let q = (y * s + (x + i as i64 - r).rem_euclid(s)) as usize;
+                let v = mask.pixel(q);
+                acc[0] += t * (v[0] as f64 - mean[0]);
+                acc[1] += t * (v[1] as f64 - mean[1]);
+            }
+            tmp[(y * s + x) as usize] = [acc[0] / norm, acc[1] / norm];
+        }
+    }
+    let mut out = vec![[0.0; 2]; n];
+    for y in 0..s {
+        for x in 0..s {
+            let mut acc = [0.0; 2];
+            for (i, t) in taps.iter().enumerate() {
+                let q = ((y + i as i64 - r).rem_euclid(s) * s + x) as usize;
+                acc[0] += t * tmp[q][0];
+                acc[1] += t * tmp[q][1];
+            }
+            out[(y * s + x) as usize] = [acc[0] / norm, acc[1] / norm];
+        }
+    }
+    out
 }
 
 fn main() -> anyhow::Result<()> {
@@ -107,6 +155,8 @@ fn main() -> anyhow::Result<()> {
             knn: &knn,
             start: &start,
             sigma_s2: params.sigma_sample * params.sigma_sample,
+            blur: list(&args, "blur", "2")[0],
+            out: args.get("out").cloned(),
         };
         for spp in list(&args, "spp", "64") {
             for kind in list(&args, "guide", "0,3") {
@@ -156,6 +206,7 @@ fn anneal(
     let mut pos: Vec<usize> = (0..n).collect();
     let mut id: Vec<usize> = (0..n).collect();
     let mut rng = Rng::new(seed);
+    let blur_sigma = run.blur;
     let mut field: Vec<[f64; 2]> = (0..n).map(|p| run.gradient(&mask, p)).collect();
     let s = size as i64;
     let score = |ga: [f64; 2], gb: [f64; 2], sa: &[f32], sb: &[f32]| {
@@ -212,6 +263,8 @@ fn anneal(
                 })
             }
             4 => best_of(rng, &|b| score(field[a], field[b], sa, mask.pixel(b))),
+            // The blurred field: the swap's first-order change of Σ B² is 2 (B_a − B_b)·δ·c.
+            5 => best_of(rng, &|b| score(field[a], field[b], sa, mask.pixel(b))),
             _ => (a, draw(rng)),
         }
     };
@@ -231,6 +284,9 @@ fn anneal(
             for (p, g) in field.iter_mut().enumerate() {
                 *g = run.gradient(&mask, p);
             }
+        }
+        if guide.kind == 5 && i % every == 0 {
+            field = blurred(&mask, size, blur_sigma);
         }
         let temperature = t0 * end.powf(i as f64 / total as f64);
         let (a, b) = propose(&mut rng, &pos, &id, &mask, &field);
@@ -253,6 +309,10 @@ fn anneal(
         }
     }
     let secs = t.elapsed().as_secs_f64();
+    if let Some(dir) = &run.out {
+        let path = format!("{dir}/g{}_m{}_s{seed}_spp{spp}.npy", guide.kind, guide.m);
+        bluenoise::io::write_npy(std::path::Path::new(&path), &mask, true)?;
+    }
     let f = mask_figures(&mask, params)?;
     println!(
         "{seed}\t{spp}\t{}\t{}\t{refresh}\t{}\t{secs:.1}\t{:.5}\t{:.2}%\t{:.4}\t{:.2}\t{:.3}",

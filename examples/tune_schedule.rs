@@ -6,8 +6,9 @@
 //!
 //! Lists are comma-separated; every combination runs. `ebest=` and `lfbest=` (from a long
 //! reference run) add the excess and LF ratio of the convergence rule. `init=ordered` (or
-//! `white`) changes the start; `acc=0` runs greedy swaps; `vf=` and `vk=` (lists too) set the value
-//! moves' fraction and neighbours (0.7 and 64 by default; `vf=0` turns them off).
+//! `white`) changes the start; `acc=0` runs greedy swaps; `vf=`, `vk=` and `vc=` (lists too) set the
+//! value moves' fraction, neighbours and candidates (0.7, 64 and 1 by default; `vf=0` turns
+//! them off, `vc=` above 1 steers them).
 
 mod common;
 use common::list;
@@ -39,19 +40,20 @@ fn main() -> anyhow::Result<()> {
     let lf_best: Option<f64> = args.get("lfbest").map(|v| v.parse()).transpose()?;
     println!("size {size} dim {dim} threads {threads} E_random {e_random:.6e}");
     println!(
-        "vf\tvk\tspp\tacc\tend\tradius\ttol\tseed\tseconds\tE/E_random\texcess\tLF\tLF/LF_best"
+        "vf\tvk\tvc\tspp\tacc\tend\tradius\ttol\tseed\tseconds\tE/E_random\texcess\tLF\tLF/LF_best"
     );
-    let moves: Vec<ValueMoves> = list(&args, "vf", "0.7")
-        .into_iter()
-        .flat_map(|fraction| {
-            list(&args, "vk", "64")
-                .into_iter()
-                .map(move |k| ValueMoves {
+    let mut moves = Vec::new();
+    for fraction in list(&args, "vf", "0.7") {
+        for k in list(&args, "vk", "64") {
+            for c in list(&args, "vc", "1") {
+                moves.push(ValueMoves {
                     fraction,
                     neighbours: k as usize,
-                })
-        })
-        .collect();
+                    candidates: c as usize,
+                });
+            }
+        }
+    }
     for value_moves in moves {
         for &spp in &list(&args, "spp", "256") {
             for &acc in &list(&args, "acc", "0.2") {
@@ -97,9 +99,10 @@ fn main() -> anyhow::Result<()> {
                                     .map(|b| format!("{:.3}", f.low_frequency_power / b))
                                     .unwrap_or_default();
                                 println!(
-                                "{}\t{}\t{spp}\t{acc}\t{end}\t{radius}\t{tol:e}\t{seed}\t{secs:.3}\t{:.5}\t{excess}\t{:.4}\t{lf}",
+                                "{}\t{}\t{}\t{spp}\t{acc}\t{end}\t{radius}\t{tol:e}\t{seed}\t{secs:.3}\t{:.5}\t{excess}\t{:.4}\t{lf}",
                                 value_moves.fraction,
                                 value_moves.neighbours,
+                                value_moves.candidates,
                                 f.energy / e_random,
                                 f.low_frequency_power
                             );

@@ -168,6 +168,46 @@ fn value_moves_reach_a_lower_energy_and_less_low_frequency_power_than_local_swap
 }
 
 #[test]
+fn steered_value_moves_lower_the_low_frequency_power_at_no_cost_in_energy() {
+    let params = EnergyParams::default();
+    let run = |candidates: usize, seed: u64, threads: usize| {
+        let spec = GenerateSpec {
+            width: 64,
+            height: 64,
+            dim: 2,
+            seed,
+            threads,
+            value_moves: ValueMoves {
+                candidates,
+                ..ValueMoves::default()
+            },
+            ..GenerateSpec::default()
+        };
+        mask_figures(&generate(&spec).unwrap(), &params).unwrap()
+    };
+    assert!(ValueMoves::default().steered());
+    for (seed, threads) in [(1, 1), (2, 2)] {
+        let steered = run(ValueMoves::default().candidates, seed, threads);
+        let plain = run(1, seed, threads);
+        // Measured (BENCHMARKS.md, "Steered value moves") at the default 64 attempts/px: about
+        // half the low-frequency power, seeds differing by ≈ 15%; the energy a little lower,
+        // where seeds differ by ≈ 1e-4 of E.
+        assert!(
+            steered.low_frequency_power < 0.7 * plain.low_frequency_power,
+            "seed {seed}, {threads} threads: LF {} vs {}",
+            steered.low_frequency_power,
+            plain.low_frequency_power
+        );
+        assert!(
+            steered.energy < plain.energy * (1.0 + 2e-4),
+            "seed {seed}, {threads} threads: E {} vs {}",
+            steered.energy,
+            plain.energy
+        );
+    }
+}
+
+#[test]
 fn running_energy_matches_a_full_recompute_after_thousands_of_swaps() {
     for (d, proposal, distance) in [
         (1, Proposal::Local { radius: 3 }, SampleDistance::Plain),

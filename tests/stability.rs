@@ -640,6 +640,7 @@ enum Bad {
     VacSigma(f64),
     ValueFraction(f64),
     ValueNeighbours(usize),
+    ValueCandidates(usize),
 }
 
 fn bad_float() -> impl Strategy<Value = f64> {
@@ -673,6 +674,7 @@ fn bad_input() -> impl Strategy<Value = Bad> {
         ]
         .prop_map(Bad::ValueFraction),
         prop_oneof![Just(0usize), 4097usize..1_000_000].prop_map(Bad::ValueNeighbours),
+        prop_oneof![Just(0usize), 17usize..1_000_000].prop_map(Bad::ValueCandidates),
     ]
 }
 
@@ -761,6 +763,11 @@ proptest! {
                 let vm = ValueMoves { neighbours: k, ..ValueMoves::default() };
                 let c = AnnealConfig { value_moves: vm, ..config };
                 expect_named(Annealer::new(mask(), c), "value_neighbours", &k.to_string())?;
+            }
+            Bad::ValueCandidates(k) => {
+                let vm = ValueMoves { candidates: k, ..ValueMoves::default() };
+                let c = AnnealConfig { value_moves: vm, ..config };
+                expect_named(Annealer::new(mask(), c), "value_candidates", &k.to_string())?;
             }
             Bad::Tolerance(v) => {
                 let c = AnnealConfig { tolerance: v, ..config };

@@ -361,6 +361,20 @@ fn si(rate: f64) -> String {
     }
 }
 
+/// The value moves as the reference key spells them: unsteered ones as before steering existed
+/// (`ValueMoves { fraction: …, neighbours: … }`), so the references stored then stay valid
+/// (their swaps are the same), steered ones with their candidates.
+fn value_moves_key(v: &ValueMoves) -> String {
+    if v.candidates == 1 {
+        format!(
+            "ValueMoves {{ fraction: {:?}, neighbours: {:?} }}",
+            v.fraction, v.neighbours
+        )
+    } else {
+        format!("{v:?}")
+    }
+}
+
 /// The stored reference runs (none when there is no file yet).
 fn load_references(
     path: Option<&std::path::Path>,
@@ -413,12 +427,12 @@ fn converge(args: &Args) -> anyhow::Result<()> {
             ..base
         };
         let key = format!(
-            "{size}x{size} d={dim} {:?} {:?} {:?} {:?} {:?} tolerance={:e} seed={} threads={most} factor={} revision={}",
+            "{size}x{size} d={dim} {:?} {:?} {:?} {:?} {} tolerance={:e} seed={} threads={most} factor={} revision={}",
             long.params,
             long.init,
             long.schedule,
             long.proposal,
-            long.value_moves,
+            value_moves_key(&long.value_moves),
             long.tolerance,
             long.seed,
             args.long_factor,
@@ -496,4 +510,22 @@ fn converge(args: &Args) -> anyhow::Result<()> {
         args.value_moves.value_moves()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unsteered_value_moves_keep_the_key_of_the_stored_references() {
+        // The references stored before steering existed are keyed without `candidates`.
+        let stored = include_str!("../../benches/references.json");
+        let key = value_moves_key(&ValueMoves {
+            candidates: 1,
+            ..ValueMoves::default()
+        });
+        assert!(stored.contains(&format!(" {key} ")), "{key}");
+        let steered = value_moves_key(&ValueMoves::default());
+        assert!(steered.contains("candidates"), "{steered}");
+    }
 }

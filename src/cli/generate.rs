@@ -82,7 +82,8 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// The `--value-fraction` and `--value-neighbours` flags (generate and bench).
+/// The `--value-fraction`, `--value-neighbours` and `--value-candidates` flags (generate and
+/// bench).
 #[derive(clap::Args, Clone, Copy, Debug)]
 pub struct ValueMoveArgs {
     /// Share of swap attempts that pair a pixel with the holder of a nearby value anywhere in
@@ -92,6 +93,10 @@ pub struct ValueMoveArgs {
     /// About how many of the nearest values a value move's partner is drawn from.
     #[arg(long, default_value_t = ValueMoves::default().neighbours)]
     pub value_neighbours: usize,
+    /// Partners drawn per value move: above 1 each move tries the one whose swap lowers the
+    /// mask's low-frequency content most (steered value moves); 1 draws one.
+    #[arg(long, default_value_t = ValueMoves::default().candidates)]
+    pub value_candidates: usize,
 }
 
 impl ValueMoveArgs {
@@ -100,6 +105,7 @@ impl ValueMoveArgs {
         ValueMoves {
             fraction: self.value_fraction,
             neighbours: self.value_neighbours,
+            candidates: self.value_candidates,
         }
     }
 }

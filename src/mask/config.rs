@@ -33,6 +33,13 @@ pub enum Proposal {
 /// Largest `neighbours` of [`ValueMoves`].
 pub const MAX_VALUE_NEIGHBOURS: usize = 4096;
 
+/// The default `candidates` of [`ValueMoves`]: steered value moves (BENCHMARKS.md, "Steered
+/// value moves").
+pub const DEFAULT_VALUE_CANDIDATES: usize = 2;
+
+/// Largest `candidates` of [`ValueMoves`].
+pub const MAX_VALUE_CANDIDATES: usize = 16;
+
 /// Swap partners drawn in value space, mixed with the [`Proposal`]s: with probability
 /// `fraction` an attempt pairs its first pixel with the pixel, anywhere in the mask, holding a
 /// value drawn from about the `neighbours` values nearest its own (see
@@ -46,6 +53,10 @@ pub struct ValueMoves {
     pub fraction: f64,
     /// About how many of the nearest values a partner is drawn from (1..=4096).
     pub neighbours: usize,
+    /// Partners drawn per value move (1..=16). With more than one the move is *steered*: it
+    /// tries the partner whose swap lowers the mask's low-frequency content most, to first
+    /// order (`mask::balance`); 1 draws one partner.
+    pub candidates: usize,
 }
 
 impl ValueMoves {
@@ -53,7 +64,13 @@ impl ValueMoves {
     pub const OFF: ValueMoves = ValueMoves {
         fraction: 0.0,
         neighbours: 64,
+        candidates: 1,
     };
+
+    /// Whether the moves are steered (on, with more than one candidate partner).
+    pub fn steered(&self) -> bool {
+        self.fraction > 0.0 && self.candidates > 1
+    }
 
     /// Checks both fields, naming a bad value.
     pub fn validate(&self) -> Result<()> {
@@ -71,6 +88,13 @@ impl ValueMoves {
                 format!("must be between 1 and {MAX_VALUE_NEIGHBOURS}"),
             ));
         }
+        if !(1..=MAX_VALUE_CANDIDATES).contains(&self.candidates) {
+            return Err(Error::invalid(
+                "value_candidates",
+                self.candidates,
+                format!("must be between 1 and {MAX_VALUE_CANDIDATES}"),
+            ));
+        }
         Ok(())
     }
 }
@@ -80,6 +104,7 @@ impl Default for ValueMoves {
         ValueMoves {
             fraction: 0.7,
             neighbours: 64,
+            candidates: DEFAULT_VALUE_CANDIDATES,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! the simulated annealer, and the void-and-cluster baseline.
 
 mod anneal;
+mod balance;
 mod config;
 pub mod converge;
 mod delta;
@@ -21,7 +22,8 @@ mod void_cluster;
 pub use anneal::{Annealer, ANNEALER_REVISION};
 pub use config::{
     AnnealConfig, Budget, Proposal, Schedule, StepStats, ValueMoves, DEFAULT_LOCAL_RADIUS,
-    MAX_LOCAL_RADIUS, MAX_THREADS, MAX_VALUE_NEIGHBOURS,
+    DEFAULT_VALUE_CANDIDATES, MAX_LOCAL_RADIUS, MAX_THREADS, MAX_VALUE_CANDIDATES,
+    MAX_VALUE_NEIGHBOURS,
 };
 pub use delta::swap_delta_scalar;
 pub use energy::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};

@@ -21,6 +21,7 @@
 //! not depend on the other strips' progress. As for tiles, the outcome depends on the seed and
 //! the phase only.
 
+use crate::mask::balance::Balance;
 use crate::mask::delta::{delta_fused, wrap_offset, LocalTables};
 use crate::mask::kernel::{ImageKernel, LANES};
 use crate::mask::planes::{Planes, Rows};
@@ -155,6 +156,9 @@ pub(crate) struct ValuePhaseInput<'a> {
     pub phase: u64,
     /// Value-move attempts of the phase, over all strips.
     pub attempts: u64,
+    /// Partners drawn per attempt, and the low-pass field that rates them (steered moves;
+    /// `None` draws one partner, see `mask::balance`).
+    pub steering: Option<(usize, &'a Balance)>,
 }
 
 /// A phase's shared inputs.
@@ -409,23 +413,46 @@ fn run_strip_body<const D: usize, const TOR: bool>(
     let global = |x: usize, ly: usize| ((y0 + ly) % h) * w + x;
     let mut out = TileOutcome::default();
     let mut terms = TermBuffers::default();
+    let (candidates, balance) = match input.steering {
+        Some((candidates, balance)) => (candidates.max(1), Some(balance)),
+        None => (1, None),
+    };
     for _ in 0..attempts {
         let (ax, ay) = (rng.index(w), inner.start + rng.index(inner.len()));
         let sa: [f32; D] = std::array::from_fn(|k| strip.get(k, ax, ay));
-        let mut partner = None;
-        for _ in 0..PARTNER_TRIES {
-            let Some(id) = input.values.draw(&mut rng, &sa) else {
+        // Up to `candidates` partners, each as one unsteered partner is drawn; the steered
+        // move keeps the best rated.
+        let (mut partner, mut best) = (None, f32::INFINITY);
+        for _ in 0..candidates {
+            let mut drawn = None;
+            for _ in 0..PARTNER_TRIES {
+                let Some(id) = input.values.draw(&mut rng, &sa) else {
+                    continue;
+                };
+                let b = holders.pixel(id);
+                // The strip's row of b (≥ rows when b lies outside the strip; y0 < h, so
+                // one conditional wrap, no second division).
+                let row = b / w;
+                let by = if row >= y0 { row - y0 } else { row + h - y0 };
+                if inner.contains(&by) {
+                    drawn = Some((b, (b % w, by)));
+                    break;
+                }
+            }
+            let Some((b, (bx, by))) = drawn.filter(|&(_, p)| p != (ax, ay)) else {
                 continue;
             };
-            let b = holders.pixel(id);
-            // The strip's row of b (≥ rows when b lies outside the strip).
-            let by = (b / w + h - y0) % h;
-            if inner.contains(&by) {
-                partner = Some((b % w, by));
+            let Some(balance) = balance else {
+                partner = Some((bx, by));
                 break;
+            };
+            let sb: [f32; D] = std::array::from_fn(|k| strip.get(k, bx, by));
+            let score = balance.score::<D>(global(ax, ay), b, &sa, &sb);
+            if partner.is_none() || score < best {
+                (partner, best) = (Some((bx, by)), score);
             }
         }
-        let Some((bx, by)) = partner.filter(|&p| p != (ax, ay)) else {
+        let Some((bx, by)) = partner else {
             continue;
         };
         let sb: [f32; D] = std::array::from_fn(|k| strip.get(k, bx, by));
@@ -472,6 +499,13 @@ mod tests {
 
     #[test]
     fn strip_value_moves_stay_in_inner_rows_and_sum_to_the_energy_change() {
+        // Unsteered (1 candidate) and steered (3) moves.
+        for candidates in [1, 3] {
+            strip_value_moves_of(candidates);
+        }
+    }
+
+    fn strip_value_moves_of(candidates: usize) {
         let (w, h) = (64, 48);
         let params = EnergyParams::default();
         let mask = Mask::white(w, h, 2, 4).unwrap();
@@ -490,6 +524,8 @@ mod tests {
         let (two, one) = (tiling(2), tiling(1));
         assert!(two.has_strips());
         let e0 = planes_energy(&planes, &kernel, &params, 2);
+        let mut balance = Balance::new(w, h, 2);
+        balance.refresh(&planes);
         let input = ValuePhaseInput {
             planes: &planes,
             kernel: &kernel,
@@ -500,6 +536,7 @@ mod tests {
             seed: 3,
             phase: 7,
             attempts: 4000,
+            steering: (candidates > 1).then_some((candidates, &balance)),
         };
         let outcomes = two.run_value_phase::<2, false>(&input);
         // The same swaps on one thread.
@@ -525,7 +562,7 @@ mod tests {
         }
         // Greedy from white noise: many swaps, each lowering the energy; their ΔE's add up to
         // the change of a full evaluation (f64 sums of the same f32 terms).
-        assert!(count > 500, "{count} swaps");
+        assert!(count > 500, "{candidates} candidates: {count} swaps");
         let e1 = planes_energy(&planes, &kernel, &params, 2);
         assert!(delta < 0.0);
         assert!(

@@ -4,6 +4,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
+use crate::mask::balance::Balance;
 use crate::mask::config::{AnnealConfig, Budget, Proposal, Schedule, StepStats};
 use crate::mask::delta::LocalTables;
 use crate::mask::energy::{estimate, planes_energy, planes_padding, EnergyEstimate};
@@ -141,6 +142,10 @@ pub struct Annealer {
     terms: TermBuffers,
     /// The value-space index of value moves (`None` when they are off).
     values: Option<ValueIndex>,
+    /// The low-pass field of steered value moves (`None` when they are off or unsteered).
+    balance: Option<Balance>,
+    /// The attempt at or after which the field is next recomputed.
+    next_balance: u64,
 }
 
 impl Annealer {
@@ -172,6 +177,8 @@ impl Annealer {
         check_energy(energy, &model.kernel, &config.params, &mask)?;
         let schedule_attempts = schedule_length(&config.schedule, mask.pixel_count());
         let values = value_index(&mask, &config);
+        let balance = (values.is_some() && config.value_moves.steered())
+            .then(|| Balance::new(mask.width(), mask.height(), mask.dim()));
         let mut annealer = Annealer {
             rng: Rng::new(config.seed),
             mask,
@@ -193,6 +200,8 @@ impl Annealer {
             scratch: Vec::new(),
             terms: TermBuffers::default(),
             values,
+            balance,
+            next_balance: 0,
         };
         annealer.next_recompute = annealer.recompute_interval();
         annealer.calibrate();

@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use super::{Annealer, Model, COLLAPSE, TEMPERATURE_BLOCK, VALUE_STREAM};
+use crate::mask::balance::{Balance, REFRESH_PER_PIXEL};
 use crate::mask::config::Proposal;
 use crate::mask::delta::{delta_fused, delta_two_pass, wrap_offset};
 use crate::mask::parallel::{PhaseInput, ValuePhaseInput};
@@ -62,6 +63,64 @@ fn propose_value<const D: usize>(
     let s: [f32; D] = std::array::from_fn(|k| planes.get(k, a % w, a / w));
     let b = values.propose(rng, &s)?;
     (a != b).then_some((a, b))
+}
+
+/// A steered value move (see `mask::balance`): a uniform, b the best rated of `candidates`
+/// partners drawn as [`propose_value`] draws one; `None` when no draw finds another pixel.
+#[inline(always)]
+fn propose_value_steered<const D: usize>(
+    rng: &mut Rng,
+    planes: &Planes,
+    values: &ValueIndex,
+    (candidates, balance): (usize, &Balance),
+    w: usize,
+    n: usize,
+) -> Option<(usize, usize)> {
+    let a = rng.index(n);
+    let sa: [f32; D] = std::array::from_fn(|k| planes.get(k, a % w, a / w));
+    let mut best: Option<(usize, f32)> = None;
+    for _ in 0..candidates {
+        let Some(b) = values.propose(rng, &sa) else {
+            continue;
+        };
+        if b == a {
+            continue;
+        }
+        let sb: [f32; D] = std::array::from_fn(|k| planes.get(k, b % w, b / w));
+        let score = balance.score::<D>(a, b, &sa, &sb);
+        if best.is_none_or(|(_, s)| score < s) {
+            best = Some((b, score));
+        }
+    }
+    best.map(|(b, _)| (a, b))
+}
+
+/// A value move, steered when the annealer keeps a low-pass field.
+#[inline(always)]
+fn propose_value_move<const D: usize>(
+    rng: &mut Rng,
+    planes: &Planes,
+    values: &ValueIndex,
+    steering: Option<(usize, &Balance)>,
+    w: usize,
+    n: usize,
+) -> Option<(usize, usize)> {
+    match steering {
+        Some(steering) => propose_value_steered::<D>(rng, planes, values, steering, w, n),
+        None => propose_value::<D>(rng, planes, values, w, n),
+    }
+}
+
+/// Recomputes the low-pass field of steered value moves when it is due (every
+/// [`REFRESH_PER_PIXEL`] attempts per pixel; never when the moves are not steered).
+#[inline(always)]
+fn refresh_balance(ann: &mut Annealer) {
+    if let Some(balance) = ann.balance.as_mut() {
+        if ann.attempts >= ann.next_balance {
+            balance.refresh(&ann.model.planes);
+            ann.next_balance = ann.attempts + REFRESH_PER_PIXEL * ann.mask.pixel_count() as u64;
+        }
+    }
 }
 
 /// Beyond this ΔE/T the acceptance probability exp(−ΔE/T) < 2⁻⁵³ is below the resolution of
@@ -168,6 +227,7 @@ fn run_attempts_body<const D: usize, const TOR: bool>(
     let (w, h) = (ann.mask.width(), ann.mask.height());
     let proposal = ann.config.proposal;
     let fraction = ann.config.value_moves.fraction;
+    let candidates = ann.config.value_moves.candidates;
     let mut temperature = ann.temperature();
     let (mut tried, mut accepted) = (0u64, 0u64);
     while tried < count {
@@ -186,11 +246,13 @@ fn run_attempts_body<const D: usize, const TOR: bool>(
                 ann.next_recompute += ann.recompute_interval();
             }
         }
+        refresh_balance(ann);
         ann.attempts += 1;
         tried += 1;
         let pair = match &ann.values {
             Some(values) if ann.rng.next_f64() < fraction => {
-                propose_value::<D>(&mut ann.rng, &ann.model.planes, values, w, w * h)
+                let steering = ann.balance.as_ref().map(|b| (candidates, b));
+                propose_value_move::<D>(&mut ann.rng, &ann.model.planes, values, steering, w, w * h)
             }
             _ => propose(&mut ann.rng, proposal, w, h),
         };
@@ -247,12 +309,15 @@ fn run_value_batch_body<const D: usize, const TOR: bool>(
     rng: &mut Rng,
 ) -> u64 {
     let (w, h) = (ann.mask.width(), ann.mask.height());
+    let candidates = ann.config.value_moves.candidates;
     let mut accepted = 0;
     for _ in 0..count {
         let Some(values) = ann.values.as_ref() else {
             break;
         };
-        let Some((a, b)) = propose_value::<D>(rng, &ann.model.planes, values, w, w * h) else {
+        let steering = ann.balance.as_ref().map(|b| (candidates, b));
+        let planes = &ann.model.planes;
+        let Some((a, b)) = propose_value_move::<D>(rng, planes, values, steering, w, w * h) else {
             continue;
         };
         let d = delta::<D, TOR>(&ann.model, &mut ann.scratch, &mut ann.terms, a, b);
@@ -285,6 +350,10 @@ fn run_value_strips<const D: usize, const TOR: bool>(
         seed: ann.config.seed,
         phase: ann.phase,
         attempts: count,
+        steering: ann
+            .balance
+            .as_ref()
+            .map(|b| (ann.config.value_moves.candidates, b)),
     });
     let mut accepted = 0;
     for outcome in outcomes {
@@ -326,6 +395,7 @@ pub(super) fn run_tiled<const D: usize, const TOR: bool>(
             ann.recompute();
             ann.end_recomputed = true;
         }
+        refresh_balance(ann);
         let model = &ann.model;
         let radius = match ann.config.proposal {
             Proposal::Local { radius } => radius,
