@@ -117,6 +117,26 @@ fn analyze_reports_energy_and_low_frequency_power_as_text_and_json() {
         white > 0.5 && blue < 0.2 * white,
         "blue {blue}, white {white}"
     );
+    // The JSON carries the radial profiles: 16 rings at 32×32, frequencies rising to ½; the
+    // blue mask's lowest rings far below white noise's, its highest above them.
+    let radial = |name: &str| -> (Vec<f64>, Vec<f64>) {
+        let o = bluenoise(dir.path(), &["analyze", name, "--json"]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let list = |x: &serde_json::Value| -> Vec<f64> {
+            x.as_array()
+                .unwrap()
+                .iter()
+                .map(|f| f.as_f64().unwrap())
+                .collect()
+        };
+        (list(&v["radial_frequency"]), list(&v["radial_power"][0]))
+    };
+    let (f, pb) = radial("blue.npy");
+    let (_, pw) = radial("white.npy");
+    assert_eq!((f.len(), pb.len(), pw.len()), (16, 16, 16));
+    assert!(f.windows(2).all(|w| w[0] < w[1]) && f[15] <= 0.5, "{f:?}");
+    let low = |p: &[f64]| p[..4].iter().sum::<f64>();
+    assert!(low(&pb) < 0.2 * low(&pw), "{pb:?} vs {pw:?}");
 }
 
 #[test]

@@ -48,6 +48,10 @@ pub struct Analysis {
     pub low_frequency_power: Vec<f64>,
     /// Per dimension, per threshold layer: (threshold, low-frequency power).
     pub layers: Vec<Vec<(f32, f64)>>,
+    /// Centre frequency (cycles per pixel) of each ring of the radial profiles.
+    pub radial_frequency: Vec<f64>,
+    /// Per dimension, the radially averaged power of each ring (white noise ≈ 1; JSON only).
+    pub radial_power: Vec<Vec<f64>>,
 }
 
 /// Runs `bluenoise analyze`.
@@ -85,6 +89,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     .map(|l| (l.threshold, l.channel.low_frequency_power))
                     .collect()
             })
+            .collect(),
+        radial_frequency: spectra
+            .dims
+            .first()
+            .map(|d| d.values.radial.frequency.clone())
+            .unwrap_or_default(),
+        radial_power: spectra
+            .dims
+            .iter()
+            .map(|d| d.values.radial.power.clone())
             .collect(),
     };
     if args.json {
