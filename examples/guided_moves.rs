@@ -24,7 +24,7 @@
 //! guide=0,3 m=8 seeds=1000,1001 erandom=3.222166e4 ebest=3.104147e4 lfbest=0.0025`
 
 mod common;
-use common::list;
+use common::{list, metropolis_swap};
 
 use std::time::Instant;
 
@@ -294,13 +294,14 @@ fn anneal(
             continue;
         }
         let d = swap_delta_scalar(&mask, &kernel, params, a, b);
-        let x = d / temperature;
-        if d < 0.0 || (x < 37.0 && rng.next_f64() < (-x).exp()) {
-            mask.swap_pixels(a, b);
-            let (ia, ib) = (id[a], id[b]);
-            id.swap(a, b);
-            pos[ia] = b;
-            pos[ib] = a;
+        if metropolis_swap(
+            &mut mask,
+            (&mut id, &mut pos),
+            &mut rng,
+            (a, b),
+            d,
+            temperature,
+        ) {
             accepted += 1;
             if update && guide.kind == 4 {
                 field[a] = run.gradient(&mask, a);

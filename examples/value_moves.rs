@@ -6,7 +6,7 @@
 //! frac=0,0.2 k=8 erandom=3.222166e4 ebest=3.108751e4 lfbest=0.0115`
 
 mod common;
-use common::list;
+use common::{list, metropolis_swap};
 
 use std::time::Instant;
 
@@ -142,13 +142,14 @@ fn main() -> anyhow::Result<()> {
                 );
                 tried[kind] += 1;
                 let d = swap_delta_scalar(&mask, &kernel, &params, a, b);
-                let x = d / temperature;
-                if d < 0.0 || (x < 37.0 && rng.next_f64() < (-x).exp()) {
-                    mask.swap_pixels(a, b);
-                    let (ia, ib) = (id[a], id[b]);
-                    id.swap(a, b);
-                    pos[ia] = b;
-                    pos[ib] = a;
+                if metropolis_swap(
+                    &mut mask,
+                    (&mut id, &mut pos),
+                    &mut rng,
+                    (a, b),
+                    d,
+                    temperature,
+                ) {
                     accepted[kind] += 1;
                 }
             }
