@@ -28,6 +28,12 @@ fn energy(c: &mut Criterion) {
             b.iter(|| eval.evaluate(black_box(&mask)).unwrap())
         });
     }
+    // At the annealer's tolerance: its recomputes of the running energy.
+    let mask = Mask::white(128, 128, 2, 1).unwrap();
+    let eval = FastEnergy::new(128, 128, 2, &params, DEFAULT_ANNEAL_TOLERANCE).unwrap();
+    group.bench_function("128x128_d2_anneal_tolerance", |b| {
+        b.iter(|| eval.evaluate(black_box(&mask)).unwrap())
+    });
     group.finish();
 }
 

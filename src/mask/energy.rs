@@ -9,7 +9,7 @@ use crate::mask::grid::Mask;
 use crate::mask::kernel::{sample_term_f64, ImageKernel, DEFAULT_TOLERANCE, LANES};
 use crate::mask::params::{EnergyParams, SampleDistance};
 use crate::mask::planes::Planes;
-use crate::mask::terms::{dispatch, row_energy, TermBuffers};
+use crate::mask::terms::{dispatch, lane_sum, pair_terms};
 
 /// The exact energy, O(N²) pairs in `f64`: the reference for small masks. `params` must be
 /// valid ([`EnergyParams::validate`]).
@@ -189,24 +189,63 @@ fn planes_energy_body<const D: usize, const TOR: bool>(
     inv_s2: f32,
 ) -> f64 {
     let (w, h) = (kernel.width(), kernel.height());
-    let mut total = 0.0f64;
-    let mut buf = TermBuffers::default();
+    let offsets = energy_offsets(kernel);
+    // Whole chunks of LANES pixels; the row padding (≥ the window's reach + LANES on the
+    // right) keeps the reads of the last, partly outside chunk inside the row, and the terms
+    // of its pixels beyond the width are left out of the sums.
+    let chunks = w.div_ceil(LANES);
+    let full = w / LANES * LANES;
+    let mut g = vec![0.0f32; chunks * LANES];
+    let mut acc = [0.0f64; LANES];
+    let mut rest = 0.0f64;
+    let left = planes.pad_left;
     for y in 0..h {
-        for x in 0..w {
-            let s: [f32; D] = std::array::from_fn(|k| planes.get(k, x, y));
-            let mut pixel = 0.0f64;
-            for row in &kernel.rows {
-                let yr = (y as i32 + row.dy).rem_euclid(h as i32) as usize;
-                let start = (planes.pad_left as i32 + x as i32 + row.dx_start) as usize;
-                let rows: [&[f32]; D] =
-                    std::array::from_fn(|k| &planes.row(k, yr)[start..start + row.len]);
-                let weights = kernel.row(row.dy, row.dx_start, row.len);
-                pixel += row_energy::<D, TOR>(&rows, weights, &s, inv_s2, &mut buf);
+        let here: [&[f32]; D] =
+            std::array::from_fn(|k| &planes.row(k, y)[left..left + chunks * LANES]);
+        for &(dx, dy, weight) in &offsets {
+            let yr = (y as i32 + dy).rem_euclid(h as i32) as usize;
+            let start = (left as i32 + dx) as usize;
+            let there: [&[f32]; D] =
+                std::array::from_fn(|k| &planes.row(k, yr)[start..start + chunks * LANES]);
+            pair_terms::<D, TOR>(&here, &there, inv_s2, &mut g);
+            for c in g[..full].chunks_exact(LANES) {
+                for l in 0..LANES {
+                    acc[l] += weight * c[l] as f64;
+                }
             }
-            total += pixel;
+            for &v in &g[full..w] {
+                rest += weight * v as f64;
+            }
         }
     }
-    total
+    lane_sum(acc) + rest
+}
+
+/// The kernel's offsets (dx, dy) with their weights as the energy sums them: where the window
+/// is symmetric and no offset is its own opposite on the torus, one of each pair ±o at twice
+/// the weight (g is symmetric, so p's term with p + o is p + o's with p); else every offset.
+fn energy_offsets(kernel: &ImageKernel) -> Vec<(i32, i32, f64)> {
+    let (xw, yw) = (kernel.x, kernel.y);
+    let halve = xw.lo == -xw.hi
+        && yw.lo == -yw.hi
+        && 2 * (xw.hi as usize) < kernel.width()
+        && 2 * (yw.hi as usize) < kernel.height();
+    let mut out = Vec::new();
+    for row in &kernel.rows {
+        let weights = kernel.row(row.dy, row.dx_start, row.len);
+        for (i, &k) in weights.iter().enumerate() {
+            let dx = row.dx_start + i as i32;
+            if k == 0.0 {
+                continue;
+            }
+            if !halve {
+                out.push((dx, row.dy, k as f64));
+            } else if row.dy > 0 || (row.dy == 0 && dx > 0) {
+                out.push((dx, row.dy, 2.0 * k as f64));
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -247,5 +286,59 @@ mod tests {
         assert!(
             exact - coarse.value > 0.01 * exact && coarse.neglected_bound >= exact - coarse.value
         );
+    }
+
+    #[test]
+    fn row_sums_over_half_the_offsets_equal_the_sum_over_every_pixel_and_offset() {
+        // Widths off the SIMD width (the last chunk's extra lanes must be left out), windows
+        // that halve (37×20 at τ = 1e-3) and one that covers the whole torus (9×7 at 1e-12).
+        for (w, h, tol) in [(37, 20, 1e-3), (9, 7, 1e-12), (16, 11, 0.1)] {
+            for (dim, distance) in [(1, SampleDistance::Plain), (3, SampleDistance::Toroidal)] {
+                let params = EnergyParams {
+                    sample_distance: distance,
+                    ..EnergyParams::default()
+                };
+                let mask = Mask::white(w, h, dim, 11).unwrap();
+                let kernel = ImageKernel::new(w, h, params.sigma_image, tol).unwrap();
+                let (left, right) = planes_padding(&kernel, 0);
+                let planes = Planes::new(&mask, left, right);
+                let got = planes_energy(&planes, &kernel, &params, dim);
+                let mut want = 0.0f64;
+                for y in 0..h {
+                    for x in 0..w {
+                        for row in &kernel.rows {
+                            let weights = kernel.row(row.dy, row.dx_start, row.len);
+                            for (i, &k) in weights.iter().enumerate() {
+                                let dx = row.dx_start + i as i32;
+                                let qx = (x as i32 + dx).rem_euclid(w as i32) as usize;
+                                let qy = (y as i32 + row.dy).rem_euclid(h as i32) as usize;
+                                let g = scalar_term(
+                                    mask.pixel(y * w + x),
+                                    mask.pixel(qy * w + qx),
+                                    distance,
+                                );
+                                want += k as f64 * g as f64;
+                            }
+                        }
+                    }
+                }
+                // The same f32 terms summed in f64 in another order.
+                assert!(
+                    (got - want).abs() <= 1e-12 * want,
+                    "{w}×{h} τ {tol} d {dim}: {got} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// The f32 sample term at σ_s = 1 for a run-time dimension.
+    fn scalar_term(s: &[f32], t: &[f32], distance: SampleDistance) -> f32 {
+        use crate::mask::kernel::sample_term;
+        let tor = distance == SampleDistance::Toroidal;
+        match (s.len(), tor) {
+            (1, false) => sample_term::<1, false>(&[s[0]], &[t[0]], 1.0),
+            (3, true) => sample_term::<3, true>(&[s[0], s[1], s[2]], &[t[0], t[1], t[2]], 1.0),
+            _ => unreachable!("only the cases of the test"),
+        }
     }
 }

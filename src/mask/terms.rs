@@ -1,12 +1,14 @@
-//! The vectorisable inner loops shared by the fast energy and the ΔE of a swap: sums over one
-//! padded window row of weight × sample term, in two passes. The sample terms are computed in
-//! `f32` into a scratch row ([`row_terms2`]: an all-`f32` loop storing [`LANES`] values at a
-//! time, which the compiler keeps in SIMD registers, 8 lanes per instruction with AVX2); the
-//! products and sums are a second pass in `f64`, in [`LANES`] independent accumulators added in
-//! a fixed order. (One fused loop mixing both makes the compiler pick the `f64` vector width,
-//! 4 lanes, for the `f32` work too: measured half the speed.) So the running
-//! energy (a sum of ΔE's) and a full recompute are two `f64` evaluations of sums of the same
-//! `f32` terms, and agree to `f64` rounding.
+//! The vectorisable inner loops shared by the fast energy and the ΔE of a swap, in two passes:
+//! the sample terms are computed in `f32` into a scratch row (an all-`f32` loop storing
+//! [`LANES`] values at a time, which the compiler keeps in SIMD registers, 8 lanes per
+//! instruction with AVX2); the products and sums are a second pass in `f64`, in [`LANES`]
+//! independent accumulators added in a fixed order. (One fused loop mixing both makes the
+//! compiler pick the `f64` vector width, 4 lanes, for the `f32` work too: measured half the
+//! speed.) A ΔE runs over one packed window of a pixel ([`row_terms2`]); the full energy runs
+//! along image rows, one kernel offset at a time ([`pair_terms`]: the lanes are neighbouring
+//! pixels and their partners at that offset). So the running energy (a sum of ΔE's) and a full
+//! recompute are two `f64` evaluations of sums of the same `f32` terms, and agree to `f64`
+//! rounding.
 
 #[cfg(test)]
 use crate::mask::kernel::sample_term;
@@ -109,19 +111,32 @@ pub(crate) fn row_terms2<const D: usize, const TOR: bool>(
     }
 }
 
-/// g(s, q_j) into `g[j]` for one padded row, as [`row_terms2`] for one point.
+/// g(p_j, q_j) into `g[j]` for two rows of points (`p[k]`, `q[k]` hold dimension k, at least
+/// `g.len()` values; `g.len()` a multiple of [`LANES`]): the same operations as
+/// [`row_terms2`], pairwise, which the compiler vectorises the same way.
 #[inline(always)]
-pub(crate) fn row_terms<const D: usize, const TOR: bool>(
-    rows: &[&[f32]; D],
-    s: &[f32; D],
+pub(crate) fn pair_terms<const D: usize, const TOR: bool>(
+    p: &[&[f32]; D],
+    q: &[&[f32]; D],
     inv_s2: f32,
     g: &mut [f32],
 ) {
     let n = g.len() / LANES * LANES;
     let g = &mut g[..n];
-    let rows: [&[f32]; D] = std::array::from_fn(|k| &rows[k][..n]);
+    let p: [&[f32]; D] = std::array::from_fn(|k| &p[k][..n]);
+    let q: [&[f32]; D] = std::array::from_fn(|k| &q[k][..n]);
     for (j, v) in g.iter_mut().enumerate() {
-        *v = exp_neg(lane_arg::<D, TOR>(&rows, j, s) * inv_s2);
+        let arg = if D == 1 {
+            coord_diff::<TOR>(p[0][j], q[0][j]).sqrt()
+        } else {
+            let mut n2 = 0.0f32;
+            for k in 0..D {
+                let d = coord_diff::<TOR>(p[k][j], q[k][j]);
+                n2 += d * d;
+            }
+            norm_power::<D>(n2)
+        };
+        *v = exp_neg(arg * inv_s2);
     }
 }
 
@@ -133,16 +148,6 @@ pub(crate) fn lane_sum(acc: [f64; LANES]) -> f64 {
         s[l] = acc[l] + acc[l + LANES / 2];
     }
     (s[0] + s[2]) + (s[1] + s[3])
-}
-
-/// `acc[l] += Σ_c w[cL + l] · g[cL + l]` in `f64` (L = [`LANES`]; `w.len()` a multiple of it).
-#[inline(always)]
-pub(crate) fn dot_into(acc: &mut [f64; LANES], w: &[f32], g: &[f32]) {
-    for (wc, gc) in w.chunks_exact(LANES).zip(g.chunks_exact(LANES)) {
-        for l in 0..LANES {
-            acc[l] += wc[l] as f64 * gc[l] as f64;
-        }
-    }
 }
 
 /// `acc[l] += Σ_c w[cL + l] · (gb[cL + l] − ga[cL + l])` in `f64`: a swap's change of the
@@ -164,23 +169,6 @@ pub(crate) fn dot_delta_into<W: Copy + Into<f64>>(
             acc[l] += wc[l].into() * (bc[l] as f64 - ac[l] as f64);
         }
     }
-}
-
-/// Σ_j w[j] · g(s, q_j) over one row (`w.len()` a multiple of [`LANES`]).
-#[inline(always)]
-pub(crate) fn row_energy<const D: usize, const TOR: bool>(
-    rows: &[&[f32]; D],
-    w: &[f32],
-    s: &[f32; D],
-    inv_s2: f32,
-    buf: &mut TermBuffers,
-) -> f64 {
-    buf.reserve(w.len());
-    let g = &mut buf.a[..w.len()];
-    row_terms::<D, TOR>(rows, s, inv_s2, g);
-    let mut acc = [0.0f64; LANES];
-    dot_into(&mut acc, w, g);
-    lane_sum(acc)
 }
 
 /// Σ_j w[j] · (g(s_b, q_j) − g(s_a, q_j)) over one row.
@@ -215,20 +203,50 @@ mod tests {
         let w: Vec<f32> = (0..n).map(|_| rng.next_f32()).collect();
         let rows = [&r0[..], &r1[..]];
         let (sa, sb) = ([0.3f32, 0.9], [0.71f32, 0.05]);
-        let mut e = 0.0f64;
         let mut d = 0.0f64;
         for j in 0..n {
             let q = [r0[j], r1[j]];
             let ga = sample_term::<2, true>(&sa, &q, 1.3) as f64;
             let gb = sample_term::<2, true>(&sb, &q, 1.3) as f64;
-            e += w[j] as f64 * ga;
             d += w[j] as f64 * (gb - ga);
         }
         let mut buf = TermBuffers::default();
-        let got_e = row_energy::<2, true>(&rows, &w, &sa, 1.3, &mut buf);
         let got_d = row_delta::<2, true, f32>(&rows, &w, &sa, &sb, 1.3, &mut buf);
         // Same f32 terms, f64 sums of 24 of them in another order: error ≤ 24 · 2⁻⁵³ · Σ|terms|.
-        assert!((got_e - e).abs() < 1e-13, "{got_e} vs {e}");
         assert!((got_d - d).abs() < 1e-13, "{got_d} vs {d}");
+    }
+
+    #[test]
+    fn pair_terms_are_the_scalar_terms_bit_for_bit() {
+        let mut rng = crate::rng::Rng::new(6);
+        let n = 2 * LANES;
+        let p: Vec<Vec<f32>> = (0..3)
+            .map(|_| (0..n).map(|_| rng.next_f32()).collect())
+            .collect();
+        let q: Vec<Vec<f32>> = (0..3)
+            .map(|_| (0..n).map(|_| rng.next_f32()).collect())
+            .collect();
+        let mut g = vec![0.0f32; n];
+        fn check<const D: usize, const TOR: bool>(p: &[Vec<f32>], q: &[Vec<f32>], g: &mut [f32]) {
+            let (pr, qr): ([&[f32]; D], [&[f32]; D]) = (
+                std::array::from_fn(|k| &p[k][..]),
+                std::array::from_fn(|k| &q[k][..]),
+            );
+            pair_terms::<D, TOR>(&pr, &qr, 0.7, g);
+            for (j, &v) in g.iter().enumerate() {
+                let (a, b): ([f32; D], [f32; D]) = (
+                    std::array::from_fn(|k| p[k][j]),
+                    std::array::from_fn(|k| q[k][j]),
+                );
+                assert_eq!(
+                    v,
+                    sample_term::<D, TOR>(&a, &b, 0.7),
+                    "d {D} tor {TOR} lane {j}"
+                );
+            }
+        }
+        check::<1, false>(&p, &q, &mut g);
+        check::<2, true>(&p, &q, &mut g);
+        check::<3, false>(&p, &q, &mut g);
     }
 }
