@@ -14,19 +14,20 @@
 //! number of full-width horizontal strips (2 up to 256 rows, one per 128 rows beyond), shifted
 //! by a random number of rows each phase. A strip's worker draws a uniformly in the strip's
 //! inner rows (R or more rows from its edges) and b among the holders of values near a's that
-//! lie in those rows too (up to [`PARTNER_TRIES`] draws), so every read stays inside the
-//! strip and every write at least R rows inside it: the strips are independent. Each works on
-//! a private copy of its rows and of the record of which pixel holds each value; only its own
-//! values move, and they stay in its inner rows, so which drawn values count as its own does
-//! not depend on the other strips' progress. As for tiles, the outcome depends on the seed and
-//! the phase only.
+//! lie in those rows too (drawn from a value index of the inner rows' values only, sorted by
+//! cell at the start of the phase), so every read stays inside the strip and every write at
+//! least R rows inside it: the strips are independent. Each works on a private copy of its rows
+//! and of the record of which pixel holds each value; only its own values move, and they stay
+//! in its inner rows, so the set of its values is fixed for the phase and does not depend on
+//! the other strips' progress. As for tiles, the outcome depends on the seed and the phase
+//! only.
 
 use crate::mask::balance::Balance;
 use crate::mask::delta::{delta_fused, wrap_offset, LocalTables};
 use crate::mask::kernel::{ImageKernel, LANES};
 use crate::mask::planes::{Planes, Rows};
 use crate::mask::terms::TermBuffers;
-use crate::mask::value_moves::ValueIndex;
+use crate::mask::value_moves::{CellLists, ValueIndex};
 use crate::rng::{derive_seed, Rng};
 
 /// Stream of the tile-grid offsets.
@@ -35,9 +36,10 @@ const SHIFT_STREAM: u64 = 0x5_41F7;
 const STRIP_SHIFT_STREAM: u64 = 0x5_7819;
 /// Stream of the strips' own draws.
 const STRIP_STREAM: u64 = 0x5_7A1E;
-/// A strip's worker draws up to this many values near a's before it gives the attempt up. A
-/// strip's inner rows hold 37% (64 rows), 44% (128) or 47% (256) of the values, 23% at 512
-/// (4 strips), so 1 attempt in 10⁵ to 1 in 600 ends without a partner.
+/// A strip's worker draws up to this many times among the values of its inner rows before it
+/// gives the attempt up (a draw fails when its cell holds none of them: the inner rows hold 37%
+/// (64 rows), 44% (128) or 47% (256) of the values, 23% at 512 (4 strips), about 6–8 of the 16
+/// values of a cell at the default 64 neighbours).
 pub(crate) const PARTNER_TRIES: usize = 24;
 
 /// The tiling of a torus side.
@@ -411,6 +413,15 @@ fn run_strip_body<const D: usize, const TOR: bool>(
     // Inner rows, in the strip's coordinates.
     let inner = margin..rows - margin;
     let global = |x: usize, ly: usize| ((y0 + ly) % h) * w + x;
+    // The values of the inner rows, by cell: they stay in the inner rows through the phase
+    // (both pixels of every swap are inner rows), so partners are drawn among them.
+    let ids: Vec<u32> = inner
+        .clone()
+        .flat_map(|ly| (0..w).map(move |x| global(x, ly)))
+        .map(|p| holders.value_at(p))
+        .collect();
+    let mut own = CellLists::default();
+    input.values.subset(ids.iter().copied(), &mut own);
     let mut out = TileOutcome::default();
     let mut terms = TermBuffers::default();
     let (candidates, balance) = match input.steering {
@@ -426,12 +437,12 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         for _ in 0..candidates {
             let mut drawn = None;
             for _ in 0..PARTNER_TRIES {
-                let Some(id) = input.values.draw(&mut rng, &sa) else {
+                let Some(id) = input.values.draw_in(&mut rng, &sa, &own) else {
                     continue;
                 };
                 let b = holders.pixel(id);
-                // The strip's row of b (≥ rows when b lies outside the strip; y0 < h, so
-                // one conditional wrap, no second division).
+                // The strip's row of b (y0 < h, so one conditional wrap, no second division);
+                // an inner row by construction of `own`, checked all the same.
                 let row = b / w;
                 let by = if row >= y0 { row - y0 } else { row + h - y0 };
                 if inner.contains(&by) {

@@ -32,6 +32,8 @@ pub(crate) struct ValueIndex {
     cell_start: Vec<u32>,
     /// Value ids (pixels of the mask the index was built from), sorted by cell.
     members: Vec<u32>,
+    /// The cell of each value id.
+    cell_of: Vec<u32>,
     /// Which pixel holds each value id, through every swap.
     holders: Holders,
 }
@@ -47,10 +49,12 @@ impl ValueIndex {
             cells -= 1;
         }
         let total = cells.pow(dim as u32);
-        let cell_of: Vec<usize> = (0..n).map(|p| cell_index(mask.pixel(p), cells)).collect();
+        let cell_of: Vec<u32> = (0..n)
+            .map(|p| cell_index(mask.pixel(p), cells) as u32)
+            .collect();
         let mut cell_start = vec![0u32; total + 1];
         for &c in &cell_of {
-            cell_start[c + 1] += 1;
+            cell_start[c as usize + 1] += 1;
         }
         for i in 0..total {
             cell_start[i + 1] += cell_start[i];
@@ -58,8 +62,8 @@ impl ValueIndex {
         let mut fill: Vec<u32> = cell_start[..total].to_vec();
         let mut members = vec![0u32; n];
         for (p, &c) in cell_of.iter().enumerate() {
-            members[fill[c] as usize] = p as u32;
-            fill[c] += 1;
+            members[fill[c as usize] as usize] = p as u32;
+            fill[c as usize] += 1;
         }
         ValueIndex {
             dim,
@@ -67,6 +71,7 @@ impl ValueIndex {
             toroidal,
             cell_start,
             members,
+            cell_of,
             holders: Holders {
                 pixel_of: (0..n as u32).collect(),
                 value_at: (0..n as u32).collect(),
@@ -86,6 +91,23 @@ impl ValueIndex {
     /// ([`ValueIndex::holders`] for the index's own).
     #[inline]
     pub fn draw(&self, rng: &mut Rng, s: &[f32]) -> Option<u32> {
+        self.draw_from(rng, s, &self.cell_start, &self.members)
+    }
+
+    /// As [`ValueIndex::draw`], among the values of `subset` only.
+    #[inline]
+    pub fn draw_in(&self, rng: &mut Rng, s: &[f32], subset: &CellLists) -> Option<u32> {
+        self.draw_from(rng, s, &subset.start, &subset.members)
+    }
+
+    #[inline(always)]
+    fn draw_from(
+        &self,
+        rng: &mut Rng,
+        s: &[f32],
+        cell_start: &[u32],
+        members: &[u32],
+    ) -> Option<u32> {
         let c = self.cells as f64;
         let mut cell = 0usize;
         for k in (0..self.dim).rev() {
@@ -101,14 +123,36 @@ impl ValueIndex {
             };
             cell = cell * self.cells + axis_cell(u, self.cells);
         }
-        let (lo, hi) = (
-            self.cell_start[cell] as usize,
-            self.cell_start[cell + 1] as usize,
-        );
+        let (lo, hi) = (cell_start[cell] as usize, cell_start[cell + 1] as usize);
         if lo == hi {
             return None;
         }
-        Some(self.members[lo + rng.index(hi - lo)])
+        Some(members[lo + rng.index(hi - lo)])
+    }
+
+    /// Sorts the value ids `ids` by cell into `out` (a counting sort, reusing its buffers), for
+    /// [`ValueIndex::draw_in`].
+    pub fn subset(&self, ids: impl Iterator<Item = u32> + Clone, out: &mut CellLists) {
+        let total = self.cell_start.len() - 1;
+        out.start.clear();
+        out.start.resize(total + 1, 0);
+        let mut count = 0;
+        for id in ids.clone() {
+            out.start[self.cell_of[id as usize] as usize + 1] += 1;
+            count += 1;
+        }
+        for i in 0..total {
+            out.start[i + 1] += out.start[i];
+        }
+        out.fill.clear();
+        out.fill.extend_from_slice(&out.start[..total]);
+        out.members.clear();
+        out.members.resize(count, 0);
+        for id in ids {
+            let c = self.cell_of[id as usize] as usize;
+            out.members[out.fill[c] as usize] = id;
+            out.fill[c] += 1;
+        }
     }
 
     /// Which pixel holds each value id, and which value id each pixel holds (a copy, for a
@@ -124,6 +168,24 @@ impl ValueIndex {
     }
 }
 
+/// Some of an index's values sorted by cell (see [`ValueIndex::subset`]).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct CellLists {
+    /// Values of cell i: `members[start[i]..start[i + 1]]`.
+    start: Vec<u32>,
+    members: Vec<u32>,
+    /// Scratch of the sort.
+    fill: Vec<u32>,
+}
+
+impl CellLists {
+    /// How many values the subset holds.
+    #[cfg(test)]
+    pub fn len(&self) -> usize {
+        self.members.len()
+    }
+}
+
 /// A record of which pixel holds each value id, kept through swaps.
 #[derive(Clone, Debug)]
 pub(crate) struct Holders {
@@ -136,6 +198,12 @@ impl Holders {
     #[inline(always)]
     pub fn pixel(&self, id: u32) -> usize {
         self.pixel_of[id as usize] as usize
+    }
+
+    /// The value id pixel `p` holds.
+    #[inline(always)]
+    pub fn value_at(&self, p: usize) -> u32 {
+        self.value_at[p]
     }
 
     /// Records that pixels `a` and `b` swapped their values.
@@ -215,5 +283,42 @@ mod tests {
                 assert_eq!(cell_index(mask.pixel(id as usize), index.cells), cell);
             }
         }
+    }
+
+    #[test]
+    fn draws_in_a_subset_return_only_its_values_near_the_point() {
+        let mask = Mask::stratified(64, 64, 2, 4).unwrap();
+        let index = ValueIndex::new(&mask, 64, false);
+        // The values of the pixels in rows 10..30, as a strip's inner rows.
+        let ids: Vec<u32> = (10 * 64..30 * 64)
+            .map(|p| index.holders.value_at(p))
+            .collect();
+        let mut subset = CellLists::default();
+        index.subset(ids.iter().copied(), &mut subset);
+        assert_eq!(subset.len(), ids.len());
+        let inside: std::collections::HashSet<u32> = ids.iter().copied().collect();
+        let mut rng = Rng::new(4);
+        let c = index.cells as f32;
+        let (mut hits, mut empty) = (std::collections::HashSet::new(), 0);
+        let a = mask.pixel(77).to_vec();
+        for _ in 0..4000 {
+            let Some(id) = index.draw_in(&mut rng, &a, &subset) else {
+                empty += 1;
+                continue;
+            };
+            assert!(inside.contains(&id), "{id} is not in the subset");
+            for (k, (&x, &y)) in a.iter().zip(mask.pixel(id as usize)).enumerate() {
+                let d = (x - y).abs();
+                assert!(d <= 2.0 / c + 1e-6, "coordinate {k}: {d}");
+            }
+            hits.insert(id);
+        }
+        // A box holds about 64 values, 20/64 of them in the subset: about 20 distinct ones.
+        assert!(hits.len() >= 10, "{}", hits.len());
+        assert!(empty < 400, "{empty} draws found an empty cell");
+        // Sorting again into the same buffers gives the same lists.
+        let before = subset.members.clone();
+        index.subset(ids.iter().copied(), &mut subset);
+        assert_eq!(before, subset.members);
     }
 }
