@@ -28,12 +28,11 @@ pub(crate) struct ValueIndex {
     /// Cells per axis.
     cells: usize,
     toroidal: bool,
-    /// Values of cell i: `members[cell_start[i]..cell_start[i + 1]]`.
-    cell_start: Vec<u32>,
-    /// Value ids (pixels of the mask the index was built from), sorted by cell.
-    members: Vec<u32>,
-    /// The cell of each value id.
+    /// The cell of each value id (value ids are the pixels of the mask the index was built
+    /// from).
     cell_of: Vec<u32>,
+    /// Every value id, sorted by cell.
+    all: CellLists,
     /// Which pixel holds each value id, through every swap.
     holders: Holders,
 }
@@ -48,35 +47,24 @@ impl ValueIndex {
         while cells > 1 && (cells as f64).powi(dim as i32) > MAX_CELLS_PER_VALUE * n as f64 {
             cells -= 1;
         }
-        let total = cells.pow(dim as u32);
         let cell_of: Vec<u32> = (0..n)
             .map(|p| cell_index(mask.pixel(p), cells) as u32)
             .collect();
-        let mut cell_start = vec![0u32; total + 1];
-        for &c in &cell_of {
-            cell_start[c as usize + 1] += 1;
-        }
-        for i in 0..total {
-            cell_start[i + 1] += cell_start[i];
-        }
-        let mut fill: Vec<u32> = cell_start[..total].to_vec();
-        let mut members = vec![0u32; n];
-        for (p, &c) in cell_of.iter().enumerate() {
-            members[fill[c as usize] as usize] = p as u32;
-            fill[c as usize] += 1;
-        }
-        ValueIndex {
+        let mut index = ValueIndex {
             dim,
             cells,
             toroidal,
-            cell_start,
-            members,
             cell_of,
+            all: CellLists::default(),
             holders: Holders {
                 pixel_of: (0..n as u32).collect(),
                 value_at: (0..n as u32).collect(),
             },
-        }
+        };
+        let mut all = CellLists::default();
+        index.subset(0..n as u32, &mut all);
+        index.all = all;
+        index
     }
 
     /// A partner for the pixel whose value is `s`: the pixel holding a value drawn near `s`
@@ -91,23 +79,12 @@ impl ValueIndex {
     /// ([`ValueIndex::holders`] for the index's own).
     #[inline]
     pub fn draw(&self, rng: &mut Rng, s: &[f32]) -> Option<u32> {
-        self.draw_from(rng, s, &self.cell_start, &self.members)
+        self.draw_in(rng, s, &self.all)
     }
 
     /// As [`ValueIndex::draw`], among the values of `subset` only.
-    #[inline]
-    pub fn draw_in(&self, rng: &mut Rng, s: &[f32], subset: &CellLists) -> Option<u32> {
-        self.draw_from(rng, s, &subset.start, &subset.members)
-    }
-
     #[inline(always)]
-    fn draw_from(
-        &self,
-        rng: &mut Rng,
-        s: &[f32],
-        cell_start: &[u32],
-        members: &[u32],
-    ) -> Option<u32> {
+    pub fn draw_in(&self, rng: &mut Rng, s: &[f32], subset: &CellLists) -> Option<u32> {
         let c = self.cells as f64;
         let mut cell = 0usize;
         for k in (0..self.dim).rev() {
@@ -123,17 +100,18 @@ impl ValueIndex {
             };
             cell = cell * self.cells + axis_cell(u, self.cells);
         }
-        let (lo, hi) = (cell_start[cell] as usize, cell_start[cell + 1] as usize);
+        let (lo, hi) = (subset.start[cell] as usize, subset.start[cell + 1] as usize);
         if lo == hi {
             return None;
         }
-        Some(members[lo + rng.index(hi - lo)])
+        Some(subset.members[lo + rng.index(hi - lo)])
     }
 
-    /// Sorts the value ids `ids` by cell into `out` (a counting sort, reusing its buffers), for
-    /// [`ValueIndex::draw_in`].
+    /// Sorts the value ids `ids` by cell into `out` (a counting sort, in the order of `ids`
+    /// within a cell, reusing `out`'s buffers), for [`ValueIndex::draw_in`]; the index's own
+    /// lists are this sort of every id.
     pub fn subset(&self, ids: impl Iterator<Item = u32> + Clone, out: &mut CellLists) {
-        let total = self.cell_start.len() - 1;
+        let total = self.cells.pow(self.dim as u32);
         out.start.clear();
         out.start.resize(total + 1, 0);
         let mut count = 0;
@@ -144,14 +122,13 @@ impl ValueIndex {
         for i in 0..total {
             out.start[i + 1] += out.start[i];
         }
-        out.fill.clear();
-        out.fill.extend_from_slice(&out.start[..total]);
+        let mut fill = out.start[..total].to_vec();
         out.members.clear();
         out.members.resize(count, 0);
         for id in ids {
             let c = self.cell_of[id as usize] as usize;
-            out.members[out.fill[c] as usize] = id;
-            out.fill[c] += 1;
+            out.members[fill[c] as usize] = id;
+            fill[c] += 1;
         }
     }
 
@@ -174,8 +151,6 @@ pub(crate) struct CellLists {
     /// Values of cell i: `members[start[i]..start[i + 1]]`.
     start: Vec<u32>,
     members: Vec<u32>,
-    /// Scratch of the sort.
-    fill: Vec<u32>,
 }
 
 impl CellLists {
@@ -274,12 +249,12 @@ mod tests {
     fn every_cell_lists_exactly_its_values() {
         let mask = Mask::stratified(16, 16, 3, 5).unwrap();
         let index = ValueIndex::new(&mask, 8, true);
-        assert_eq!(index.members.len(), 256);
+        assert_eq!(index.all.members.len(), 256);
         let total = index.cells.pow(3);
         assert!(total as f64 <= MAX_CELLS_PER_VALUE * 256.0);
         for cell in 0..total {
-            let (lo, hi) = (index.cell_start[cell], index.cell_start[cell + 1]);
-            for &id in &index.members[lo as usize..hi as usize] {
+            let (lo, hi) = (index.all.start[cell], index.all.start[cell + 1]);
+            for &id in &index.all.members[lo as usize..hi as usize] {
                 assert_eq!(cell_index(mask.pixel(id as usize), index.cells), cell);
             }
         }
