@@ -5,6 +5,7 @@
 //! a tolerance and reports a bound on what that and its `f32` term arithmetic can change.
 
 use crate::error::{Error, Result};
+use crate::mask::delta::wrap_row;
 use crate::mask::grid::Mask;
 use crate::mask::kernel::{sample_term_f64, ImageKernel, DEFAULT_TOLERANCE, LANES};
 use crate::mask::params::{EnergyParams, SampleDistance};
@@ -203,7 +204,7 @@ fn planes_energy_body<const D: usize, const TOR: bool>(
         let here: [&[f32]; D] =
             std::array::from_fn(|k| &planes.row(k, y)[left..left + chunks * LANES]);
         for &(dx, dy, weight) in &offsets {
-            let yr = (y as i32 + dy).rem_euclid(h as i32) as usize;
+            let yr = wrap_row(y, dy, h);
             let start = (left as i32 + dx) as usize;
             let there: [&[f32]; D] =
                 std::array::from_fn(|k| &planes.row(k, yr)[start..start + chunks * LANES]);

@@ -72,19 +72,28 @@ impl TermBuffers {
     }
 }
 
-/// ‖s − q_j‖^{d/2}, the sample term's argument before the 1/σ_s² factor, as `kernel::sample_term`
-/// computes it.
+/// ‖s − t‖^{d/2}, the sample term's argument before the 1/σ_s² factor, as `kernel::sample_term`
+/// computes it, for the points whose coordinates k are `s(k)` and `t(k)`.
 #[inline(always)]
-fn lane_arg<const D: usize, const TOR: bool>(rows: &[&[f32]; D], j: usize, s: &[f32; D]) -> f32 {
+fn point_arg<const D: usize, const TOR: bool>(
+    s: impl Fn(usize) -> f32,
+    t: impl Fn(usize) -> f32,
+) -> f32 {
     if D == 1 {
-        return coord_diff::<TOR>(s[0], rows[0][j]).sqrt();
+        return coord_diff::<TOR>(s(0), t(0)).sqrt();
     }
     let mut n2 = 0.0f32;
     for k in 0..D {
-        let d = coord_diff::<TOR>(s[k], rows[k][j]);
+        let d = coord_diff::<TOR>(s(k), t(k));
         n2 += d * d;
     }
     norm_power::<D>(n2)
+}
+
+/// [`point_arg`] of `s` and the point q_j of `rows`.
+#[inline(always)]
+fn lane_arg<const D: usize, const TOR: bool>(rows: &[&[f32]; D], j: usize, s: &[f32; D]) -> f32 {
+    point_arg::<D, TOR>(|k| s[k], |k| rows[k][j])
 }
 
 /// g(s_a, q_j) into `ga[j]` and g(s_b, q_j) into `gb[j]` for the q's of one padded row
@@ -126,17 +135,7 @@ pub(crate) fn pair_terms<const D: usize, const TOR: bool>(
     let p: [&[f32]; D] = std::array::from_fn(|k| &p[k][..n]);
     let q: [&[f32]; D] = std::array::from_fn(|k| &q[k][..n]);
     for (j, v) in g.iter_mut().enumerate() {
-        let arg = if D == 1 {
-            coord_diff::<TOR>(p[0][j], q[0][j]).sqrt()
-        } else {
-            let mut n2 = 0.0f32;
-            for k in 0..D {
-                let d = coord_diff::<TOR>(p[k][j], q[k][j]);
-                n2 += d * d;
-            }
-            norm_power::<D>(n2)
-        };
-        *v = exp_neg(arg * inv_s2);
+        *v = exp_neg(point_arg::<D, TOR>(|k| p[k][j], |k| q[k][j]) * inv_s2);
     }
 }
 
