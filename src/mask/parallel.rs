@@ -11,16 +11,20 @@
 //! a random offset so that tile borders do not stay in place.
 //!
 //! Value moves (partners anywhere in the mask) run in *strips*: the torus is cut into a fixed
-//! number of full-width horizontal strips (2 up to 256 rows, one per 128 rows beyond), shifted
-//! by a random number of rows each phase. A strip's worker draws a uniformly in the strip's
-//! inner rows (R or more rows from its edges) and b among the holders of values near a's that
-//! lie in those rows too (drawn from a value index of the inner rows' values only, sorted by
-//! cell at the start of the phase), so every read stays inside the strip and every write at
-//! least R rows inside it: the strips are independent. Each works on a private copy of its rows
-//! and of the record of which pixel holds each value; only its own values move, and they stay
-//! in its inner rows, so the set of its values is fixed for the phase and does not depend on
-//! the other strips' progress. As for tiles, the outcome depends on the seed and the phase
-//! only.
+//! number of full-width horizontal bands (2 up to 256 rows, one per 128 rows beyond), shifted
+//! by a random number of rows each phase. The last R rows of each band are a *gap*, read by the
+//! bands on both sides and written by none; the other rows are the band's *inner* rows. A
+//! strip is a band's rows with the gap above it (the previous band's last R rows): its worker
+//! draws a uniformly in the inner rows and b among the holders of values near a's that lie in
+//! those rows too (drawn from a value index of the inner rows' values only, sorted by cell at
+//! the start of the phase), so every read stays inside the strip (at most R rows from an inner
+//! row) and every write is in its inner rows, which are more than R rows from any other
+//! strip's inner rows: the strips are independent. (One gap of R rows between the inner rows of
+//! neighbouring bands is what independence needs; a margin of R at both ends of every band would
+//! freeze twice as many rows.) Each works on a private copy of its rows and of the record of
+//! which pixel holds each value; only its own values move, and they stay in its inner rows, so
+//! the set of its values is fixed for the phase and does not depend on the other strips'
+//! progress. As for tiles, the outcome depends on the seed and the phase only.
 
 use crate::mask::balance::Balance;
 use crate::mask::delta::{delta_fused, wrap_offset, LocalTables};
@@ -37,9 +41,9 @@ const STRIP_SHIFT_STREAM: u64 = 0x5_7819;
 /// Stream of the strips' own draws.
 const STRIP_STREAM: u64 = 0x5_7A1E;
 /// A strip's worker draws up to this many times among the values of its inner rows before it
-/// gives the attempt up (a draw fails when its cell holds none of them: the inner rows hold 37%
-/// (64 rows), 44% (128) or 47% (256) of the values, 23% at 512 (4 strips), about 6–8 of the 16
-/// values of a cell at the default 64 neighbours).
+/// gives the attempt up (a draw fails when its cell holds none of them: at the default σ_i the
+/// inner rows hold 44% (64 rows), 47% (128) or 48% (256) of the values, 24% at 512 (4 strips),
+/// about 4–8 of the 16 values of a cell at the default 64 neighbours).
 pub(crate) const PARTNER_TRIES: usize = 24;
 
 /// The tiling of a torus side.
@@ -93,9 +97,10 @@ pub(crate) struct Tiling {
 /// The strips of the parallel value moves (see the module documentation).
 #[derive(Clone, Debug)]
 struct Strips {
-    /// Strip boundaries before the shift: 0 = b₀ < b₁ < … < b_n = height.
+    /// Band boundaries before the shift: 0 = b₀ < b₁ < … < b_n = height.
     bounds: Vec<usize>,
-    /// Rows kept free of writes at each edge of a strip (the kernel's reach).
+    /// Rows of a strip read but not written at each of its ends (the kernel's reach): the gap
+    /// above its band and the band's own gap.
     margin: usize,
 }
 
@@ -103,22 +108,22 @@ impl Strips {
     fn new(height: usize, reach: usize) -> Option<Self> {
         let count = (height / 128).clamp(2, 8);
         let bounds: Vec<usize> = (0..=count).map(|i| i * height / count).collect();
-        // At least half of every strip's rows are inner rows.
+        // At least half of every band's rows are inner rows.
         let thinnest = bounds.windows(2).map(|w| w[1] - w[0]).min().unwrap_or(0);
-        (thinnest >= 4 * reach.max(1)).then_some(Strips {
+        (thinnest >= 2 * reach.max(1)).then_some(Strips {
             bounds,
             margin: reach,
         })
     }
 
-    /// The strips of `phase` as (first row, rows, attempts), `attempts` split in proportion to
-    /// the strips' inner rows.
+    /// The strips of `phase` as (first row, rows, attempts): a band with the gap above it, its
+    /// inner rows `margin..rows − margin`; `attempts` split in proportion to the inner rows.
     fn plan(&self, phase: u64, height: usize, attempts: u64) -> Vec<(usize, usize, u64)> {
         let shift = Rng::new(derive_seed(phase, STRIP_SHIFT_STREAM)).index(height);
         let inner: Vec<u64> = self
             .bounds
             .windows(2)
-            .map(|w| (w[1] - w[0] - 2 * self.margin) as u64)
+            .map(|w| (w[1] - w[0] - self.margin) as u64)
             .collect();
         let total: u64 = inner.iter().sum();
         let mut before = 0u64;
@@ -129,7 +134,8 @@ impl Strips {
                 let share = |upto: u64| (attempts as u128 * upto as u128 / total as u128) as u64;
                 let count = share(before + rows) - share(before);
                 before += rows;
-                ((w[0] + shift) % height, w[1] - w[0], count)
+                let first = (w[0] + shift + height - self.margin) % height;
+                (first, w[1] - w[0] + self.margin, count)
             })
             .collect()
     }
@@ -422,6 +428,21 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         .collect();
     let mut own = CellLists::default();
     input.values.subset(ids.iter().copied(), &mut own);
+    // Per place in `own`: where that value is (kept through the swaps) and the value itself,
+    // so that a candidate partner is one read after its draw; and each own value's place, to
+    // follow the swaps.
+    let mut place = vec![0u32; w * h];
+    for j in 0..own.len() {
+        place[own.id(j) as usize] = j as u32;
+    }
+    let mut at = vec![Place::default(); own.len()];
+    let mut value = vec![[0.0f32; D]; own.len()];
+    for (i, &id) in ids.iter().enumerate() {
+        let (x, ly) = (i % w, inner.start + i / w);
+        let j = place[id as usize] as usize;
+        at[j] = Place::new(global(x, ly), x, ly);
+        value[j] = std::array::from_fn(|k| strip.get(k, x, ly));
+    }
     let mut out = TileOutcome::default();
     let mut terms = TermBuffers::default();
     let (candidates, balance) = match input.steering {
@@ -431,44 +452,39 @@ fn run_strip_body<const D: usize, const TOR: bool>(
     for _ in 0..attempts {
         let (ax, ay) = (rng.index(w), inner.start + rng.index(inner.len()));
         let sa: [f32; D] = std::array::from_fn(|k| strip.get(k, ax, ay));
+        let ga = global(ax, ay);
         // Up to `candidates` partners, each as one unsteered partner is drawn; the steered
         // move keeps the best rated.
         let (mut partner, mut best) = (None, f32::INFINITY);
         for _ in 0..candidates {
             let mut drawn = None;
             for _ in 0..PARTNER_TRIES {
-                let Some(id) = input.values.draw_in(&mut rng, &sa, &own) else {
-                    continue;
-                };
-                let b = holders.pixel(id);
-                // The strip's row of b (y0 < h, so one conditional wrap, no second division);
-                // an inner row by construction of `own`, checked all the same.
-                let row = b / w;
-                let by = if row >= y0 { row - y0 } else { row + h - y0 };
-                if inner.contains(&by) {
-                    drawn = Some((b, (b % w, by)));
+                if let Some(j) = input.values.draw_slot(&mut rng, &sa, &own) {
+                    drawn = Some(j);
                     break;
                 }
             }
-            let Some((b, (bx, by))) = drawn.filter(|&(_, p)| p != (ax, ay)) else {
+            // An own value is in an inner row (both pixels of every swap are).
+            let Some(j) = drawn.filter(|&j| at[j].xy() != (ax, ay)) else {
                 continue;
             };
             let Some(balance) = balance else {
-                partner = Some((bx, by));
+                partner = Some(j);
                 break;
             };
-            let sb: [f32; D] = std::array::from_fn(|k| strip.get(k, bx, by));
-            let score = balance.score::<D>(global(ax, ay), b, &sa, &sb);
+            let score = balance.score::<D>(ga, at[j].pixel as usize, &sa, &value[j]);
             if partner.is_none() || score < best {
-                (partner, best) = (Some((bx, by)), score);
+                (partner, best) = (Some(j), score);
             }
         }
-        let Some((bx, by)) = partner else {
+        let Some(jb) = partner else {
             continue;
         };
-        let sb: [f32; D] = std::array::from_fn(|k| strip.get(k, bx, by));
-        // Both rows are inner rows of a strip of at most half the torus: the row offset needs
-        // no wrapping.
+        let (bx, by) = at[jb].xy();
+        debug_assert!(inner.contains(&by));
+        let sb = value[jb];
+        // Both rows are inner rows of one band, which span less than half the torus: the row
+        // offset needs no wrapping.
         let (ox, oy) = (wrap_offset(ax, bx, w), by as i32 - ay as i32);
         let d = if let Some(table) = input.local.get(ox, oy) {
             delta_fused::<D, TOR, _>(&strip, table, (ax, ay), &sa, &sb, input.inv_s2, &mut terms)
@@ -490,7 +506,9 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         };
         if crate::mask::anneal::accepts(&mut rng, d, input.temperature) {
             strip.swap(ay * w + ax, by * w + bx);
-            let (ga, gb) = (global(ax, ay), global(bx, by));
+            let gb = at[jb].pixel as usize;
+            let ja = place[holders.value_at(ga) as usize] as usize;
+            (at[ja], at[jb]) = (at[jb], at[ja]);
             holders.swap(ga, gb);
             out.delta += d;
             out.swaps.push((ga, gb));
@@ -498,6 +516,30 @@ fn run_strip_body<const D: usize, const TOR: bool>(
     }
     out.attempts = attempts;
     out
+}
+
+/// Where a strip's value is: its pixel on the torus and its column and row in the strip.
+#[derive(Clone, Copy, Debug, Default)]
+struct Place {
+    pixel: u32,
+    x: u16,
+    y: u16,
+}
+
+impl Place {
+    fn new(pixel: usize, x: usize, y: usize) -> Self {
+        // Sides are at most MAX_SIDE = 4096 (`grid::check_shape`).
+        Place {
+            pixel: pixel as u32,
+            x: x as u16,
+            y: y as u16,
+        }
+    }
+
+    #[inline(always)]
+    fn xy(self) -> (usize, usize) {
+        (self.x as usize, self.y as usize)
+    }
 }
 
 #[cfg(test)]

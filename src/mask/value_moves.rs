@@ -85,6 +85,13 @@ impl ValueIndex {
     /// As [`ValueIndex::draw`], among the values of `subset` only.
     #[inline(always)]
     pub fn draw_in(&self, rng: &mut Rng, s: &[f32], subset: &CellLists) -> Option<u32> {
+        self.draw_slot(rng, s, subset).map(|j| subset.members[j])
+    }
+
+    /// As [`ValueIndex::draw_in`], the drawn value's place in `subset` (see
+    /// [`CellLists::id`]) instead of its id: the same draws.
+    #[inline(always)]
+    pub fn draw_slot(&self, rng: &mut Rng, s: &[f32], subset: &CellLists) -> Option<usize> {
         let c = self.cells as f64;
         let mut cell = 0usize;
         for k in (0..self.dim).rev() {
@@ -104,7 +111,7 @@ impl ValueIndex {
         if lo == hi {
             return None;
         }
-        Some(subset.members[lo + rng.index(hi - lo)])
+        Some(lo + rng.index(hi - lo))
     }
 
     /// Sorts the value ids `ids` by cell into `out` (a counting sort, in the order of `ids`
@@ -155,9 +162,14 @@ pub(crate) struct CellLists {
 
 impl CellLists {
     /// How many values the subset holds.
-    #[cfg(test)]
     pub fn len(&self) -> usize {
         self.members.len()
+    }
+
+    /// The value id at place `slot` (0..len).
+    #[inline(always)]
+    pub fn id(&self, slot: usize) -> u32 {
+        self.members[slot]
     }
 }
 

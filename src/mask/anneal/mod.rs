@@ -24,8 +24,9 @@ use steps::{delta, run_attempts, run_tiled, sample_uphill};
 /// Changes whenever the swaps an annealer makes for a given seed and configuration change (a
 /// new proposal scheme or parallel layout), so that stored results keyed by the configuration
 /// (the bench's reference runs) are not reused across such changes. 2: value moves in parallel
-/// strips; 3: a strip draws partners among its inner rows' values only (no rejected draws).
-pub const ANNEALER_REVISION: u32 = 3;
+/// strips; 3: a strip draws partners among its inner rows' values only (no rejected draws);
+/// 4: neighbouring strips share one gap of frozen rows instead of a margin each.
+pub const ANNEALER_REVISION: u32 = 4;
 
 /// The temperature is held for blocks of this many attempts (so it depends only on the attempt
 /// index, not on how the work is split into steps).
