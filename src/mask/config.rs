@@ -34,8 +34,8 @@ pub enum Proposal {
 pub const MAX_VALUE_NEIGHBOURS: usize = 4096;
 
 /// The default `candidates` of [`ValueMoves`]: steered value moves (BENCHMARKS.md, "Steered
-/// value moves").
-pub const DEFAULT_VALUE_CANDIDATES: usize = 2;
+/// value moves"; 3 rather than 2 since "Strips share their gaps; three candidates").
+pub const DEFAULT_VALUE_CANDIDATES: usize = 3;
 
 /// Largest `candidates` of [`ValueMoves`].
 pub const MAX_VALUE_CANDIDATES: usize = 16;
