@@ -21,8 +21,8 @@
 //! row) and every write is in its inner rows, which are more than R rows from any other
 //! strip's inner rows: the strips are independent. (One gap of R rows between the inner rows of
 //! neighbouring bands is what independence needs; a margin of R at both ends of every band would
-//! freeze twice as many rows.) Each works on a private copy of its rows and of the record of
-//! which pixel holds each value; only its own values move, and they stay in its inner rows, so
+//! freeze twice as many rows.) Each works on a private copy of its rows and keeps its own record
+//! of where each of its values is; only its own values move, and they stay in its inner rows, so
 //! the set of its values is fixed for the phase and does not depend on the other strips'
 //! progress. As for tiles, the outcome depends on the seed and the phase only.
 
@@ -413,7 +413,7 @@ fn run_strip_body<const D: usize, const TOR: bool>(
 ) -> TileOutcome {
     let (w, h) = (input.planes.width(), input.planes.height());
     let mut strip = input.planes.strip(y0, rows);
-    let mut holders = input.values.holders();
+    let holders = input.values.holders();
     let seed = derive_seed(input.seed, STRIP_STREAM);
     let mut rng = Rng::new(derive_seed(seed, (input.phase << 24) ^ index));
     // Inner rows, in the strip's coordinates.
@@ -426,22 +426,21 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         .flat_map(|ly| (0..w).map(move |x| global(x, ly)))
         .map(|p| holders.value_at(p))
         .collect();
-    let mut own = CellLists::default();
-    input.values.subset(ids.iter().copied(), &mut own);
-    // Per place in `own`: where that value is (kept through the swaps) and the value itself,
-    // so that a candidate partner is one read after its draw; and each own value's place, to
-    // follow the swaps.
-    let mut place = vec![0u32; w * h];
-    for j in 0..own.len() {
-        place[own.id(j) as usize] = j as u32;
-    }
+    // `slot_at`: the place in `own` of the value at each inner pixel (row after row from the
+    // first inner row), kept through the swaps. Per place in `own`: where that value is (kept
+    // through the swaps) and the value itself, so that a candidate partner is one read after
+    // its draw.
+    let (mut own, mut slot_at) = (CellLists::default(), Vec::new());
+    input
+        .values
+        .subset(ids.iter().copied(), &mut own, Some(&mut slot_at));
+    let inner_pixel = |x: usize, ly: usize| (ly - inner.start) * w + x;
     let mut at = vec![Place::default(); own.len()];
     let mut value = vec![[0.0f32; D]; own.len()];
-    for (i, &id) in ids.iter().enumerate() {
+    for (i, &j) in slot_at.iter().enumerate() {
         let (x, ly) = (i % w, inner.start + i / w);
-        let j = place[id as usize] as usize;
-        at[j] = Place::new(global(x, ly), x, ly);
-        value[j] = std::array::from_fn(|k| strip.get(k, x, ly));
+        at[j as usize] = Place::new(global(x, ly), x, ly);
+        value[j as usize] = std::array::from_fn(|k| strip.get(k, x, ly));
     }
     let mut out = TileOutcome::default();
     let mut terms = TermBuffers::default();
@@ -507,9 +506,10 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         if crate::mask::anneal::accepts(&mut rng, d, input.temperature) {
             strip.swap(ay * w + ax, by * w + bx);
             let gb = at[jb].pixel as usize;
-            let ja = place[holders.value_at(ga) as usize] as usize;
+            let (ia, ib) = (inner_pixel(ax, ay), inner_pixel(bx, by));
+            let ja = slot_at[ia] as usize;
             (at[ja], at[jb]) = (at[jb], at[ja]);
-            holders.swap(ga, gb);
+            slot_at.swap(ia, ib);
             out.delta += d;
             out.swaps.push((ga, gb));
         }

@@ -62,7 +62,7 @@ impl ValueIndex {
             },
         };
         let mut all = CellLists::default();
-        index.subset(0..n as u32, &mut all);
+        index.subset(0..n as u32, &mut all, None);
         index.all = all;
         index
     }
@@ -85,7 +85,7 @@ impl ValueIndex {
     /// As [`ValueIndex::draw`], among the values of `subset` only.
     #[inline(always)]
     pub fn draw_in(&self, rng: &mut Rng, s: &[f32], subset: &CellLists) -> Option<u32> {
-        self.draw_slot(rng, s, subset).map(|j| subset.members[j])
+        self.draw_slot(rng, s, subset).map(|j| subset.id(j))
     }
 
     /// As [`ValueIndex::draw_in`], the drawn value's place in `subset` (see
@@ -116,8 +116,14 @@ impl ValueIndex {
 
     /// Sorts the value ids `ids` by cell into `out` (a counting sort, in the order of `ids`
     /// within a cell, reusing `out`'s buffers), for [`ValueIndex::draw_in`]; the index's own
-    /// lists are this sort of every id.
-    pub fn subset(&self, ids: impl Iterator<Item = u32> + Clone, out: &mut CellLists) {
+    /// lists are this sort of every id. With `places`, also writes there the place in `out` of
+    /// each id, in the order of `ids` (see [`CellLists::id`]).
+    pub fn subset(
+        &self,
+        ids: impl Iterator<Item = u32> + Clone,
+        out: &mut CellLists,
+        mut places: Option<&mut Vec<u32>>,
+    ) {
         let total = self.cells.pow(self.dim as u32);
         out.start.clear();
         out.start.resize(total + 1, 0);
@@ -132,17 +138,22 @@ impl ValueIndex {
         let mut fill = out.start[..total].to_vec();
         out.members.clear();
         out.members.resize(count, 0);
+        if let Some(places) = places.as_deref_mut() {
+            places.clear();
+        }
         for id in ids {
             let c = self.cell_of[id as usize] as usize;
             out.members[fill[c] as usize] = id;
+            if let Some(places) = places.as_deref_mut() {
+                places.push(fill[c]);
+            }
             fill[c] += 1;
         }
     }
 
-    /// Which pixel holds each value id, and which value id each pixel holds (a copy, for a
-    /// worker that records its own swaps).
-    pub fn holders(&self) -> Holders {
-        self.holders.clone()
+    /// Which pixel holds each value id, and which value id each pixel holds.
+    pub fn holders(&self) -> &Holders {
+        &self.holders
     }
 
     /// Records that pixels `a` and `b` swapped their values.
@@ -280,9 +291,14 @@ mod tests {
         let ids: Vec<u32> = (10 * 64..30 * 64)
             .map(|p| index.holders.value_at(p))
             .collect();
-        let mut subset = CellLists::default();
-        index.subset(ids.iter().copied(), &mut subset);
+        let (mut subset, mut places) = (CellLists::default(), Vec::new());
+        index.subset(ids.iter().copied(), &mut subset, Some(&mut places));
         assert_eq!(subset.len(), ids.len());
+        // Each id's place holds that id.
+        assert_eq!(places.len(), ids.len());
+        for (&id, &j) in ids.iter().zip(&places) {
+            assert_eq!(subset.id(j as usize), id);
+        }
         let inside: std::collections::HashSet<u32> = ids.iter().copied().collect();
         let mut rng = Rng::new(4);
         let c = index.cells as f32;
@@ -305,7 +321,7 @@ mod tests {
         assert!(empty < 400, "{empty} draws found an empty cell");
         // Sorting again into the same buffers gives the same lists.
         let before = subset.members.clone();
-        index.subset(ids.iter().copied(), &mut subset);
+        index.subset(ids.iter().copied(), &mut subset, None);
         assert_eq!(before, subset.members);
     }
 }
