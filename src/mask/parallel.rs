@@ -456,13 +456,8 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         // move keeps the best rated.
         let (mut partner, mut best) = (None, f32::INFINITY);
         for _ in 0..candidates {
-            let mut drawn = None;
-            for _ in 0..PARTNER_TRIES {
-                if let Some(j) = input.values.draw_slot(&mut rng, &sa, &own) {
-                    drawn = Some(j);
-                    break;
-                }
-            }
+            let drawn =
+                (0..PARTNER_TRIES).find_map(|_| input.values.draw_slot(&mut rng, &sa, &own));
             // An own value is in an inner row (both pixels of every swap are).
             let Some(j) = drawn.filter(|&j| at[j].xy() != (ax, ay)) else {
                 continue;
