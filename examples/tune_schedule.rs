@@ -15,10 +15,10 @@ use common::list;
 
 use std::time::Instant;
 
-use bluenoise::mask::converge::{mask_figures, random_energy};
 use bluenoise::mask::{
     generate, EnergyParams, GenerateSpec, Init, Mask, Proposal, Schedule, ValueMoves,
 };
+use bluenoise::tooling::converge::{mask_figures, random_energy};
 
 fn main() -> anyhow::Result<()> {
     let args = common::args();

@@ -19,6 +19,7 @@ pub mod rng;
 pub mod sampling;
 pub mod spectrum;
 pub mod stability;
+pub mod tooling;
 
 #[cfg(feature = "gui")]
 pub mod app;

@@ -1,13 +1,13 @@
 //! Integration tests of the mask core: energy evaluators, ΔE against recomputes, the annealer's
 //! determinism and progress, the baselines and `generate`.
 
-use bluenoise::mask::converge::mask_figures;
 use bluenoise::mask::{
     energy_exact, energy_fast, generate, swap_delta_scalar, AnnealConfig, Annealer, Budget,
     EnergyParams, FastEnergy, GenerateSpec, ImageKernel, Init, Mask, Method, Proposal,
     SampleDistance, Schedule, ValueMoves,
 };
 use bluenoise::rng::Rng;
+use bluenoise::tooling::converge::mask_figures;
 use bluenoise::Error;
 
 fn sorted_values(mask: &Mask) -> Vec<f32> {

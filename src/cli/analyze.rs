@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use crate::io::read_mask;
-use crate::mask::converge::random_energy;
 use crate::mask::{energy_fast, EnergyParams};
 use crate::spectrum::SpectrumAnalyzer;
+use crate::tooling::converge::random_energy;
 
 /// Arguments of `bluenoise analyze`.
 #[derive(clap::Args, Debug)]

@@ -6,15 +6,15 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use crate::mask::converge::{
-    mask_figures, measure_reference, ConvergenceReference, LONG_RUN_FACTOR,
-};
 use crate::mask::{
     generate_with_progress, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams,
     GenerateSpec, ImageKernel, Init, Mask, Proposal, Schedule, SimdLevel, ValueMoves,
     DEFAULT_LOCAL_RADIUS,
 };
 use crate::rng::Rng;
+use crate::tooling::converge::{
+    mask_figures, measure_reference, ConvergenceReference, LONG_RUN_FACTOR,
+};
 
 /// Arguments of `bluenoise bench`.
 #[derive(clap::Args, Debug)]
@@ -390,7 +390,7 @@ fn load_references(
     }
 }
 
-/// Time to converge by the rule of `crate::mask::converge`, per case.
+/// Time to converge by the rule of `crate::tooling::converge`, per case.
 fn converge(args: &Args) -> anyhow::Result<()> {
     println!(
         "\n## Convergence (default schedule; reference run {}× longer; median of {} runs)\n",

@@ -5,19 +5,20 @@
 //! [`crate::mask::Schedule::default`], geometric cooling over 64 swap attempts per pixel with
 //! local partners and [`crate::mask::ValueMoves`]) runs to its end, then the energy is
 //! recomputed. The default is sized for the explorer; BENCHMARKS.md measures it against the
-//! benchmark criterion of [`crate::mask::converge`] and against the earlier local-only
+//! benchmark criterion of [`crate::tooling::converge`] and against the earlier local-only
 //! annealer; at d = 1 [`crate::mask::Init::Ordered`] with greedy swaps meets the criterion in
 //! a few hundredths of a second.
 
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::mask::anneal::Annealer;
-use crate::mask::config::{AnnealConfig, Budget, Proposal, Schedule, StepStats, ValueMoves};
-use crate::mask::grid::{Init, Mask};
-use crate::mask::kernel::DEFAULT_ANNEAL_TOLERANCE;
-use crate::mask::params::EnergyParams;
-use crate::mask::void_cluster::{void_and_cluster, DEFAULT_VAC_SIGMA};
+use crate::mask::anneal::{
+    AnnealConfig, Annealer, Budget, Proposal, Schedule, StepStats, ValueMoves,
+};
+use crate::mask::energy::kernel::DEFAULT_ANNEAL_TOLERANCE;
+use crate::mask::energy::params::EnergyParams;
+use crate::mask::sample_mask::Mask;
+use crate::mask::starts::{void_and_cluster, Init, DEFAULT_VAC_SIGMA};
 use crate::rng::derive_seed;
 
 /// Stream of the starting mask's random choices.
@@ -140,7 +141,7 @@ pub fn generate_with_progress(
     mut progress: impl FnMut(&StepStats),
 ) -> Result<Generated> {
     let start = Instant::now();
-    crate::mask::grid::check_shape(spec.width, spec.height, spec.dim)?;
+    crate::mask::sample_mask::check_shape(spec.width, spec.height, spec.dim)?;
     spec.params.validate()?;
     let baseline = |mask: Mask| Generated {
         mask,

@@ -2,7 +2,13 @@
 //! sides with wrapped copies of its own pixels, so that any window row is one contiguous slice
 //! (no modulo in the inner loops, which then vectorise).
 
-use crate::mask::grid::Mask;
+use crate::mask::sample_mask::Mask;
+
+/// Row y + dy on a torus of height h.
+#[inline(always)]
+pub(crate) fn wrap_row(y: usize, dy: i32, h: usize) -> usize {
+    (y as i32 + dy).rem_euclid(h as i32) as usize
+}
 
 /// Where the inner loops read rows: the whole mask's [`Planes`] or a tile's private buffer.
 pub(crate) trait Rows {

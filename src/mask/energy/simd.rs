@@ -85,19 +85,19 @@ macro_rules! with_simd {
                 fn avx512_copy<const D: usize, const TOR: bool>($($arg: $ty),*) -> $ret {
                     $body::<D, TOR>($($arg),*)
                 }
-                match $crate::mask::simd::simd_level() {
+                match $crate::mask::energy::simd::simd_level() {
                     // SAFETY: `simd_level()` only returns Avx512 when the CPU supports
                     // AVX-512F, the only requirement of calling a function compiled with it.
                     #[allow(unsafe_code)]
-                    $crate::mask::simd::SimdLevel::Avx512 => {
+                    $crate::mask::energy::simd::SimdLevel::Avx512 => {
                         return unsafe { avx512_copy::<D, TOR>($($arg),*) }
                     }
                     // SAFETY: likewise for AVX2.
                     #[allow(unsafe_code)]
-                    $crate::mask::simd::SimdLevel::Avx2 => {
+                    $crate::mask::energy::simd::SimdLevel::Avx2 => {
                         return unsafe { avx2_copy::<D, TOR>($($arg),*) }
                     }
-                    $crate::mask::simd::SimdLevel::Baseline => {}
+                    $crate::mask::energy::simd::SimdLevel::Baseline => {}
                 }
             }
             $body::<D, TOR>($($arg),*)

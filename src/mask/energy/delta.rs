@@ -7,11 +7,11 @@
 //! both windows are precomputed once per offset, with w = 0 at a and b, so one pass over the
 //! union evaluates the sum. Other pairs take two passes, one over each window.
 
-use crate::mask::grid::Mask;
-use crate::mask::kernel::{sample_term_f64, ImageKernel, KernelRow, LANES};
-use crate::mask::params::EnergyParams;
-use crate::mask::planes::{Planes, Rows};
-use crate::mask::terms::{dot_delta_into, lane_sum, row_delta, row_terms2, TermBuffers};
+use crate::mask::energy::kernel::{sample_term_f64, ImageKernel, KernelRow, LANES};
+use crate::mask::energy::params::EnergyParams;
+use crate::mask::energy::planes::{wrap_row, Planes, Rows};
+use crate::mask::energy::terms::{dot_delta_into, lane_sum, row_delta, row_terms2, TermBuffers};
+use crate::mask::sample_mask::Mask;
 
 /// The weights of one partner offset over the union of the two windows: the rows' spans of
 /// non-zero weights, and their weights packed one row after another (zero-padded at the end to
@@ -193,12 +193,6 @@ pub(crate) fn delta_fused<const D: usize, const TOR: bool, R: Rows>(
     2.0 * lane_sum(acc)
 }
 
-/// Row y + dy on a torus of height h.
-#[inline(always)]
-pub(crate) fn wrap_row(y: usize, dy: i32, h: usize) -> usize {
-    (y as i32 + dy).rem_euclid(h as i32) as usize
-}
-
 /// ΔE of the swap a ↔ b in two passes: Σ over a's window minus Σ over b's window of the kernel
 /// weight times (g(s_b, s_q) − g(s_a, s_q)), leaving out q = b and q = a respectively. Works for
 /// any pair, including windows that cover the whole torus. `scratch` holds a row's weights when
@@ -303,7 +297,7 @@ pub fn swap_delta_scalar(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mask::energy::{planes_energy, planes_padding};
+    use crate::mask::energy::total::{planes_energy, planes_padding};
 
     fn check_all_paths<const D: usize>(w: usize, h: usize, tol: f64, radius: usize) {
         let params = EnergyParams::default();

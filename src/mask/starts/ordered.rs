@@ -10,8 +10,8 @@
 //! start for annealing. The values are the stratified start's, so the histogram is the same.
 
 use crate::error::{Error, Result};
-use crate::mask::grid::Mask;
-use crate::mask::void_cluster::{void_and_cluster, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};
+use crate::mask::sample_mask::Mask;
+use crate::mask::starts::{void_and_cluster, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};
 
 /// Bits per coordinate of the curve keys.
 const KEY_BITS: u32 = 16;

@@ -6,7 +6,7 @@
 //! exact evaluator uses [`sample_term_f64`] and computes the image factor directly.
 
 use crate::error::{Error, Result};
-use crate::mask::params::SampleDistance;
+use crate::mask::energy::params::SampleDistance;
 
 /// Default truncation tolerance of [`crate::mask::energy_fast`]: image-kernel terms below it are
 /// dropped. At σ_i = 2.1 this keeps a disk of radius 11 px; the neglected energy is reported.
@@ -110,7 +110,7 @@ impl ImageKernel {
         tolerance: f64,
         margin: usize,
     ) -> Result<Self> {
-        crate::mask::grid::check_shape(width, height, 1)?;
+        crate::mask::sample_mask::check_shape(width, height, 1)?;
         crate::error::check_positive("sigma_i", sigma)?;
         if !(tolerance > 0.0 && tolerance < 1.0) {
             return Err(Error::invalid(
@@ -289,7 +289,7 @@ impl ImageKernel {
     }
 }
 
-const MAX_SIDE_F: f64 = crate::mask::grid::MAX_SIDE as f64;
+const MAX_SIDE_F: f64 = crate::mask::sample_mask::MAX_SIDE as f64;
 
 /// exp(−x) for x ≥ 0 in `f32` (Cephes' expf polynomial, relative error below 3e-7; results
 /// below the smallest normal `f32`, x > 87, are 0). Free of branches and float-to-int

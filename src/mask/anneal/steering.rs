@@ -13,7 +13,7 @@
 //! recomputed every [`REFRESH_PER_PIXEL`] attempts per pixel and read-only in between (the
 //! parallel strips share it). `f32` is ample: it only orders candidates.
 
-use crate::mask::planes::Planes;
+use crate::mask::energy::planes::Planes;
 
 /// σ of the low-pass filter, in pixels: measured best of 1.5, 2, 3 and 6 at 64×64 d = 2
 /// (BENCHMARKS.md, "Steered value moves").
@@ -104,7 +104,7 @@ impl Balance {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mask::grid::Mask;
+    use crate::mask::sample_mask::Mask;
     use crate::rng::Rng;
 
     fn planes(mask: &Mask) -> Planes {

@@ -12,11 +12,9 @@
 //! fast one at [`crate::mask::DEFAULT_TOLERANCE`], whose bound is far below these margins).
 
 use crate::error::{Error, Result};
-use crate::mask::energy::FastEnergy;
-use crate::mask::generate::{generate_with_progress, GenerateSpec};
-use crate::mask::grid::Mask;
-use crate::mask::kernel::DEFAULT_TOLERANCE;
-use crate::mask::params::EnergyParams;
+use crate::mask::{
+    generate_with_progress, EnergyParams, FastEnergy, GenerateSpec, Mask, DEFAULT_TOLERANCE,
+};
 use crate::rng::{derive_seed, Rng};
 use crate::spectrum::SpectrumAnalyzer;
 
@@ -62,7 +60,7 @@ pub struct MaskFigures {
 
 /// The energy and mean low-frequency power of `mask`.
 pub fn mask_figures(mask: &Mask, params: &EnergyParams) -> Result<MaskFigures> {
-    let energy = crate::mask::energy::energy_fast(mask, params)?.value;
+    let energy = crate::mask::energy_fast(mask, params)?.value;
     let spectra = SpectrumAnalyzer::new().analyze(mask);
     let lf = spectra
         .dims

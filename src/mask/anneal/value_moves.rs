@@ -15,8 +15,88 @@
 //! uniformly drawn value of the cell that point falls in; c is chosen so that the box holds
 //! about `neighbours` values. The pixel holding a value is tracked through every swap.
 
-use crate::mask::grid::Mask;
+use crate::error::{Error, Result};
+use crate::mask::sample_mask::Mask;
 use crate::rng::Rng;
+
+/// Largest `neighbours` of [`ValueMoves`].
+pub const MAX_VALUE_NEIGHBOURS: usize = 4096;
+
+/// The default `candidates` of [`ValueMoves`]: steered value moves (BENCHMARKS.md, "Steered
+/// value moves"; 3 rather than 2 since "Strips share their gaps; three candidates").
+pub const DEFAULT_VALUE_CANDIDATES: usize = 3;
+
+/// Largest `candidates` of [`ValueMoves`].
+pub const MAX_VALUE_CANDIDATES: usize = 16;
+
+/// Swap partners drawn in value space, mixed with the [`crate::mask::Proposal`]s: with probability
+/// `fraction` an attempt pairs its first pixel with the pixel, anywhere in the mask, holding a
+/// value drawn from about the `neighbours` values nearest its own (see
+/// the value index below). Small, often accepted changes that carry values across the mask in
+/// one step: far faster convergence than local proposals alone (BENCHMARKS.md).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ValueMoves {
+    /// Probability that an attempt is a value move (0 turns them off, 1 leaves no local
+    /// proposals).
+    pub fraction: f64,
+    /// About how many of the nearest values a partner is drawn from (1..=4096).
+    pub neighbours: usize,
+    /// Partners drawn per value move (1..=16). With more than one the move is *steered*: it
+    /// tries the partner whose swap lowers the mask's low-frequency content most, to first
+    /// order (`mask::anneal::steering`); 1 draws one partner.
+    pub candidates: usize,
+}
+
+impl ValueMoves {
+    /// No value moves: every partner comes from the [`crate::mask::Proposal`].
+    pub const OFF: ValueMoves = ValueMoves {
+        fraction: 0.0,
+        neighbours: 64,
+        candidates: 1,
+    };
+
+    /// Whether the moves are steered (on, with more than one candidate partner).
+    pub fn steered(&self) -> bool {
+        self.fraction > 0.0 && self.candidates > 1
+    }
+
+    /// Checks both fields, naming a bad value.
+    pub fn validate(&self) -> Result<()> {
+        if !(0.0..=1.0).contains(&self.fraction) {
+            return Err(Error::invalid(
+                "value_fraction",
+                self.fraction,
+                "must be between 0 and 1",
+            ));
+        }
+        if !(1..=MAX_VALUE_NEIGHBOURS).contains(&self.neighbours) {
+            return Err(Error::invalid(
+                "value_neighbours",
+                self.neighbours,
+                format!("must be between 1 and {MAX_VALUE_NEIGHBOURS}"),
+            ));
+        }
+        if !(1..=MAX_VALUE_CANDIDATES).contains(&self.candidates) {
+            return Err(Error::invalid(
+                "value_candidates",
+                self.candidates,
+                format!("must be between 1 and {MAX_VALUE_CANDIDATES}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Default for ValueMoves {
+    fn default() -> Self {
+        ValueMoves {
+            fraction: 0.7,
+            neighbours: 64,
+            candidates: DEFAULT_VALUE_CANDIDATES,
+        }
+    }
+}
 
 /// The value grid has at most this many cells per value.
 const MAX_CELLS_PER_VALUE: f64 = 2.0;

@@ -2,7 +2,7 @@
 //! blue-noise textures. Every pixel gets a distinct rank; the value is (rank + 0.5)/N.
 
 use crate::error::{check_positive, Error, Result};
-use crate::mask::grid::{check_shape, unit_f32, Mask};
+use crate::mask::sample_mask::{check_shape, unit_f32, Mask};
 use crate::rng::Rng;
 
 /// Default σ of void-and-cluster's Gaussian filter exp(−r²/(2σ²)), from Ulichney.

@@ -5,12 +5,13 @@
 //! a tolerance and reports a bound on what that and its `f32` term arithmetic can change.
 
 use crate::error::{Error, Result};
-use crate::mask::delta::wrap_row;
-use crate::mask::grid::Mask;
-use crate::mask::kernel::{sample_term_f64, ImageKernel, DEFAULT_TOLERANCE, LANES};
-use crate::mask::params::{EnergyParams, SampleDistance};
-use crate::mask::planes::Planes;
-use crate::mask::terms::{dispatch, lane_sum, pair_terms};
+use crate::mask::energy::dispatch::dispatch;
+use crate::mask::energy::kernel::{sample_term_f64, ImageKernel, DEFAULT_TOLERANCE, LANES};
+use crate::mask::energy::params::{EnergyParams, SampleDistance};
+use crate::mask::energy::planes::wrap_row;
+use crate::mask::energy::planes::Planes;
+use crate::mask::energy::terms::{lane_sum, pair_terms};
+use crate::mask::sample_mask::Mask;
 
 /// The exact energy, O(N²) pairs in `f64`: the reference for small masks. `params` must be
 /// valid ([`EnergyParams::validate`]).
@@ -86,7 +87,7 @@ impl FastEnergy {
         params: &EnergyParams,
         tolerance: f64,
     ) -> Result<Self> {
-        crate::mask::grid::check_shape(width, height, dim)?;
+        crate::mask::sample_mask::check_shape(width, height, dim)?;
         params.validate()?;
         let kernel = ImageKernel::new(width, height, params.sigma_image, tolerance)?;
         Ok(FastEnergy {
@@ -174,7 +175,7 @@ pub(crate) fn planes_energy(
     dispatch!(dim, toroidal, planes_energy_d(planes, kernel, inv_s2))
 }
 
-crate::mask::simd::with_simd! {
+crate::mask::energy::simd::with_simd! {
     /// The truncated energy for a fixed dimension and distance.
     fn planes_energy_d = planes_energy_body(
         planes: &Planes,
@@ -334,7 +335,7 @@ mod tests {
 
     /// The f32 sample term at σ_s = 1 for a run-time dimension.
     fn scalar_term(s: &[f32], t: &[f32], distance: SampleDistance) -> f32 {
-        use crate::mask::kernel::sample_term;
+        use crate::mask::energy::kernel::sample_term;
         let tor = distance == SampleDistance::Toroidal;
         match (s.len(), tor) {
             (1, false) => sample_term::<1, false>(&[s[0]], &[t[0]], 1.0),

@@ -1,0 +1,252 @@
+//! The tiling of the torus: tiles per axis (coloured like a checkerboard, shifted every four
+//! phases), the strips of the value moves, and the pool that runs their workers.
+
+use crate::mask::anneal::tiling::strips::{run_strip, Strips, ValuePhaseInput};
+use crate::mask::anneal::tiling::tiles::{run_tile, PhaseInput, TileOutcome};
+use crate::mask::energy::delta::LocalTables;
+use crate::mask::energy::kernel::ImageKernel;
+use crate::rng::{derive_seed, Rng};
+
+/// Stream of the tile-grid offsets.
+const SHIFT_STREAM: u64 = 0x5_41F7;
+/// The tiling of a torus side.
+#[derive(Clone, Debug)]
+struct Axis {
+    size: usize,
+    /// Tile boundaries before the shift: 0 = b₀ < b₁ < … < b_n = size.
+    bounds: Vec<usize>,
+}
+
+impl Axis {
+    /// An even number of tiles, each ≥ `min_side`, or `None` when fewer than 2 fit (or the
+    /// reads around a tile would wrap onto the tile itself).
+    fn new(size: usize, min_side: usize, target_side: usize, reach: usize) -> Option<Self> {
+        let mut n = size / target_side.max(min_side);
+        n -= n % 2;
+        if n < 2 {
+            n = size / min_side;
+            n -= n % 2;
+        }
+        if n < 2 {
+            return None;
+        }
+        let bounds: Vec<usize> = (0..=n).map(|i| i * size / n).collect();
+        let widest = bounds.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(size);
+        if widest + reach > size {
+            return None;
+        }
+        Some(Axis { size, bounds })
+    }
+
+    fn count(&self) -> usize {
+        self.bounds.len() - 1
+    }
+}
+
+/// The tiling of the torus and the parallel workers.
+#[derive(Clone, Debug)]
+pub(crate) struct Tiling {
+    x: Axis,
+    y: Axis,
+    /// Reads reach this far around a tile (kernel radius), plus the partner radius on the
+    /// sides the union windows extend to.
+    halo: usize,
+    /// The strips of the value moves (`None` when the strips would be too thin or the kernel
+    /// window wraps round the torus).
+    strips: Option<Strips>,
+    pool: std::sync::Arc<rayon::ThreadPool>,
+}
+
+impl Tiling {
+    /// A tiling for `kernel`'s torus and partner radius `radius`, run on `pool`;
+    /// `None` when the mask is too small to hold two independent tiles per axis.
+    pub fn new(
+        kernel: &ImageKernel,
+        local: &LocalTables,
+        radius: usize,
+        pool: std::sync::Arc<rayon::ThreadPool>,
+    ) -> Option<Self> {
+        let reach = kernel
+            .x
+            .lo
+            .unsigned_abs()
+            .max(kernel.x.hi.unsigned_abs())
+            .max(kernel.y.lo.unsigned_abs())
+            .max(kernel.y.hi.unsigned_abs()) as usize;
+        let r = radius as i32;
+        // Every partner offset must have its union table (no wrap-around of the window).
+        for oy in -r..=r {
+            for ox in -r..=r {
+                if (ox, oy) != (0, 0) && local.get(ox, oy).is_none() {
+                    return None;
+                }
+            }
+        }
+        let x = Axis::new(kernel.width(), reach + 1, 16, reach)?;
+        let y = Axis::new(kernel.height(), reach + 1, 16, reach)?;
+        let strips = local
+            .window()
+            .and_then(|_| Strips::new(kernel.height(), reach));
+        Some(Tiling {
+            x,
+            y,
+            halo: reach + radius,
+            strips,
+            pool,
+        })
+    }
+
+    /// Whether value moves can run in parallel strips.
+    pub fn has_strips(&self) -> bool {
+        self.strips.is_some()
+    }
+
+    /// Runs one phase of value moves in strips on the pool (none when there are no strips); the
+    /// outcomes are in strip order.
+    pub fn run_value_phase<const D: usize, const TOR: bool>(
+        &self,
+        input: &ValuePhaseInput<'_>,
+    ) -> Vec<TileOutcome> {
+        use rayon::prelude::*;
+        let Some(strips) = self.strips.as_ref() else {
+            return Vec::new();
+        };
+        let plan = strips.plan(input.phase, input.planes.height(), input.attempts);
+        let margin = strips.margin;
+        self.pool.install(|| {
+            plan.par_iter()
+                .enumerate()
+                .map(|(i, &strip)| run_strip::<D, TOR>(input, strip, i as u64, margin))
+                .collect()
+        })
+    }
+
+    /// The tiles of `phase`'s colour as (x0, y0, width, height), x0/y0 already shifted.
+    fn tiles(&self, phase: u64) -> Vec<(usize, usize, usize, usize)> {
+        let colour = phase % 4;
+        let (cx, cy) = ((colour % 2) as usize, (colour / 2) as usize);
+        let (sx, sy) = self.shift(phase / 4);
+        let mut out = Vec::new();
+        for ty in (cy..self.y.count()).step_by(2) {
+            for tx in (cx..self.x.count()).step_by(2) {
+                let (x0, x1) = (self.x.bounds[tx], self.x.bounds[tx + 1]);
+                let (y0, y1) = (self.y.bounds[ty], self.y.bounds[ty + 1]);
+                out.push((
+                    (x0 + sx) % self.x.size,
+                    (y0 + sy) % self.y.size,
+                    x1 - x0,
+                    y1 - y0,
+                ));
+            }
+        }
+        out
+    }
+
+    fn shift(&self, epoch: u64) -> (usize, usize) {
+        let mut rng = Rng::new(derive_seed(epoch, SHIFT_STREAM));
+        (rng.index(self.x.size), rng.index(self.y.size))
+    }
+
+    /// Runs one phase on the pool; the outcomes are in tile order.
+    pub fn run_phase<const D: usize, const TOR: bool>(
+        &self,
+        input: &PhaseInput<'_>,
+    ) -> Vec<TileOutcome> {
+        use rayon::prelude::*;
+        let tiles = self.tiles(input.phase);
+        let halo = self.halo;
+        self.pool.install(|| {
+            tiles
+                .par_iter()
+                .enumerate()
+                .map(|(i, &tile)| run_tile::<D, TOR>(input, tile, i as u64, halo))
+                .collect()
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mask::anneal::steering::Balance;
+    use crate::mask::anneal::value_moves::ValueIndex;
+    use crate::mask::energy::params::EnergyParams;
+    use crate::mask::energy::planes::Planes;
+    use crate::mask::energy::total::{planes_energy, planes_padding};
+    use crate::mask::sample_mask::Mask;
+    use std::sync::Arc;
+
+    #[test]
+    fn strip_value_moves_stay_in_inner_rows_and_sum_to_the_energy_change() {
+        // Unsteered (1 candidate) and steered (3) moves.
+        for candidates in [1, 3] {
+            strip_value_moves_of(candidates);
+        }
+    }
+
+    fn strip_value_moves_of(candidates: usize) {
+        let (w, h) = (64, 48);
+        let params = EnergyParams::default();
+        let mask = Mask::white(w, h, 2, 4).unwrap();
+        let kernel = ImageKernel::with_margin(w, h, params.sigma_image, 1e-2, 3).unwrap();
+        let local = LocalTables::new(&kernel, 3);
+        let (left, right) = planes_padding(&kernel, 3);
+        let mut planes = Planes::new(&mask, left, right);
+        let values = ValueIndex::new(&mask, 64, false);
+        let tiling = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            Tiling::new(&kernel, &local, 3, Arc::new(pool)).unwrap()
+        };
+        let (two, one) = (tiling(2), tiling(1));
+        assert!(two.has_strips());
+        let e0 = planes_energy(&planes, &kernel, &params, 2);
+        let mut balance = Balance::new(w, h, 2);
+        balance.refresh(&planes);
+        let input = ValuePhaseInput {
+            planes: &planes,
+            kernel: &kernel,
+            local: &local,
+            values: &values,
+            inv_s2: 1.0,
+            temperature: 0.0,
+            seed: 3,
+            phase: 7,
+            attempts: 4000,
+            steering: (candidates > 1).then_some((candidates, &balance)),
+        };
+        let outcomes = two.run_value_phase::<2, false>(&input);
+        // The same swaps on one thread.
+        let again = one.run_value_phase::<2, false>(&input);
+        let swaps = |o: &[TileOutcome]| o.iter().map(|t| t.swaps.clone()).collect::<Vec<_>>();
+        assert_eq!(swaps(&outcomes), swaps(&again));
+        let strips = two.strips.as_ref().unwrap();
+        let plan = strips.plan(7, h, 4000);
+        assert_eq!(outcomes.len(), 2);
+        assert_eq!(outcomes.iter().map(|o| o.attempts).sum::<u64>(), 4000);
+        let margin = strips.margin;
+        let (mut delta, mut count) = (0.0, 0);
+        for (outcome, &(y0, rows, _)) in outcomes.iter().zip(&plan) {
+            for &(a, b) in &outcome.swaps {
+                for p in [a, b] {
+                    let row = (p / w + h - y0) % h;
+                    assert!((margin..rows - margin).contains(&row), "{p} in {y0}+{rows}");
+                }
+                planes.swap(a, b);
+            }
+            delta += outcome.delta;
+            count += outcome.swaps.len();
+        }
+        // Greedy from white noise: many swaps, each lowering the energy; their ΔE's add up to
+        // the change of a full evaluation (f64 sums of the same f32 terms).
+        assert!(count > 500, "{candidates} candidates: {count} swaps");
+        let e1 = planes_energy(&planes, &kernel, &params, 2);
+        assert!(delta < 0.0);
+        assert!(
+            (e1 - e0 - delta).abs() <= 1e-9 * e0,
+            "{e0} → {e1}, Σ ΔE {delta}"
+        );
+    }
+}
