@@ -4,10 +4,11 @@
 use std::hint::black_box;
 
 use bluenoise::mask::{
-    energy_exact, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams, FastEnergy,
-    ImageKernel, Mask, Schedule, DEFAULT_ANNEAL_TOLERANCE, DEFAULT_TOLERANCE,
+    energy_exact, AnnealConfig, Annealer, Budget, EnergyParams, FastEnergy, ImageKernel, Mask,
+    Schedule, DEFAULT_ANNEAL_TOLERANCE, DEFAULT_TOLERANCE,
 };
 use bluenoise::rng::Rng;
+use bluenoise::tooling::research::swap_delta_scalar;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn energy(c: &mut Criterion) {

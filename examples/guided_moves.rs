@@ -28,9 +28,10 @@ use common::{list, metropolis_swap};
 
 use std::time::Instant;
 
-use bluenoise::mask::{swap_delta_scalar, EnergyParams, ImageKernel, Mask};
+use bluenoise::mask::{EnergyParams, ImageKernel, Mask};
 use bluenoise::rng::Rng;
 use bluenoise::tooling::converge::mask_figures;
+use bluenoise::tooling::research::swap_delta_scalar;
 
 /// The model of one run: kernel offsets, the exact nearest values, the mask and its holders.
 struct Run<'a> {

@@ -22,11 +22,10 @@ use common::list;
 use std::f64::consts::PI;
 use std::time::Instant;
 
-use bluenoise::mask::{
-    sample_term_f64, AnnealConfig, Annealer, Budget, EnergyParams, ImageKernel, Mask, Schedule,
-};
+use bluenoise::mask::{AnnealConfig, Annealer, Budget, EnergyParams, ImageKernel, Mask, Schedule};
 use bluenoise::rng::Rng;
 use bluenoise::tooling::converge::mask_figures;
+use bluenoise::tooling::research::sample_term_f64;
 
 /// The truncated Fourier series of the sample term.
 struct FourierKernel {

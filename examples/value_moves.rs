@@ -10,9 +10,10 @@ use common::{list, metropolis_swap};
 
 use std::time::Instant;
 
-use bluenoise::mask::{curve_key, swap_delta_scalar, EnergyParams, ImageKernel, Mask};
+use bluenoise::mask::{EnergyParams, ImageKernel, Mask};
 use bluenoise::rng::Rng;
 use bluenoise::tooling::converge::mask_figures;
+use bluenoise::tooling::research::{curve_key, swap_delta_scalar};
 
 fn main() -> anyhow::Result<()> {
     let args = common::args();

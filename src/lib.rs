@@ -18,7 +18,6 @@ pub mod render;
 pub mod rng;
 pub mod sampling;
 pub mod spectrum;
-pub mod stability;
 pub mod tooling;
 
 #[cfg(feature = "gui")]

@@ -2,12 +2,12 @@
 //! determinism and progress, the baselines and `generate`.
 
 use bluenoise::mask::{
-    energy_exact, energy_fast, generate, swap_delta_scalar, AnnealConfig, Annealer, Budget,
-    EnergyParams, FastEnergy, GenerateSpec, ImageKernel, Init, Mask, Method, Proposal,
-    SampleDistance, Schedule, ValueMoves,
+    energy_exact, energy_fast, generate, AnnealConfig, Annealer, Budget, EnergyParams, FastEnergy,
+    GenerateSpec, ImageKernel, Init, Mask, Method, Proposal, SampleDistance, Schedule, ValueMoves,
 };
 use bluenoise::rng::Rng;
 use bluenoise::tooling::converge::mask_figures;
+use bluenoise::tooling::research::swap_delta_scalar;
 use bluenoise::Error;
 
 fn sorted_values(mask: &Mask) -> Vec<f32> {
@@ -536,7 +536,7 @@ fn simd_and_baseline_builds_of_the_hot_loops_give_the_same_masks() {
     // The AVX2 and AVX-512 copies of the inner loops perform the same IEEE operations in the
     // same order as the baseline build, so masks and energies must match bit for bit (levels
     // the CPU lacks fall back to narrower ones, and the test then checks determinism only).
-    use bluenoise::mask::{set_simd_max, SimdLevel};
+    use bluenoise::tooling::research::{set_simd_max, SimdLevel};
     let run = |threads: usize, dim: usize, level: SimdLevel| {
         set_simd_max(level);
         let config = AnnealConfig {

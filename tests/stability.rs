@@ -3,15 +3,16 @@
 //! tests of the energy/ΔE invariants and of parameter validation.
 
 use bluenoise::mask::{
-    energy_exact, energy_fast, generate, swap_delta_scalar, void_and_cluster, AnnealConfig,
-    Annealer, Budget, EnergyParams, FastEnergy, GenerateSpec, ImageKernel, Mask, Proposal,
-    SampleDistance, Schedule, ValueMoves,
+    energy_exact, energy_fast, generate, void_and_cluster, AnnealConfig, Annealer, Budget,
+    EnergyParams, FastEnergy, GenerateSpec, ImageKernel, Mask, Proposal, SampleDistance, Schedule,
+    ValueMoves,
 };
 use bluenoise::rng::Rng;
 use bluenoise::spectrum::{
     low_frequency_power, power_spectrum, radial_profile, SpectrumAnalyzer, CONSTANT_LABEL,
 };
-use bluenoise::stability::{run_case, summary, Outcome, Plan, DRIFT_LIMIT};
+use bluenoise::tooling::research::swap_delta_scalar;
+use bluenoise::tooling::stability::{run_case, summary, Outcome, Plan, DRIFT_LIMIT};
 use bluenoise::Error;
 use proptest::prelude::*;
 

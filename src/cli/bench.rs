@@ -7,14 +7,14 @@ use std::time::Instant;
 use anyhow::Context;
 
 use crate::mask::{
-    generate_with_progress, swap_delta_scalar, AnnealConfig, Annealer, Budget, EnergyParams,
-    GenerateSpec, ImageKernel, Init, Mask, Proposal, Schedule, SimdLevel, ValueMoves,
-    DEFAULT_LOCAL_RADIUS,
+    generate_with_progress, AnnealConfig, Annealer, Budget, EnergyParams, GenerateSpec,
+    ImageKernel, Init, Mask, Proposal, Schedule, ValueMoves, DEFAULT_LOCAL_RADIUS,
 };
 use crate::rng::Rng;
 use crate::tooling::converge::{
     mask_figures, measure_reference, ConvergenceReference, LONG_RUN_FACTOR,
 };
+use crate::tooling::research::{set_simd_max, simd_level, swap_delta_scalar, SimdLevel};
 
 /// Arguments of `bluenoise bench`.
 #[derive(clap::Args, Debug)]
@@ -101,7 +101,7 @@ fn machine() -> String {
         .unwrap_or_else(|| "unknown CPU".into());
     format!(
         "{cpu}, {cores} logical cores, hot loops built for {}",
-        crate::mask::simd_level()
+        simd_level()
     )
 }
 
@@ -149,7 +149,7 @@ fn throughput(args: &Args) -> anyhow::Result<()> {
         rule += "---|";
     }
     // The same 1-thread annealer capped at each narrower instruction set the CPU has.
-    let top = crate::mask::simd_level();
+    let top = simd_level();
     let narrower: Vec<SimdLevel> = [SimdLevel::Avx2, SimdLevel::Baseline]
         .into_iter()
         .filter(|&l| l < top)
@@ -203,9 +203,9 @@ fn throughput_row(
     let mut scalar_rates = Vec::with_capacity(args.repeats);
     for _ in 0..args.repeats {
         for ((annealer, level), out) in variants.iter_mut().zip(&mut rates) {
-            crate::mask::set_simd_max(*level);
+            set_simd_max(*level);
             let s = annealer.step(Budget::Swaps(swaps));
-            crate::mask::set_simd_max(top);
+            set_simd_max(top);
             out.push(s.swaps_tried as f64 / s.elapsed_seconds);
         }
         scalar_rates.push(scalar.rate());

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 
-use crate::stability::{markdown_table, run_case, splice_generated, summary, Outcome, Plan};
+use crate::tooling::stability::{
+    markdown_table, run_case, splice_generated, summary, Outcome, Plan,
+};
 
 /// Arguments of `bluenoise stability`.
 #[derive(clap::Args, Debug)]
@@ -96,7 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         s.degenerate,
         s.failed,
         s.worst_drift,
-        crate::stability::DRIFT_LIMIT,
+        crate::tooling::stability::DRIFT_LIMIT,
         s.swaps,
         s.seconds,
         markdown_table(&results)

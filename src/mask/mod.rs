@@ -8,10 +8,10 @@
 //! proposals, value index, steering, the sequential and tiled annealers), then `generate`.
 
 mod anneal;
-mod energy;
+pub(crate) mod energy;
 mod generate;
 mod sample_mask;
-mod starts;
+pub(crate) mod starts;
 
 #[cfg(test)]
 mod golden;
@@ -21,17 +21,14 @@ pub use anneal::{
     DEFAULT_LOCAL_RADIUS, DEFAULT_VALUE_CANDIDATES, MAX_LOCAL_RADIUS, MAX_THREADS,
     MAX_VALUE_CANDIDATES, MAX_VALUE_NEIGHBOURS,
 };
-pub use energy::delta::swap_delta_scalar;
 pub use energy::kernel::{
-    sample_term_f64, ImageKernel, DEFAULT_ANNEAL_TOLERANCE, DEFAULT_TOLERANCE, MAX_KERNEL_WORK,
+    ImageKernel, DEFAULT_ANNEAL_TOLERANCE, DEFAULT_TOLERANCE, MAX_KERNEL_WORK,
 };
 pub use energy::params::{
     EnergyParams, SampleDistance, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, MAX_SIGMA, MIN_SIGMA,
 };
-pub use energy::simd::{set_simd_max, simd_level, simd_supported, SimdLevel};
 pub use energy::total::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};
 pub use generate::{generate, generate_with_progress, GenerateSpec, Generated, Method};
-pub use sample_mask::{check_shape, unit_f32, Mask, BELOW_ONE, MAX_DIM, MAX_SIDE};
-pub use starts::{
-    curve_key, grid_shape, void_and_cluster, Init, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS,
-};
+pub(crate) use sample_mask::{check_shape, unit_f32};
+pub use sample_mask::{Mask, BELOW_ONE, MAX_DIM, MAX_SIDE};
+pub use starts::{grid_shape, void_and_cluster, Init, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};

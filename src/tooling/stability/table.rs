@@ -1,6 +1,6 @@
 //! The sweep's results as a markdown table and a summary.
 
-use crate::stability::case::{CaseResult, Outcome};
+use crate::tooling::stability::case::{CaseResult, Outcome};
 
 /// Counts and extremes over a sweep.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -144,7 +144,7 @@ pub fn splice_generated(document: &str, generated: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stability::{run_case, Plan};
+    use crate::tooling::stability::{run_case, Plan};
 
     #[test]
     fn table_has_a_row_per_case_and_the_summary_counts_them() {

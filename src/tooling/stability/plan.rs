@@ -1,7 +1,7 @@
 //! Which cases the sweep runs: a sub-grid of the parameter space, not its Cartesian product.
 
 use crate::mask::{EnergyParams, Init, SampleDistance};
-use crate::stability::case::Case;
+use crate::tooling::stability::case::Case;
 
 /// The cases of a sweep and how it was described.
 #[derive(Clone, Debug)]
