@@ -1,106 +1,50 @@
-//! A 3×5 pixel bitmap font (digits, letters drawn as capitals, a few signs), enough to label
-//! plots without a text-rendering crate.
+//! Text for the report's images, drawn by plotters in a real font embedded in the binary
+//! (Ubuntu Light, under the Ubuntu Font Licence in `assets/fonts/`), so that no system fonts
+//! are needed.
 
 use image::{Rgb, RgbImage};
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
 
-/// Glyph width and height in font pixels.
-pub const GLYPH_W: u32 = 3;
-/// Glyph height in font pixels.
-pub const GLYPH_H: u32 = 5;
+/// The embedded font's bytes.
+const FONT: &[u8] = include_bytes!("../../../assets/fonts/Ubuntu-Light.ttf");
 
-/// The 5 rows of a glyph, 3 characters each ('#' = ink), or None for an unknown character.
-fn glyph(c: char) -> Option<[&'static str; 5]> {
-    Some(match c.to_ascii_lowercase() {
-        '0' => ["###", "#.#", "#.#", "#.#", "###"],
-        '1' => [".#.", "##.", ".#.", ".#.", "###"],
-        '2' => ["###", "..#", "###", "#..", "###"],
-        '3' => ["###", "..#", ".##", "..#", "###"],
-        '4' => ["#.#", "#.#", "###", "..#", "..#"],
-        '5' => ["###", "#..", "###", "..#", "###"],
-        '6' => ["###", "#..", "###", "#.#", "###"],
-        '7' => ["###", "..#", ".#.", ".#.", ".#."],
-        '8' => ["###", "#.#", "###", "#.#", "###"],
-        '9' => ["###", "#.#", "###", "..#", "###"],
-        'a' => [".#.", "#.#", "###", "#.#", "#.#"],
-        'b' => ["##.", "#.#", "##.", "#.#", "##."],
-        'c' => [".##", "#..", "#..", "#..", ".##"],
-        'd' => ["##.", "#.#", "#.#", "#.#", "##."],
-        'e' => ["###", "#..", "##.", "#..", "###"],
-        'f' => ["###", "#..", "##.", "#..", "#.."],
-        'g' => [".##", "#..", "#.#", "#.#", ".##"],
-        'h' => ["#.#", "#.#", "###", "#.#", "#.#"],
-        'i' => ["###", ".#.", ".#.", ".#.", "###"],
-        'j' => ["..#", "..#", "..#", "#.#", ".#."],
-        'k' => ["#.#", "#.#", "##.", "#.#", "#.#"],
-        'l' => ["#..", "#..", "#..", "#..", "###"],
-        'm' => ["#.#", "###", "###", "#.#", "#.#"],
-        'n' => ["##.", "#.#", "#.#", "#.#", "#.#"],
-        'o' => [".#.", "#.#", "#.#", "#.#", ".#."],
-        'p' => ["##.", "#.#", "##.", "#..", "#.."],
-        'q' => [".#.", "#.#", "#.#", "##.", ".##"],
-        'r' => ["##.", "#.#", "##.", "#.#", "#.#"],
-        's' => [".##", "#..", ".#.", "..#", "##."],
-        't' => ["###", ".#.", ".#.", ".#.", ".#."],
-        'u' => ["#.#", "#.#", "#.#", "#.#", "###"],
-        'v' => ["#.#", "#.#", "#.#", "#.#", ".#."],
-        'w' => ["#.#", "#.#", "###", "###", "#.#"],
-        'x' => ["#.#", "#.#", ".#.", "#.#", "#.#"],
-        'y' => ["#.#", "#.#", ".#.", ".#.", ".#."],
-        'z' => ["###", "..#", ".#.", "#..", "###"],
-        '.' => ["...", "...", "...", "...", ".#."],
-        ',' => ["...", "...", "...", ".#.", "#.."],
-        '-' => ["...", "...", "###", "...", "..."],
-        '+' => ["...", ".#.", "###", ".#.", "..."],
-        '=' => ["...", "###", "...", "###", "..."],
-        ':' => ["...", ".#.", "...", ".#.", "..."],
-        '/' => ["..#", "..#", ".#.", "#..", "#.."],
-        '(' => [".#.", "#..", "#..", "#..", ".#."],
-        ')' => [".#.", "..#", "..#", "..#", ".#."],
-        '%' => ["#.#", "..#", ".#.", "#..", "#.#"],
-        '_' => ["...", "...", "...", "...", "###"],
-        ' ' => ["...", "...", "...", "...", "..."],
-        _ => return None,
-    })
+/// The family name the embedded font is registered under.
+pub const FAMILY: &str = "sans-serif";
+
+/// Font size in pixels per unit of `scale` (a scale of 2 draws 14-pixel text).
+const SIZE_PER_SCALE: f64 = 7.0;
+
+/// Registers the embedded font with plotters (once per process).
+pub fn ensure_font() {
+    static REGISTERED: std::sync::Once = std::sync::Once::new();
+    REGISTERED.call_once(|| {
+        // Invariant: the embedded font is a valid TrueType file (the tests draw with it).
+        register_font(FAMILY, FontStyle::Normal, FONT)
+            .unwrap_or_else(|_| unreachable!("the embedded font parses"));
+    });
+}
+
+/// The font at `scale`.
+fn font(scale: u32) -> FontDesc<'static> {
+    ensure_font();
+    (FAMILY, SIZE_PER_SCALE * scale as f64).into_font()
 }
 
 /// Width in image pixels of `text` drawn at `scale`.
 pub fn text_width(text: &str, scale: u32) -> u32 {
-    let n = text.chars().count() as u32;
-    if n == 0 {
-        0
-    } else {
-        (n * (GLYPH_W + 1) - 1) * scale
-    }
+    font(scale).box_size(text).map(|(w, _)| w).unwrap_or(0)
 }
 
-/// Draws `text` with its top-left corner at (x, y), each font pixel a `scale`² square;
-/// unknown characters are drawn as a box, and pixels outside the image are skipped.
+/// Draws `text` with its top-left corner at (x, y) at `scale`; what falls outside the image is
+/// clipped.
 pub fn draw_text(img: &mut RgbImage, x: i64, y: i64, text: &str, scale: u32, color: Rgb<u8>) {
-    const UNKNOWN: [&str; 5] = ["###", "#.#", "#.#", "#.#", "###"];
-    for (i, c) in text.chars().enumerate() {
-        let rows = glyph(c).unwrap_or(UNKNOWN);
-        let gx = x + (i as u32 * (GLYPH_W + 1) * scale) as i64;
-        for (r, row) in rows.iter().enumerate() {
-            for (col, ch) in row.chars().enumerate() {
-                if ch != '#' {
-                    continue;
-                }
-                for dy in 0..scale {
-                    for dx in 0..scale {
-                        let px = gx + (col as u32 * scale + dx) as i64;
-                        let py = y + (r as u32 * scale + dy) as i64;
-                        if px >= 0
-                            && py >= 0
-                            && (px as u32) < img.width()
-                            && (py as u32) < img.height()
-                        {
-                            img.put_pixel(px as u32, py as u32, color);
-                        }
-                    }
-                }
-            }
-        }
-    }
+    let (w, h) = img.dimensions();
+    let style = font(scale).color(&RGBColor(color[0], color[1], color[2]));
+    let root = BitMapBackend::with_buffer(img, (w, h)).into_drawing_area();
+    // Drawing into a memory buffer only fails on a font error, and the font is embedded.
+    let _ = root.draw_text(text, &style, (x as i32, y as i32));
+    let _ = root.present();
 }
 
 #[cfg(test)]
@@ -108,22 +52,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn glyphs_are_well_formed_and_text_is_drawn_inside_its_box() {
-        for c in "0123456789abcdefghijklmnopqrstuvwxyz.,-+=:/()%_ ".chars() {
-            let g = glyph(c).unwrap();
-            assert!(g.iter().all(|r| r.len() == 3), "{c}");
-        }
-        let mut img = RgbImage::new(40, 12);
+    fn text_is_drawn_inside_its_box() {
+        let mut img = RgbImage::new(80, 24);
         draw_text(&mut img, 1, 1, "rmse 1", 2, Rgb([255, 255, 255]));
         let w = text_width("rmse 1", 2);
+        assert!((20..80).contains(&w), "{w}");
+        let mut inked = 0;
         for (x, y, p) in img.enumerate_pixels() {
             if p.0[0] > 0 {
-                assert!(
-                    (1..1 + w).contains(&x) && (1..11).contains(&y),
-                    "({x}, {y})"
-                );
+                inked += 1;
+                assert!(x <= 2 + w && y < 20, "({x}, {y})");
             }
         }
-        assert!(img.pixels().any(|p| p.0[0] > 0));
+        assert!(inked > 20, "{inked}");
     }
 }
