@@ -82,7 +82,7 @@ pub(crate) struct ValuePhaseInput<'a> {
     /// Value-move attempts of the phase, over all strips.
     pub attempts: u64,
     /// Partners drawn per attempt, and the low-pass field that rates them (steered moves;
-    /// `None` draws one partner, see `mask::balance`).
+    /// `None` draws one partner, see `mask::anneal::steering`).
     pub steering: Option<(usize, &'a Balance)>,
 }
 
@@ -215,7 +215,7 @@ struct Place {
 
 impl Place {
     fn new(pixel: usize, x: usize, y: usize) -> Self {
-        // Sides are at most MAX_SIDE = 4096 (`grid::check_shape`).
+        // Sides are at most MAX_SIDE = 4096 (`sample_mask::check_shape`).
         Place {
             pixel: pixel as u32,
             x: x as u16,
