@@ -275,7 +275,7 @@ fn budget_json(budget: Option<Budget>) -> serde_json::Value {
 }
 
 /// A bar on a terminal, nothing otherwise (or with --quiet).
-fn progress_bar(quiet: bool) -> ProgressBar {
+pub(crate) fn progress_bar(quiet: bool) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }

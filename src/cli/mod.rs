@@ -10,6 +10,8 @@ pub mod bench;
 pub mod generate;
 pub mod render;
 pub mod report;
+mod samplers;
+pub mod samples;
 pub mod stability;
 
 /// The energy's flags, shared by the subcommands that evaluate or anneal it.
@@ -65,6 +67,8 @@ pub enum Command {
     Render(render::Args),
     /// Error against run time for several masks: CSV, plots and images.
     Report(report::Args),
+    /// Write the exact per-pixel sample values a sampler gives, as .npy (H, W, N, dims).
+    Samples(samples::Args),
     /// The numerical-stability sweep.
     Stability(stability::Args),
     /// Throughput and convergence benchmarks, printed as a table.
@@ -80,6 +84,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::Report(a)) => report::run(a),
+        Some(Command::Samples(a)) => samples::run(a),
         Some(Command::Stability(a)) => stability::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Explore) | None => explore(),

@@ -4,10 +4,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 
-use crate::mask::Mask;
+use super::samplers::SamplerChoice;
 use crate::render::{Renderer, Scene, SceneId};
-use crate::rng::derive_seed;
-use crate::sampling::Offsets;
 
 /// Arguments of `bluenoise render`.
 #[derive(clap::Args, Debug)]
@@ -16,9 +14,10 @@ pub struct Args {
     /// area-light-dof) or a scene JSON file.
     #[arg(long, default_value = "soft-shadows")]
     pub scene: String,
-    /// Offsets: blue (a mask of the scene's d, generated and cached), white, none, or a mask
-    /// file whose d is the scene's.
-    #[arg(long, default_value = "blue")]
+    /// Sampler: blue or paper (the paper's pattern shifted by a mask of the scene's d,
+    /// generated and cached), optimised (per-pixel Sobol keys optimised for --spp, cached),
+    /// heitz2019, white, none, or a mask file whose d is the scene's.
+    #[arg(long, visible_alias = "sampler", default_value = "blue")]
     pub mask: String,
     /// Samples per pixel (one stratified pattern of this many points).
     #[arg(long, default_value_t = 4)]
@@ -44,74 +43,6 @@ pub struct Args {
     /// Overwrite an existing output file.
     #[arg(long)]
     pub force: bool,
-}
-
-/// Which offsets the user asked for.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) enum MaskChoice {
-    /// A blue mask of the scene's d, generated (and cached).
-    Blue,
-    /// White offsets.
-    White,
-    /// No offsets.
-    None,
-    /// A mask file.
-    File(PathBuf),
-}
-
-impl MaskChoice {
-    /// Parses `blue`, `white`, `none` or a path.
-    pub(crate) fn parse(text: &str) -> Self {
-        match text {
-            "blue" => MaskChoice::Blue,
-            "white" => MaskChoice::White,
-            "none" => MaskChoice::None,
-            path => MaskChoice::File(PathBuf::from(path)),
-        }
-    }
-
-    /// The label used in reports: `blue`, `white`, `none` or the file's stem.
-    pub(crate) fn label(&self) -> String {
-        match self {
-            MaskChoice::Blue => "blue".into(),
-            MaskChoice::White => "white".into(),
-            MaskChoice::None => "none".into(),
-            MaskChoice::File(p) => p
-                .file_stem()
-                .map_or("file".into(), |s| s.to_string_lossy().into_owned()),
-        }
-    }
-
-    /// The offsets for a scene of dimension `dim`.
-    pub(crate) fn offsets(
-        &self,
-        dim: usize,
-        mask_size: usize,
-        seed: u64,
-        cache: &Path,
-    ) -> anyhow::Result<Offsets> {
-        Ok(match self {
-            MaskChoice::Blue => Offsets::Blue(blue_mask(dim, mask_size, seed, cache)?),
-            MaskChoice::White => Offsets::White {
-                seed: derive_seed(seed, 0x0FF5),
-            },
-            MaskChoice::None => Offsets::None,
-            MaskChoice::File(path) => Offsets::Blue(crate::io::read_mask(path)?),
-        })
-    }
-}
-
-/// A blue mask of dimension `dim`, generated once and cached in `cache/masks`.
-fn blue_mask(dim: usize, side: usize, seed: u64, cache: &Path) -> anyhow::Result<Mask> {
-    let spec = crate::render::blue_mask_spec(dim, side, seed);
-    let path = crate::render::blue_mask_path(&cache.join("masks"), &spec);
-    if !path.exists() {
-        eprintln!(
-            "generating a {side}x{side} d = {dim} blue mask (cached as {})",
-            path.display()
-        );
-    }
-    Ok(crate::render::blue_mask(&spec, Some(&cache.join("masks")))?)
 }
 
 /// A built-in scene by name, or a scene JSON file.
@@ -146,9 +77,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let scene = load_scene(&args.scene)?;
-    let choice = MaskChoice::parse(&args.mask);
-    let offsets = choice.offsets(scene.dim(), args.mask_size, args.seed, &args.cache)?;
-    let mut renderer = Renderer::new(&scene, args.width, args.height, offsets, args.seed)?
+    let choice = SamplerChoice::parse(&args.mask);
+    let sampler = choice.sampler(
+        scene.dim(),
+        args.spp,
+        args.mask_size,
+        args.seed,
+        &args.cache,
+    )?;
+    let mut renderer = Renderer::with_sampler(&scene, args.width, args.height, sampler, args.seed)?
         .with_pattern_size(args.spp)?;
     let stats = renderer.add_passes(args.spp as u64);
     let seconds = stats.map_or(0.0, |s| s.total_seconds);
@@ -157,7 +94,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .save(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     println!(
-        "{}: {} ({}x{}, d = {}, {} mask, {} spp) in {:.3} s",
+        "{}: {} ({}x{}, d = {}, {} sampler, {} spp) in {:.3} s",
         args.out.display(),
         scene.name,
         args.width,

@@ -14,7 +14,8 @@ use image::{Rgb, RgbImage};
 
 use self::font::draw_text;
 use self::plot::{log_log_plot, Series};
-use super::render::{load_scene, MaskChoice};
+use super::render::load_scene;
+use super::samplers::SamplerChoice;
 use crate::render::{error_spectrum, measure, ReferenceCache, Renderer, DEFAULT_REFERENCE_SPP};
 
 /// Arguments of `bluenoise report`.
@@ -26,8 +27,14 @@ pub struct Args {
     /// Samples per pixel to measure, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1,2,4,9,16,64")]
     pub spp: Vec<usize>,
-    /// Offsets to compare, comma-separated: blue, white, none.
-    #[arg(long, value_delimiter = ',', default_value = "blue,white")]
+    /// Samplers to compare, comma-separated: blue (or paper: the paper's pattern shifted by a
+    /// blue mask), optimised (Sobol keys optimised for each spp), heitz2019, white, none.
+    #[arg(
+        long,
+        visible_alias = "samplers",
+        value_delimiter = ',',
+        default_value = "blue,white"
+    )]
     pub masks: Vec<String>,
     /// A mask file to compare as well (its d must be the scene's).
     #[arg(long)]
@@ -38,7 +45,7 @@ pub struct Args {
     /// Image height in pixels.
     #[arg(long, default_value_t = 256)]
     pub height: usize,
-    /// Side of the generated blue mask, in pixels.
+    /// Side of the generated blue mask and optimised key tables, in pixels.
     #[arg(long, default_value_t = 128)]
     pub mask_size: usize,
     /// Samples per pixel of the reference image.
@@ -83,9 +90,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--spp {:?}: every value must be at least 1", args.spp);
     }
     let scene = load_scene(&args.scene)?;
-    let mut choices: Vec<MaskChoice> = args.masks.iter().map(|m| MaskChoice::parse(m)).collect();
+    let mut choices: Vec<SamplerChoice> =
+        args.masks.iter().map(|m| SamplerChoice::parse(m)).collect();
     if let Some(path) = &args.mask {
-        choices.push(MaskChoice::File(path.clone()));
+        choices.push(SamplerChoice::File(path.clone()));
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
@@ -116,10 +124,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "mask", "spp", "seconds", "rmse", "lowpass_rmse"
     );
     for choice in &choices {
-        let offsets = choice.offsets(scene.dim(), args.mask_size, args.seed, &args.cache)?;
+        let mut shared = None;
         for &spp in &args.spp {
-            let mut r = Renderer::new(&scene, args.width, args.height, offsets.clone(), args.seed)?
-                .with_pattern_size(spp)?;
+            let sampler = match &shared {
+                Some(s) => Clone::clone(s),
+                None => {
+                    let s = choice
+                        .sampler(scene.dim(), spp, args.mask_size, args.seed, &args.cache)
+                        .with_context(|| format!("{} at {spp} spp", choice.label()))?;
+                    if !choice.per_spp() {
+                        shared = Some(s.clone());
+                    }
+                    s
+                }
+            };
+            let mut r =
+                Renderer::with_sampler(&scene, args.width, args.height, sampler, args.seed)?
+                    .with_pattern_size(spp)?;
             r.add_passes(spp as u64);
             let image = r.image();
             let m = measure(&image, &reference, args.sigma)?;
@@ -157,8 +178,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))
     };
     write("results.csv", csv.as_bytes())?;
-    write("spectrum.csv", spectra.as_bytes())?;
     let labels: Vec<String> = choices.iter().map(|c| c.label()).collect();
+    let summary = comparison_table(&scene.name, &rows, &labels, &args.spp);
+    print!("{summary}");
+    write("summary.md", summary.as_bytes())?;
+    write("spectrum.csv", spectra.as_bytes())?;
     let series = |x: fn(&Row) -> f64| -> Vec<Series> {
         let mut out = Vec::new();
         for (i, label) in labels.iter().enumerate() {
@@ -204,10 +228,52 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "images.png",
     )?;
     println!(
-        "wrote results.csv, spectrum.csv, error_vs_time.png, error_vs_spp.png, images.png to {}",
+        "wrote results.csv, summary.md, spectrum.csv, error_vs_time.png, error_vs_spp.png, images.png to {}",
         args.out.display()
     );
     Ok(())
+}
+
+/// A markdown table per spp: each sampler's low-pass RMSE over white's, and its low-pass RMSE
+/// and RMSE over Heitz et al. 2019's (when those were measured).
+fn comparison_table(scene: &str, rows: &[Row], labels: &[String], spps: &[usize]) -> String {
+    let find = |label: &str, spp: usize| rows.iter().find(|r| r.mask == label && r.spp == spp);
+    let others: Vec<&String> = labels.iter().filter(|l| *l != "white").collect();
+    let heitz = labels.iter().any(|l| l == "heitz2019");
+    let mut out = format!("\n### {scene}\n\n| spp |");
+    for l in &others {
+        out += &format!(" {l} low-pass / white |");
+    }
+    if heitz {
+        for l in others.iter().filter(|l| **l != "heitz2019") {
+            out += &format!(" {l} low-pass / heitz2019 | {l} RMSE / heitz2019 |");
+        }
+    }
+    out += "\n|---|";
+    let columns = others.len() + if heitz { 2 * (others.len() - 1) } else { 0 };
+    out += &"---|".repeat(columns);
+    out += "\n";
+    let ratio = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) if b > 0.0 => format!(" {:.3} |", a / b),
+        _ => " – |".to_string(),
+    };
+    for &spp in spps {
+        out += &format!("| {spp} |");
+        let white = find("white", spp).map(|r| r.lowpass_rmse);
+        for l in &others {
+            out += &ratio(find(l, spp).map(|r| r.lowpass_rmse), white);
+        }
+        if heitz {
+            let h = find("heitz2019", spp);
+            for l in others.iter().filter(|l| **l != "heitz2019") {
+                let r = find(l, spp);
+                out += &ratio(r.map(|r| r.lowpass_rmse), h.map(|h| h.lowpass_rmse));
+                out += &ratio(r.map(|r| r.rmse), h.map(|h| h.rmse));
+            }
+        }
+        out += "\n";
+    }
+    out
 }
 
 /// Renders in a grid: one row per mask, one column per spp, the reference in a last column.

@@ -15,6 +15,7 @@
 //! Reads detect the format from the file's signature (not its extension), check the shape
 //! and every value, and report problems as [`Error::File`] naming the file.
 
+pub mod arrays;
 mod atomic;
 mod exr;
 mod npy;

@@ -13,6 +13,9 @@
 //!   blue noise, so the preview is already high-frequency at 1 spp, and the mask keeps
 //!   helping (less and less, as the per-pixel error shrinks) as passes add up.
 //!
+//! Other samplers ([`Sampler::Sobol`], [`Sampler::Heitz2019`]) give each pixel its own sample
+//! sequence instead ([`PixelSamples`]); the accumulation is the same.
+//!
 //! Pixels are independent and each adds its samples in pass order, so the image is the same
 //! bit for bit for a given seed whatever the thread count (rayon over rows).
 
@@ -26,8 +29,7 @@ use super::integrator::{Hit, Prepared};
 use super::scene::Scene;
 use crate::error::{Error, Result};
 use crate::mask::{MAX_DIM, MAX_SIDE};
-use crate::rng::derive_seed;
-use crate::sampling::{wrap_add, Offsets, Pattern};
+use crate::sampling::{Offsets, PixelSamples, Sampler};
 
 /// Pattern size used unless [`Renderer::with_pattern_size`] says otherwise.
 pub const DEFAULT_PATTERN_SIZE: usize = 16;
@@ -56,12 +58,8 @@ pub struct Renderer {
     width: usize,
     height: usize,
     dim: usize,
-    offsets: Offsets,
-    offset_table: Vec<f32>,
+    samples: PixelSamples,
     seed: u64,
-    pattern: Pattern,
-    /// The block whose pattern `pattern` is.
-    pattern_block: u64,
     cache: Option<Vec<Option<Hit>>>,
     accum: Vec<f64>,
     passes: u64,
@@ -79,6 +77,19 @@ impl Renderer {
         offsets: Offsets,
         seed: u64,
     ) -> Result<Self> {
+        Self::with_sampler(scene, width, height, Sampler::Shifted(offsets), seed)
+    }
+
+    /// A renderer of `scene` at `width × height` whose per-pixel samples come from `sampler`,
+    /// with every random choice decided by `seed`. Fails on an invalid scene or size, or a
+    /// sampler that cannot give the scene's dimensions.
+    pub fn with_sampler(
+        scene: &Scene,
+        width: usize,
+        height: usize,
+        sampler: Sampler,
+        seed: u64,
+    ) -> Result<Self> {
         scene.validate()?;
         for (name, v) in [("width", width), ("height", height)] {
             if v == 0 || v > MAX_SIDE {
@@ -90,7 +101,7 @@ impl Renderer {
             }
         }
         let dim = scene.dim();
-        let offset_table = offsets.table(width, height, dim)?;
+        let samples = PixelSamples::new(sampler, width, height, dim, DEFAULT_PATTERN_SIZE, seed)?;
         let prepared = Prepared::new(scene, width, height);
         let cache = prepared.caches_primary_hits().then(|| {
             let mut cache = vec![None; width * height];
@@ -110,11 +121,8 @@ impl Renderer {
             width,
             height,
             dim,
-            offsets,
-            offset_table,
+            samples,
             seed,
-            pattern: Pattern::new(DEFAULT_PATTERN_SIZE, dim, derive_seed(seed, 0))?,
-            pattern_block: 0,
             cache,
             accum: vec![0.0; width * height * 3],
             passes: 0,
@@ -124,16 +132,23 @@ impl Renderer {
 
     /// The same renderer with patterns of `size` points (N), restarted.
     pub fn with_pattern_size(mut self, size: usize) -> Result<Self> {
-        self.pattern = Pattern::new(size, self.dim, derive_seed(self.seed, 0))?;
-        self.pattern_block = 0;
+        let sampler = self.samples.sampler().clone();
+        self.samples =
+            PixelSamples::new(sampler, self.width, self.height, self.dim, size, self.seed)?;
         self.reset();
         Ok(self)
     }
 
     /// Replaces the offsets (e.g. a new mask) and restarts.
     pub fn set_offsets(&mut self, offsets: Offsets) -> Result<()> {
-        self.offset_table = offsets.table(self.width, self.height, self.dim)?;
-        self.offsets = offsets;
+        self.set_sampler(Sampler::Shifted(offsets))
+    }
+
+    /// Replaces the sampler and restarts.
+    pub fn set_sampler(&mut self, sampler: Sampler) -> Result<()> {
+        let size = self.samples.pattern_size();
+        self.samples =
+            PixelSamples::new(sampler, self.width, self.height, self.dim, size, self.seed)?;
         self.reset();
         Ok(())
     }
@@ -148,19 +163,10 @@ impl Renderer {
     /// Adds one sample per pixel.
     pub fn add_pass(&mut self) -> PassStats {
         let start = Instant::now();
-        let n = self.pattern.size() as u64;
-        let index = (self.passes % n) as usize;
-        let block = self.passes / n;
-        if block != self.pattern_block {
-            // Same size and dimension as the pattern it replaces, which was valid.
-            self.pattern = Pattern::new(n as usize, self.dim, derive_seed(self.seed, block))
-                .expect("pattern size and dimension were validated");
-            self.pattern_block = block;
-        }
-        let mut point = [0.0f32; MAX_DIM];
-        point[..self.dim].copy_from_slice(self.pattern.point(index));
+        let pass = self.passes;
+        self.samples.prepare(pass);
         let (width, height, dim) = (self.width, self.height, self.dim);
-        let (prepared, table, cache) = (&self.prepared, &self.offset_table, self.cache.as_deref());
+        let (prepared, samples, cache) = (&self.prepared, &self.samples, self.cache.as_deref());
         let non_finite: u64 = self
             .accum
             .par_chunks_mut(width * 3)
@@ -169,12 +175,8 @@ impl Renderer {
                 let mut bad = 0;
                 let mut sample = [0.0f32; MAX_DIM];
                 for x in 0..width {
-                    let i = y * width + x;
-                    let offset = &table[i * dim..(i + 1) * dim];
-                    for k in 0..dim {
-                        sample[k] = wrap_add(point[k], offset[k]);
-                    }
-                    let hit = cache.map(|c| &c[i]);
+                    samples.sample(x, y, pass, &mut sample);
+                    let hit = cache.map(|c| &c[y * width + x]);
                     let mut c = prepared.radiance(x, y, width, height, hit, &sample[..dim]);
                     if !c.is_finite() {
                         bad += 1;
@@ -238,14 +240,19 @@ impl Renderer {
         &self.scene
     }
 
-    /// The offsets in use.
-    pub fn offsets(&self) -> &Offsets {
-        &self.offsets
+    /// The offsets in use, when the sampler is the paper's shifted pattern.
+    pub fn offsets(&self) -> Option<&Offsets> {
+        self.samples.offsets()
     }
 
-    /// Pattern size N.
+    /// The sampler in use.
+    pub fn sampler(&self) -> &Sampler {
+        self.samples.sampler()
+    }
+
+    /// Pattern size N (of the paper's shifted pattern).
     pub fn pattern_size(&self) -> usize {
-        self.pattern.size()
+        self.samples.pattern_size()
     }
 
     /// Image width.

@@ -1,13 +1,33 @@
-//! Sample patterns shared by all pixels and the per-pixel toroidal shifts (Cranley-Patterson
-//! rotation) that decorrelate them: blue (a tiled mask), white (iid) or none.
+//! Per-pixel samplers of the renderer.
 //!
-//! Pixel (x, y) at pass k uses sample `wrap_add(pattern_b[k mod N], offset(x, y))`, where
-//! pattern_b is the [`Pattern`] of block b = ⌊k / N⌋, drawn afresh for every block from the
-//! render seed. See [`crate::render::Renderer`] for why this progressive order keeps blue-noise
-//! offsets valuable at every pass.
+//! - The paper's ([`Offsets`]): sample patterns shared by all pixels and per-pixel toroidal
+//!   shifts (Cranley-Patterson rotation) that decorrelate them: blue (a tiled mask), white
+//!   (iid) or none. Pixel (x, y) at pass k uses sample `wrap_add(pattern_b[k mod N],
+//!   offset(x, y))`, where pattern_b is the [`Pattern`] of block b = ⌊k / N⌋, drawn afresh for
+//!   every block from the render seed. See [`crate::render::Renderer`] for why this
+//!   progressive order keeps blue-noise offsets valuable at every pass.
+//! - Per-pixel Owen-scrambled Sobol sequences ([`SobolKeys`], [`sobol`]) whose per-pixel keys
+//!   the [`KeyOptimiser`] arranges so that the errors the pixels make on test integrands
+//!   ([`TestIntegrands`]) are blue noise at a target spp.
+//! - Heitz et al. 2019's published tables ([`Heitz2019`]), as a comparison.
+//!
+//! [`Sampler`] names the choice.
 
+mod heitz;
+mod integrands;
+mod keys;
 mod offsets;
+mod optimise;
 mod pattern;
+mod sampler;
+pub mod sobol;
+mod stream;
 
+pub use heitz::{Heitz2019, HEITZ_DIMS, HEITZ_SAMPLES, HEITZ_TILE};
+pub use integrands::TestIntegrands;
+pub use keys::{SobolKeys, MAX_KEY_SPP};
 pub use offsets::Offsets;
+pub use optimise::{KeyOptimiser, KeySpec, KeyStats};
 pub use pattern::{grid_shape, wrap_add, Pattern, MAX_PATTERN_SIZE};
+pub use sampler::Sampler;
+pub use stream::PixelSamples;

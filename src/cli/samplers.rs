@@ -1,0 +1,188 @@
+//! The samplers the subcommands name: `paper` (alias `blue`: the paper's pattern shifted by a
+//! blue mask), `optimised` (per-pixel Sobol keys optimised for the spp), `heitz2019`, `white`
+//! (iid offsets of the paper's pattern), `none`, or a mask file.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+use super::generate::progress_bar;
+use crate::io::arrays::{encode_u32_array, read_u32_array};
+use crate::mask::Mask;
+use crate::rng::derive_seed;
+use crate::sampling::{Heitz2019, KeyOptimiser, KeySpec, Offsets, Sampler, SobolKeys};
+
+/// A sampler as named on the command line.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum SamplerChoice {
+    /// The paper's: a blue mask of the scene's d shifting a shared pattern (`paper` or
+    /// `blue`, kept as typed for labels).
+    Paper(&'static str),
+    /// Sobol keys optimised for the spp.
+    Optimised,
+    /// Heitz et al. 2019's table for the spp.
+    Heitz2019,
+    /// White offsets of the paper's pattern.
+    White,
+    /// No offsets.
+    None,
+    /// A mask file shifting the paper's pattern.
+    File(PathBuf),
+}
+
+impl SamplerChoice {
+    /// Parses a name or a path.
+    pub(crate) fn parse(text: &str) -> Self {
+        match text {
+            "paper" => SamplerChoice::Paper("paper"),
+            "blue" => SamplerChoice::Paper("blue"),
+            "optimised" | "optimized" => SamplerChoice::Optimised,
+            "heitz2019" | "heitz" => SamplerChoice::Heitz2019,
+            "white" => SamplerChoice::White,
+            "none" => SamplerChoice::None,
+            path => SamplerChoice::File(PathBuf::from(path)),
+        }
+    }
+
+    /// The label used in reports and messages.
+    pub(crate) fn label(&self) -> String {
+        match self {
+            SamplerChoice::Paper(name) => (*name).into(),
+            SamplerChoice::Optimised => "optimised".into(),
+            SamplerChoice::Heitz2019 => "heitz2019".into(),
+            SamplerChoice::White => "white".into(),
+            SamplerChoice::None => "none".into(),
+            SamplerChoice::File(p) => p
+                .file_stem()
+                .map_or("file".into(), |s| s.to_string_lossy().into_owned()),
+        }
+    }
+
+    /// Whether the sampler depends on the spp (a table per spp).
+    pub(crate) fn per_spp(&self) -> bool {
+        matches!(self, SamplerChoice::Optimised | SamplerChoice::Heitz2019)
+    }
+
+    /// The sampler for `dim` dimensions at `spp` samples per pixel, with a `tile`-sided mask
+    /// or key table; generated ones are cached under `cache`.
+    pub(crate) fn sampler(
+        &self,
+        dim: usize,
+        spp: usize,
+        tile: usize,
+        seed: u64,
+        cache: &Path,
+    ) -> anyhow::Result<Sampler> {
+        Ok(match self {
+            SamplerChoice::Paper(_) => {
+                Sampler::Shifted(Offsets::Blue(blue_mask(dim, tile, seed, cache)?))
+            }
+            SamplerChoice::Optimised => {
+                let spec = KeySpec {
+                    width: tile,
+                    height: tile,
+                    dim,
+                    spp,
+                    seed,
+                    ..KeySpec::default()
+                };
+                Sampler::Sobol(optimised_keys(&spec, Some(&cache.join("keys")), false)?)
+            }
+            SamplerChoice::Heitz2019 => {
+                Heitz2019::check_dim(dim)?;
+                Sampler::Heitz2019(Heitz2019::new(spp)?)
+            }
+            SamplerChoice::White => Sampler::Shifted(Offsets::White {
+                seed: derive_seed(seed, 0x0FF5),
+            }),
+            SamplerChoice::None => Sampler::Shifted(Offsets::None),
+            SamplerChoice::File(path) => {
+                Sampler::Shifted(Offsets::Blue(crate::io::read_mask(path)?))
+            }
+        })
+    }
+}
+
+/// A blue mask of dimension `dim`, generated once and cached in `cache/masks`.
+pub(crate) fn blue_mask(dim: usize, side: usize, seed: u64, cache: &Path) -> anyhow::Result<Mask> {
+    let spec = crate::render::blue_mask_spec(dim, side, seed);
+    let path = crate::render::blue_mask_path(&cache.join("masks"), &spec);
+    if !path.exists() {
+        eprintln!(
+            "generating a {side}x{side} d = {dim} blue mask (cached as {})",
+            path.display()
+        );
+    }
+    Ok(crate::render::blue_mask(&spec, Some(&cache.join("masks")))?)
+}
+
+/// FNV-1a of `bytes`: a stable cache key.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Where the keys of `spec` are cached in `dir`.
+fn keys_path(dir: &Path, spec: &KeySpec) -> PathBuf {
+    // Plain parameters always serialise.
+    let json = serde_json::to_string(spec).expect("a key spec serialises");
+    dir.join(format!(
+        "keys-{}x{}-d{}-spp{}-{:016x}.npy",
+        spec.width,
+        spec.height,
+        spec.dim,
+        spec.spp,
+        fnv1a(json.as_bytes())
+    ))
+}
+
+/// The optimised keys of `spec`: read from `cache` when it holds them, otherwise optimised
+/// (with a progress bar on a terminal unless `quiet`) and stored there.
+pub(crate) fn optimised_keys(
+    spec: &KeySpec,
+    cache: Option<&Path>,
+    quiet: bool,
+) -> anyhow::Result<SobolKeys> {
+    spec.validate()?;
+    let path = cache.map(|dir| keys_path(dir, spec));
+    if let Some(path) = &path {
+        if let Ok((shape, keys)) = read_u32_array(path) {
+            if shape == [spec.height, spec.width] {
+                let table = SobolKeys::new(spec.width, spec.height, spec.dim, spec.spp, spec.seed)?;
+                if let Ok(table) = table.with_keys(keys) {
+                    return Ok(table);
+                }
+            }
+        }
+        if !quiet {
+            eprintln!(
+                "optimising {}x{} keys for d = {} at {} spp (cached as {})",
+                spec.width,
+                spec.height,
+                spec.dim,
+                spec.spp,
+                path.display()
+            );
+        }
+    }
+    let bar = progress_bar(quiet);
+    let mut opt = KeyOptimiser::new(spec)?;
+    let chunk = (spec.width * spec.height) as u64 * 4;
+    while !opt.finished() {
+        let s = opt.step(chunk);
+        bar.set_position((s.progress * 1000.0) as u64);
+        bar.set_message(format!(
+            "E/E_random = {:.4}  acceptance {:.3}",
+            s.energy_ratio, s.acceptance
+        ));
+    }
+    bar.finish_and_clear();
+    let keys = opt.keys();
+    if let (Some(dir), Some(path)) = (cache, &path) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let bytes = encode_u32_array(&[spec.height, spec.width], keys.keys());
+        crate::io::write_atomic(path, &bytes, true)?;
+    }
+    Ok(keys)
+}

@@ -1,0 +1,167 @@
+//! `bluenoise samples`: the exact per-pixel sample values a sampler gives the renderer, as a
+//! float32 .npy of shape (H, W, N, dims) in [0, 1) with a JSON sidecar, for use in other
+//! renderers.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context};
+
+use super::samplers::{optimised_keys, SamplerChoice};
+use crate::io::arrays::encode_f32_array;
+use crate::sampling::{Heitz2019, KeySpec, PixelSamples, Sampler, HEITZ_TILE};
+
+/// Arguments of `bluenoise samples`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// paper (the paper's pattern shifted by a blue mask), optimised (per-pixel Sobol keys
+    /// optimised for the spp), heitz2019 (Heitz et al. 2019's table) or white (iid offsets of
+    /// the paper's pattern).
+    #[arg(long, default_value = "optimised")]
+    pub sampler: String,
+    /// Side of the tile in pixels (heitz2019: 128 only).
+    #[arg(long, default_value_t = 128)]
+    pub size: usize,
+    /// Dimensions per sample (heitz2019: at most 8).
+    #[arg(long, default_value_t = 2)]
+    pub dims: usize,
+    /// Samples per pixel N written (heitz2019: a power of two up to 256).
+    #[arg(long)]
+    pub spp: usize,
+    /// optimised: the spp the keys are optimised for (default: --spp).
+    #[arg(long)]
+    pub optimise_for: Option<usize>,
+    /// Seed of the mask, the keys or the white offsets, and of the pattern.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output .npy file; a sidecar .json is written beside it.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Replace existing files.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// No progress bar or summary.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Folder for generated masks.
+    #[arg(long, default_value = ".bluenoise-cache")]
+    pub cache: PathBuf,
+}
+
+/// Largest number of values written (4 GiB of float32 would not be a useful table).
+const MAX_VALUES: usize = 1 << 28;
+
+/// Runs `bluenoise samples`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let choice = SamplerChoice::parse(&args.sampler);
+    if !matches!(
+        choice,
+        SamplerChoice::Paper(_)
+            | SamplerChoice::Optimised
+            | SamplerChoice::Heitz2019
+            | SamplerChoice::White
+    ) {
+        bail!(
+            "--sampler {}: must be paper, optimised, heitz2019 or white",
+            args.sampler
+        );
+    }
+    if args.spp == 0 {
+        bail!("--spp 0: at least 1 sample per pixel is needed");
+    }
+    let values = args
+        .size
+        .saturating_mul(args.size)
+        .saturating_mul(args.spp)
+        .saturating_mul(args.dims);
+    if values > MAX_VALUES {
+        bail!(
+            "--size {} --spp {} --dims {}: {values} values is more than the {MAX_VALUES} this \
+             command writes",
+            args.size,
+            args.spp,
+            args.dims
+        );
+    }
+    if args.out.extension().and_then(|e| e.to_str()) != Some("npy") {
+        bail!("--out {}: must end in .npy", args.out.display());
+    }
+    let sidecar_path = args.out.with_extension("json");
+    for path in [&args.out, &sidecar_path] {
+        if path.exists() && !args.overwrite {
+            bail!("{} exists; pass --overwrite to replace it", path.display());
+        }
+    }
+    let start = std::time::Instant::now();
+    let mut details = serde_json::Map::new();
+    let sampler = match &choice {
+        SamplerChoice::Heitz2019 => {
+            if args.size != HEITZ_TILE {
+                bail!(
+                    "--size {}: Heitz et al. 2019's tables are {HEITZ_TILE}x{HEITZ_TILE}",
+                    args.size
+                );
+            }
+            Heitz2019::check_dim(args.dims)?;
+            Sampler::Heitz2019(Heitz2019::new(args.spp)?)
+        }
+        SamplerChoice::Optimised => {
+            let spec = KeySpec {
+                width: args.size,
+                height: args.size,
+                dim: args.dims,
+                spp: args.optimise_for.unwrap_or(args.spp),
+                seed: args.seed,
+                ..KeySpec::default()
+            };
+            let keys = optimised_keys(&spec, None, args.quiet)?;
+            details.insert("key_spec".into(), serde_json::to_value(&spec)?);
+            Sampler::Sobol(keys)
+        }
+        other => {
+            if args.optimise_for.is_some() {
+                bail!("--optimise-for applies to --sampler optimised only");
+            }
+            other.sampler(args.dims, args.spp, args.size, args.seed, &args.cache)?
+        }
+    };
+    let mut samples = PixelSamples::new(
+        sampler, args.size, args.size, args.dims, args.spp, args.seed,
+    )?;
+    let table = samples.table(args.spp);
+    if let Some(v) = table.iter().find(|v| !(0.0..1.0).contains(*v)) {
+        bail!("internal error: a sample value {v} is outside [0, 1)");
+    }
+    let bytes = encode_f32_array(&[args.size, args.size, args.spp, args.dims], &table);
+    crate::io::write_atomic(&args.out, &bytes, args.overwrite)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    let mut sidecar = serde_json::json!({
+        "sampler": choice.label(),
+        "shape": [args.size, args.size, args.spp, args.dims],
+        "layout": "samples[y][x][k][d]: sample k of pixel (x, y), dimension d, in [0, 1); the \
+                   tile wraps over larger images",
+        "dims": args.dims,
+        "spp": args.spp,
+        "seed": args.seed,
+        "seconds": start.elapsed().as_secs_f64(),
+        "generator": format!("bluenoise {}", env!("CARGO_PKG_VERSION")),
+    });
+    if let serde_json::Value::Object(map) = &mut sidecar {
+        map.extend(details);
+    }
+    let text = serde_json::to_string_pretty(&sidecar)?;
+    crate::io::write_atomic(&sidecar_path, text.as_bytes(), args.overwrite)
+        .with_context(|| format!("writing {}", sidecar_path.display()))?;
+    if !args.quiet {
+        eprintln!(
+            "wrote {} ({} sampler, {}x{}, {} spp, {} dims, {:.2} s)",
+            args.out.display(),
+            choice.label(),
+            args.size,
+            args.size,
+            args.spp,
+            args.dims,
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}

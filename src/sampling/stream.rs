@@ -1,0 +1,143 @@
+//! The samples every pixel of an image gets at every pass, for any [`Sampler`]: what the
+//! renderer consumes and what `bluenoise samples` writes.
+
+use super::offsets::Offsets;
+use super::pattern::{wrap_add, Pattern};
+use super::sampler::{heitz_sample, Sampler};
+use crate::error::{Error, Result};
+use crate::mask::{MAX_DIM, MAX_SIDE};
+use crate::rng::derive_seed;
+
+/// Per-pixel samples of a `width × height` image in `dim` dimensions.
+///
+/// For [`Sampler::Shifted`], pass k gives pixel (x, y) `wrap_add(P_b[k mod N], o(x, y))`: P_b
+/// is the [`Pattern`] of N points of block b = ⌊k / N⌋ (seeded by `derive_seed(seed, b)`),
+/// shared by all pixels, and o(x, y) the pixel's offset. The other samplers give each pixel
+/// its own sequence. Call [`Self::prepare`] for a pass before reading its samples.
+#[derive(Clone, Debug)]
+pub struct PixelSamples {
+    sampler: Sampler,
+    width: usize,
+    height: usize,
+    dim: usize,
+    seed: u64,
+    /// Offsets of a shifted sampler, row-major, dimensions interleaved (empty otherwise).
+    offset_table: Vec<f32>,
+    pattern: Pattern,
+    /// The block whose pattern `pattern` is.
+    pattern_block: u64,
+}
+
+impl PixelSamples {
+    /// Samples of `sampler` for a `width × height` image in `dim` dimensions, with patterns of
+    /// `pattern_size` points (shifted samplers) and every random choice decided by `seed`.
+    pub fn new(
+        sampler: Sampler,
+        width: usize,
+        height: usize,
+        dim: usize,
+        pattern_size: usize,
+        seed: u64,
+    ) -> Result<Self> {
+        for (name, v) in [("width", width), ("height", height)] {
+            if v == 0 || v > MAX_SIDE {
+                return Err(Error::invalid(
+                    name,
+                    v,
+                    format!("must be between 1 and {MAX_SIDE}"),
+                ));
+            }
+        }
+        sampler.check_dim(dim)?;
+        let pattern = Pattern::new(pattern_size, dim, derive_seed(seed, 0))?;
+        let offset_table = match &sampler {
+            Sampler::Shifted(offsets) => offsets.table(width, height, dim)?,
+            _ => Vec::new(),
+        };
+        Ok(PixelSamples {
+            sampler,
+            width,
+            height,
+            dim,
+            seed,
+            offset_table,
+            pattern,
+            pattern_block: 0,
+        })
+    }
+
+    /// The sampler.
+    pub fn sampler(&self) -> &Sampler {
+        &self.sampler
+    }
+
+    /// The offsets, when the sampler is the paper's shifted pattern.
+    pub fn offsets(&self) -> Option<&Offsets> {
+        match &self.sampler {
+            Sampler::Shifted(o) => Some(o),
+            _ => None,
+        }
+    }
+
+    /// Dimensions per sample.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Pattern size N of a shifted sampler.
+    pub fn pattern_size(&self) -> usize {
+        self.pattern.size()
+    }
+
+    /// Makes the pattern of `pass`'s block current (a shifted sampler draws one per block).
+    pub fn prepare(&mut self, pass: u64) {
+        let n = self.pattern.size() as u64;
+        let block = pass / n;
+        if block != self.pattern_block {
+            // Same size and dimension as the pattern it replaces, which was valid.
+            self.pattern = Pattern::new(n as usize, self.dim, derive_seed(self.seed, block))
+                .expect("pattern size and dimension were validated");
+            self.pattern_block = block;
+        }
+    }
+
+    /// The sample of pixel (x, y) at `pass` (whose block must be prepared), written to
+    /// `out[..dim]`.
+    #[inline]
+    pub fn sample(&self, x: usize, y: usize, pass: u64, out: &mut [f32]) {
+        let dim = self.dim;
+        match &self.sampler {
+            Sampler::Shifted(_) => {
+                debug_assert_eq!(pass / self.pattern.size() as u64, self.pattern_block);
+                let point = self
+                    .pattern
+                    .point((pass % self.pattern.size() as u64) as usize);
+                let i = y * self.width + x;
+                let offset = &self.offset_table[i * dim..(i + 1) * dim];
+                for k in 0..dim {
+                    out[k] = wrap_add(point[k], offset[k]);
+                }
+            }
+            Sampler::Sobol(keys) => keys.sample(x, y, pass, &mut out[..dim]),
+            Sampler::Heitz2019(t) => heitz_sample(t, self.seed, x, y, pass, &mut out[..dim]),
+        }
+    }
+
+    /// All samples of passes `0..passes`, shape (height, width, passes, dim), row-major.
+    pub fn table(&mut self, passes: usize) -> Vec<f32> {
+        let dim = self.dim;
+        let mut out = vec![0.0f32; self.width * self.height * passes * dim];
+        let mut s = [0.0f32; MAX_DIM];
+        for k in 0..passes {
+            self.prepare(k as u64);
+            for y in 0..self.height {
+                for x in 0..self.width {
+                    self.sample(x, y, k as u64, &mut s);
+                    let i = ((y * self.width + x) * passes + k) * dim;
+                    out[i..i + dim].copy_from_slice(&s[..dim]);
+                }
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,162 @@
+//! The samplers beyond the paper: optimised Sobol keys are unbiased and beat the paper's
+//! shifted pattern on the default scene; Heitz et al. 2019's table renders.
+
+use bluenoise::render::{blue_mask, blue_mask_spec, measure, render_reference, Renderer, SceneId};
+use bluenoise::sampling::{
+    Heitz2019, KeyOptimiser, KeySpec, Offsets, PixelSamples, Sampler, SobolKeys,
+};
+
+/// The heaviside 1[x + y < 0.7] on the unit square; its integral is 0.7² / 2.
+fn edge(x: &[f32]) -> f64 {
+    f64::from(u8::from(x[0] + x[1] < 0.7))
+}
+const EDGE_INTEGRAL: f64 = 0.245;
+
+/// Over S = 64 seeds (each a new scrambling, new test integrands and a new optimisation), the
+/// mean of every pixel's 4-sample estimate of a heaviside converges to its integral.
+///
+/// Per pixel, z = (mean over seeds − I) / (s / √S) with s the spread over seeds: unbiased ⇒ z is
+/// t-distributed with 63 degrees of freedom, so over 64 pixels mean z² ≈ 1 (sd ≈ 0.18) and
+/// max |z| < 4.5 (P(|t₆₃| > 4.5) ≈ 3e-5 per pixel). We require mean z² < 1.8 and max |z| < 4.5. A
+/// pixel that always got the keys of lowest (or highest) error would fail both at once.
+#[test]
+fn optimised_keys_are_unbiased_over_seeds() {
+    const S: usize = 64;
+    let (w, h, spp) = (8, 8, 4);
+    let mut estimates = vec![Vec::with_capacity(S); w * h];
+    for seed in 0..S as u64 {
+        let spec = KeySpec {
+            width: w,
+            height: h,
+            dim: 2,
+            spp,
+            seed,
+            integrands: 16,
+            attempts_per_pixel: 64.0,
+            ..KeySpec::default()
+        };
+        let mut opt = KeyOptimiser::new(&spec).unwrap();
+        let stats = opt.run();
+        assert!(
+            stats.energy_ratio < 1.0,
+            "seed {seed}: {}",
+            stats.energy_ratio
+        );
+        let keys = opt.keys();
+        let mut s = [0.0f32; 2];
+        for y in 0..h {
+            for x in 0..w {
+                let mean = (0..spp as u64)
+                    .map(|k| {
+                        keys.sample(x, y, k, &mut s);
+                        edge(&s)
+                    })
+                    .sum::<f64>()
+                    / spp as f64;
+                estimates[y * w + x].push(mean);
+            }
+        }
+    }
+    let n = S as f64;
+    let z: Vec<f64> = estimates
+        .iter()
+        .map(|e| {
+            let m = e.iter().sum::<f64>() / n;
+            let var = e.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m - EDGE_INTEGRAL) / (var / n).sqrt().max(1e-12)
+        })
+        .collect();
+    let mean_z2 = z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64;
+    let max_z = z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(mean_z2 < 1.8, "mean z² {mean_z2}");
+    assert!(max_z < 4.5, "max |z| {max_z}");
+}
+
+/// On the default scene (soft shadows), keys optimised for 4 and for 16 spp give a lower
+/// low-pass RMSE than the paper's mask shifting its jittered pattern at the same spp, and the
+/// same RMSE class (within 1.5×: both are stratified per pixel).
+///
+/// Measured at release sizes (128² tiles, 256² images) the ratio is far below 1 (BENCHMARKS.md);
+/// here at 32² tiles on a 64² image, with a 1024-spp reference whose own error (RMSE ≈ 0.2 of a
+/// 16-spp render's, and white) adds equally to both sides.
+#[test]
+fn optimised_keys_beat_the_paper_at_4_and_16_spp_on_the_default_scene() {
+    let scene = SceneId::SoftShadows.scene();
+    let (side, tile) = (64, 32);
+    let reference = render_reference(&scene, side, side, 1024, 77).unwrap();
+    let mask = blue_mask(&blue_mask_spec(2, tile, 3), None).unwrap();
+    for spp in [4usize, 16] {
+        let spec = KeySpec {
+            width: tile,
+            height: tile,
+            dim: 2,
+            spp,
+            seed: 3,
+            ..KeySpec::default()
+        };
+        let mut opt = KeyOptimiser::new(&spec).unwrap();
+        let stats = opt.run();
+        assert!(
+            stats.energy_ratio < 0.9,
+            "{spp} spp: E ratio {}",
+            stats.energy_ratio
+        );
+        let render = |sampler: Sampler| {
+            let mut r = Renderer::with_sampler(&scene, side, side, sampler, 5)
+                .unwrap()
+                .with_pattern_size(spp)
+                .unwrap();
+            r.add_passes(spp as u64);
+            measure(&r.image(), &reference, 1.0).unwrap()
+        };
+        let optimised = render(Sampler::Sobol(opt.keys()));
+        let paper = render(Sampler::Shifted(Offsets::Blue(mask.clone())));
+        assert!(
+            optimised.lowpass_rmse < paper.lowpass_rmse,
+            "{spp} spp: optimised {optimised:?}, paper {paper:?}"
+        );
+        assert!(
+            optimised.rmse < 1.5 * paper.rmse,
+            "{spp} spp: {optimised:?} vs {paper:?}"
+        );
+    }
+}
+
+/// Renders with Heitz's table converge to the reference like the others (16 spp), and past its
+/// 256 samples the renderer keeps going (shifted blocks) instead of repeating them.
+#[test]
+fn heitz_tables_render_and_continue_past_256_samples() {
+    let scene = SceneId::SoftShadows.scene();
+    let reference = render_reference(&scene, 32, 32, 1024, 9).unwrap();
+    let table = Heitz2019::new(16).unwrap();
+    let mut r = Renderer::with_sampler(&scene, 32, 32, Sampler::Heitz2019(table), 1).unwrap();
+    r.add_passes(16);
+    let at16 = measure(&r.image(), &reference, 1.0).unwrap();
+    let mut s = PixelSamples::new(Sampler::Heitz2019(table), 4, 4, 2, 1, 1).unwrap();
+    let (mut a, mut b) = ([0.0f32; 2], [0.0f32; 2]);
+    s.prepare(3);
+    s.sample(1, 1, 3, &mut a);
+    s.prepare(259);
+    s.sample(1, 1, 259, &mut b);
+    assert_ne!(a, b);
+    assert_eq!(a[0], table.value(1, 1, 3, 0));
+    assert!(at16.rmse < 0.2, "{at16:?}");
+    assert!(Renderer::with_sampler(
+        &SceneId::AreaLightDof.scene(),
+        8,
+        8,
+        Sampler::Heitz2019(table),
+        1
+    )
+    .is_ok());
+}
+
+/// A key table of the wrong dimension is refused by name, like a mask.
+#[test]
+fn samplers_of_the_wrong_dimension_are_refused() {
+    let keys = SobolKeys::new(8, 8, 3, 4, 1).unwrap();
+    let e = Renderer::with_sampler(&SceneId::SoftShadows.scene(), 8, 8, Sampler::Sobol(keys), 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("key table dimension = 3"), "{e}");
+}
