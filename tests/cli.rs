@@ -363,3 +363,125 @@ fn generate_swaps_per_pixel_sets_the_schedule_length_and_rejects_bad_values() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--swaps"), "{}", stderr(&o));
 }
+
+/// The float32 values of a .npy written by `samples` and its shape.
+fn read_samples(path: &Path) -> (Vec<usize>, Vec<f32>) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..6], b"\x93NUMPY");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let dict = std::str::from_utf8(&bytes[10..10 + len]).unwrap();
+    assert!(dict.contains("'descr': '<f4'"), "{dict}");
+    let shape: Vec<usize> = dict
+        .split("'shape': (")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap()
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect();
+    let values = bytes[10 + len..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    (shape, values)
+}
+
+#[test]
+fn samples_writes_every_sampler_in_the_stated_shape_with_values_in_the_unit_cube() {
+    let dir = tempfile::tempdir().unwrap();
+    for (sampler, size, dims, spp) in [
+        ("optimised", "16", "2", "4"),
+        ("paper", "16", "3", "2"),
+        ("white", "8", "1", "3"),
+        ("heitz2019", "128", "4", "2"),
+    ] {
+        let out = format!("{sampler}.npy");
+        let o = bluenoise(
+            dir.path(),
+            &[
+                "samples",
+                "--sampler",
+                sampler,
+                "--size",
+                size,
+                "--dims",
+                dims,
+                "--spp",
+                spp,
+                "--seed",
+                "3",
+                "--out",
+                &out,
+                "--quiet",
+            ],
+        );
+        assert!(o.status.success(), "{sampler}: {}", stderr(&o));
+        let (shape, values) = read_samples(&dir.path().join(&out));
+        let want: Vec<usize> = [size, size, spp, dims]
+            .iter()
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(shape, want, "{sampler}");
+        assert_eq!(values.len(), want.iter().product::<usize>());
+        assert!(values.iter().all(|v| (0.0..1.0).contains(v)), "{sampler}");
+        let json = read_json(dir.path(), &format!("{sampler}.json"));
+        assert_eq!(json["sampler"], sampler);
+        assert_eq!(json["spp"].as_u64(), Some(spp.parse().unwrap()));
+    }
+    // The optimised keys give each pixel a stratified set: at 4 spp, one sample per quarter
+    // of the first dimension in every pixel.
+    let (_, values) = read_samples(&dir.path().join("optimised.npy"));
+    for pixel in values.chunks(4 * 2) {
+        let mut q: Vec<usize> = pixel.chunks(2).map(|s| (s[0] * 4.0) as usize).collect();
+        q.sort_unstable();
+        assert_eq!(q, [0, 1, 2, 3]);
+    }
+}
+
+#[test]
+fn samples_refuses_bad_values_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&["--sampler", "heitz2019", "--spp", "3"], "spp = 3"),
+        (&["--sampler", "heitz2019", "--spp", "512"], "spp = 512"),
+        (
+            &["--sampler", "heitz2019", "--spp", "4", "--size", "64"],
+            "--size 64",
+        ),
+        (
+            &["--sampler", "heitz2019", "--spp", "4", "--dims", "9"],
+            "dims = 9",
+        ),
+        (&["--sampler", "optimised", "--spp", "0"], "--spp 0"),
+        (
+            &["--sampler", "optimised", "--spp", "4", "--size", "0"],
+            "width = 0",
+        ),
+        (
+            &["--sampler", "optimised", "--spp", "4", "--dims", "0"],
+            "dims = 0",
+        ),
+        (&["--sampler", "sobol", "--spp", "4"], "--sampler sobol"),
+        (
+            &["--sampler", "white", "--spp", "4", "--out", "x.png"],
+            "x.png",
+        ),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec!["samples"];
+        args.extend_from_slice(extra);
+        for (flag, value) in [("--size", "128"), ("--out", "s.npy")] {
+            if !args.contains(&flag) {
+                args.extend([flag, value]);
+            }
+        }
+        let o = bluenoise(dir.path(), &args);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!dir.path().join("s.npy").exists());
+    }
+}

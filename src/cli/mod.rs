@@ -10,7 +10,7 @@ pub mod bench;
 pub mod generate;
 pub mod render;
 pub mod report;
-mod samplers;
+pub mod samplers;
 pub mod samples;
 pub mod stability;
 

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 
-use super::samplers::SamplerChoice;
+use super::samplers::{KeyArgs, SamplerChoice};
 use crate::render::{Renderer, Scene, SceneId};
 
 /// Arguments of `bluenoise render`.
@@ -43,6 +43,9 @@ pub struct Args {
     /// Overwrite an existing output file.
     #[arg(long)]
     pub force: bool,
+    /// The key optimiser's settings.
+    #[command(flatten)]
+    pub keys: KeyArgs,
 }
 
 /// A built-in scene by name, or a scene JSON file.
@@ -84,6 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.mask_size,
         args.seed,
         &args.cache,
+        &args.keys,
     )?;
     let mut renderer = Renderer::with_sampler(&scene, args.width, args.height, sampler, args.seed)?
         .with_pattern_size(args.spp)?;

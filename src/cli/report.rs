@@ -15,7 +15,7 @@ use image::{Rgb, RgbImage};
 use self::font::draw_text;
 use self::plot::{log_log_plot, Series};
 use super::render::load_scene;
-use super::samplers::SamplerChoice;
+use super::samplers::{KeyArgs, SamplerChoice};
 use crate::render::{error_spectrum, measure, ReferenceCache, Renderer, DEFAULT_REFERENCE_SPP};
 
 /// Arguments of `bluenoise report`.
@@ -63,6 +63,9 @@ pub struct Args {
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// The key optimiser's settings.
+    #[command(flatten)]
+    pub keys: KeyArgs,
 }
 
 /// One measured render.
@@ -130,7 +133,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 Some(s) => Clone::clone(s),
                 None => {
                     let s = choice
-                        .sampler(scene.dim(), spp, args.mask_size, args.seed, &args.cache)
+                        .sampler(
+                            scene.dim(),
+                            spp,
+                            args.mask_size,
+                            args.seed,
+                            &args.cache,
+                            &args.keys,
+                        )
                         .with_context(|| format!("{} at {spp} spp", choice.label()))?;
                     if !choice.per_spp() {
                         shared = Some(s.clone());

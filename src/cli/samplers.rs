@@ -12,6 +12,57 @@ use crate::mask::Mask;
 use crate::rng::derive_seed;
 use crate::sampling::{Heitz2019, KeyOptimiser, KeySpec, Offsets, Sampler, SobolKeys};
 
+/// The key optimiser's settings on the command line (unset: [`KeySpec::default`]).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct KeyArgs {
+    /// Optimised sampler: number of test integrands.
+    #[arg(long)]
+    pub key_integrands: Option<usize>,
+    /// Optimised sampler: width of the test integrands' edges (0: hard).
+    #[arg(long)]
+    pub key_edge_width: Option<f64>,
+    /// Optimised sampler: schedule length in swap attempts per pixel.
+    #[arg(long)]
+    pub key_attempts: Option<f64>,
+    /// Optimised sampler: σ_i of the image kernel, pixels.
+    #[arg(long)]
+    pub key_sigma_i: Option<f64>,
+    /// Optimised sampler: largest offset of a local swap partner.
+    #[arg(long)]
+    pub key_radius: Option<usize>,
+    /// Optimised sampler: share of swaps with a local partner.
+    #[arg(long)]
+    pub key_local_fraction: Option<f64>,
+    /// Optimised sampler: uphill acceptance at the schedule's start.
+    #[arg(long)]
+    pub key_start_acceptance: Option<f64>,
+    /// Optimised sampler: end temperature over the start's.
+    #[arg(long)]
+    pub key_end_ratio: Option<f64>,
+}
+
+impl KeyArgs {
+    /// The spec of a `tile × tile` key table for `dim` dimensions at `spp`.
+    pub fn spec(&self, tile: usize, dim: usize, spp: usize, seed: u64) -> KeySpec {
+        let d = KeySpec::default();
+        KeySpec {
+            width: tile,
+            height: tile,
+            dim,
+            spp,
+            seed,
+            integrands: self.key_integrands.unwrap_or(d.integrands),
+            edge_width: self.key_edge_width.unwrap_or(d.edge_width),
+            attempts_per_pixel: self.key_attempts.unwrap_or(d.attempts_per_pixel),
+            sigma_image: self.key_sigma_i.unwrap_or(d.sigma_image),
+            local_radius: self.key_radius.unwrap_or(d.local_radius),
+            local_fraction: self.key_local_fraction.unwrap_or(d.local_fraction),
+            start_acceptance: self.key_start_acceptance.unwrap_or(d.start_acceptance),
+            end_ratio: self.key_end_ratio.unwrap_or(d.end_ratio),
+        }
+    }
+}
+
 /// A sampler as named on the command line.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum SamplerChoice {
@@ -22,6 +73,8 @@ pub(crate) enum SamplerChoice {
     Optimised,
     /// Heitz et al. 2019's table for the spp.
     Heitz2019,
+    /// The optimised sampler's sequences with keys in random order (its own white noise).
+    SobolWhite,
     /// White offsets of the paper's pattern.
     White,
     /// No offsets.
@@ -38,6 +91,7 @@ impl SamplerChoice {
             "blue" => SamplerChoice::Paper("blue"),
             "optimised" | "optimized" => SamplerChoice::Optimised,
             "heitz2019" | "heitz" => SamplerChoice::Heitz2019,
+            "sobol-white" => SamplerChoice::SobolWhite,
             "white" => SamplerChoice::White,
             "none" => SamplerChoice::None,
             path => SamplerChoice::File(PathBuf::from(path)),
@@ -50,6 +104,7 @@ impl SamplerChoice {
             SamplerChoice::Paper(name) => (*name).into(),
             SamplerChoice::Optimised => "optimised".into(),
             SamplerChoice::Heitz2019 => "heitz2019".into(),
+            SamplerChoice::SobolWhite => "sobol-white".into(),
             SamplerChoice::White => "white".into(),
             SamplerChoice::None => "none".into(),
             SamplerChoice::File(p) => p
@@ -60,7 +115,10 @@ impl SamplerChoice {
 
     /// Whether the sampler depends on the spp (a table per spp).
     pub(crate) fn per_spp(&self) -> bool {
-        matches!(self, SamplerChoice::Optimised | SamplerChoice::Heitz2019)
+        matches!(
+            self,
+            SamplerChoice::Optimised | SamplerChoice::Heitz2019 | SamplerChoice::SobolWhite
+        )
     }
 
     /// The sampler for `dim` dimensions at `spp` samples per pixel, with a `tile`-sided mask
@@ -72,21 +130,18 @@ impl SamplerChoice {
         tile: usize,
         seed: u64,
         cache: &Path,
+        keys: &KeyArgs,
     ) -> anyhow::Result<Sampler> {
         Ok(match self {
             SamplerChoice::Paper(_) => {
                 Sampler::Shifted(Offsets::Blue(blue_mask(dim, tile, seed, cache)?))
             }
             SamplerChoice::Optimised => {
-                let spec = KeySpec {
-                    width: tile,
-                    height: tile,
-                    dim,
-                    spp,
-                    seed,
-                    ..KeySpec::default()
-                };
+                let spec = keys.spec(tile, dim, spp, seed);
                 Sampler::Sobol(optimised_keys(&spec, Some(&cache.join("keys")), false)?)
+            }
+            SamplerChoice::SobolWhite => {
+                Sampler::Sobol(SobolKeys::new(tile, tile, dim, spp, seed)?)
             }
             SamplerChoice::Heitz2019 => {
                 Heitz2019::check_dim(dim)?;
@@ -178,6 +233,13 @@ pub(crate) fn optimised_keys(
         ));
     }
     bar.finish_and_clear();
+    if !quiet {
+        eprintln!(
+            "optimised: E/E_random {:.4}, {:.2} s",
+            opt.energy_ratio(),
+            opt.step(0).seconds
+        );
+    }
     let keys = opt.keys();
     if let (Some(dir), Some(path)) = (cache, &path) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

@@ -6,9 +6,9 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 
-use super::samplers::{optimised_keys, SamplerChoice};
+use super::samplers::{optimised_keys, KeyArgs, SamplerChoice};
 use crate::io::arrays::encode_f32_array;
-use crate::sampling::{Heitz2019, KeySpec, PixelSamples, Sampler, HEITZ_TILE};
+use crate::sampling::{Heitz2019, PixelSamples, Sampler, HEITZ_TILE};
 
 /// Arguments of `bluenoise samples`.
 #[derive(clap::Args, Debug)]
@@ -45,6 +45,9 @@ pub struct Args {
     /// Folder for generated masks.
     #[arg(long, default_value = ".bluenoise-cache")]
     pub cache: PathBuf,
+    /// The key optimiser's settings.
+    #[command(flatten)]
+    pub keys: KeyArgs,
 }
 
 /// Largest number of values written (4 GiB of float32 would not be a useful table).
@@ -105,14 +108,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             Sampler::Heitz2019(Heitz2019::new(args.spp)?)
         }
         SamplerChoice::Optimised => {
-            let spec = KeySpec {
-                width: args.size,
-                height: args.size,
-                dim: args.dims,
-                spp: args.optimise_for.unwrap_or(args.spp),
-                seed: args.seed,
-                ..KeySpec::default()
-            };
+            let spp = args.optimise_for.unwrap_or(args.spp);
+            let spec = args.keys.spec(args.size, args.dims, spp, args.seed);
             let keys = optimised_keys(&spec, None, args.quiet)?;
             details.insert("key_spec".into(), serde_json::to_value(&spec)?);
             Sampler::Sobol(keys)
@@ -121,7 +118,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             if args.optimise_for.is_some() {
                 bail!("--optimise-for applies to --sampler optimised only");
             }
-            other.sampler(args.dims, args.spp, args.size, args.seed, &args.cache)?
+            other.sampler(
+                args.dims,
+                args.spp,
+                args.size,
+                args.seed,
+                &args.cache,
+                &args.keys,
+            )?
         }
     };
     let mut samples = PixelSamples::new(

@@ -49,14 +49,20 @@ impl Edge {
         }
     }
 
+    /// 1 inside, 0 outside; with `inv_width` finite, a linear ramp of width 1/inv_width
+    /// centred on the edge.
     #[inline]
-    fn eval(&self, x: &[f32]) -> bool {
+    fn eval(&self, x: &[f32], inv_width: f32) -> f32 {
         let s = if self.pair {
             self.nx * x[self.dim] + self.ny * x[self.dim + 1]
         } else {
             x[self.dim]
         };
-        s >= self.c
+        if inv_width.is_finite() {
+            ((s - self.c) * inv_width + 0.5).clamp(0.0, 1.0)
+        } else {
+            f32::from(u8::from(s >= self.c))
+        }
     }
 }
 
@@ -64,13 +70,20 @@ impl Edge {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestIntegrands {
     dim: usize,
+    /// 1 / width of the edges' ramps (infinite: hard edges).
+    inv_width: f32,
     /// Each integrand is the product of its edges (one or two).
     terms: Vec<[Option<Edge>; 2]>,
 }
 
 impl TestIntegrands {
-    /// `count` integrands over `dim` dimensions drawn from `seed`.
+    /// `count` integrands over `dim` dimensions drawn from `seed`, with hard edges.
     pub fn new(dim: usize, count: usize, seed: u64) -> Self {
+        Self::with_edge_width(dim, count, seed, 0.0)
+    }
+
+    /// `count` integrands whose edges are linear ramps of `width` (0: hard edges).
+    pub fn with_edge_width(dim: usize, count: usize, seed: u64, width: f64) -> Self {
         let groups: Vec<(usize, bool)> = (0..dim).step_by(2).map(|k| (k, k + 1 < dim)).collect();
         let mut rng = Rng::new(derive_seed(seed, STREAM));
         let terms = (0..count)
@@ -87,7 +100,16 @@ impl TestIntegrands {
                 }
             })
             .collect();
-        TestIntegrands { dim, terms }
+        let inv_width = if width > 0.0 {
+            (1.0 / width) as f32
+        } else {
+            f32::INFINITY
+        };
+        TestIntegrands {
+            dim,
+            inv_width,
+            terms,
+        }
     }
 
     /// Number of integrands.
@@ -109,8 +131,11 @@ impl TestIntegrands {
     #[inline]
     pub fn accumulate(&self, x: &[f32], sums: &mut [f32]) {
         for (s, term) in sums.iter_mut().zip(&self.terms) {
-            let inside = term.iter().flatten().all(|e| e.eval(x));
-            *s += inside as u32 as f32;
+            *s += term
+                .iter()
+                .flatten()
+                .map(|e| e.eval(x, self.inv_width))
+                .product::<f32>();
         }
     }
 }

@@ -15,6 +15,7 @@
 
 mod heitz;
 mod integrands;
+mod key_spec;
 mod keys;
 mod offsets;
 mod optimise;
@@ -25,9 +26,10 @@ mod stream;
 
 pub use heitz::{Heitz2019, HEITZ_DIMS, HEITZ_SAMPLES, HEITZ_TILE};
 pub use integrands::TestIntegrands;
+pub use key_spec::KeySpec;
 pub use keys::{SobolKeys, MAX_KEY_SPP};
 pub use offsets::Offsets;
-pub use optimise::{KeyOptimiser, KeySpec, KeyStats};
+pub use optimise::{KeyOptimiser, KeyStats};
 pub use pattern::{grid_shape, wrap_add, Pattern, MAX_PATTERN_SIZE};
 pub use sampler::Sampler;
 pub use stream::PixelSamples;

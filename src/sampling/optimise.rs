@@ -25,128 +25,15 @@
 use rayon::prelude::*;
 
 use super::integrands::TestIntegrands;
-use super::keys::{check_tile, SobolKeys};
-use crate::error::{check_positive, Error, Result};
+use super::key_spec::{KeySpec, TileKernel};
+use super::keys::SobolKeys;
+use crate::error::Result;
 use crate::rng::{derive_seed, Rng};
 
 /// Lanes of the error vectors (their length is padded to a multiple of it).
 const LANES: usize = 8;
-/// Image-kernel weights below this are dropped (the window is the disc where it is above).
-const KERNEL_TOLERANCE: f64 = 1e-3;
 const INTEGRAND_STREAM: u64 = 0x1D7E_6A4D;
 const ANNEAL_STREAM: u64 = 0xA22E_A100;
-
-/// Everything that decides an optimised key table.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
-pub struct KeySpec {
-    /// Tile width in pixels.
-    pub width: usize,
-    /// Tile height in pixels.
-    pub height: usize,
-    /// Dimensions per sample (the scene's).
-    pub dim: usize,
-    /// Samples per pixel the keys are optimised for (rounded up to a power of two).
-    pub spp: usize,
-    /// Seed of the sequence's scrambling, the integrands and the annealer.
-    pub seed: u64,
-    /// Number of test integrands T.
-    pub integrands: usize,
-    /// σ_i, the image kernel's width in pixels.
-    pub sigma_image: f64,
-    /// Length of the schedule, in swap attempts per pixel.
-    pub attempts_per_pixel: f64,
-    /// Share of attempts whose partner is within `local_radius` pixels (the rest: anywhere).
-    pub local_fraction: f64,
-    /// Largest offset of a local partner, per axis.
-    pub local_radius: usize,
-    /// Uphill acceptance at the start of the schedule.
-    pub start_acceptance: f64,
-    /// Temperature at the end, as a fraction of the start's.
-    pub end_ratio: f64,
-}
-
-impl Default for KeySpec {
-    fn default() -> Self {
-        KeySpec {
-            width: 128,
-            height: 128,
-            dim: 2,
-            spp: 1,
-            seed: 1,
-            integrands: 64,
-            sigma_image: crate::mask::DEFAULT_SIGMA_IMAGE,
-            attempts_per_pixel: 256.0,
-            local_fraction: 0.9,
-            local_radius: 2,
-            start_acceptance: 0.1,
-            end_ratio: 1e-3,
-        }
-    }
-}
-
-impl KeySpec {
-    /// Checks every parameter, naming the bad one.
-    pub fn validate(&self) -> Result<()> {
-        check_tile(self.width, self.height, self.dim, self.spp)?;
-        if self.integrands == 0 || self.integrands > 4096 {
-            return Err(Error::invalid(
-                "integrands",
-                self.integrands,
-                "must be between 1 and 4096",
-            ));
-        }
-        if !(self.sigma_image.is_finite() && (0.05..=64.0).contains(&self.sigma_image)) {
-            return Err(Error::invalid(
-                "sigma_i",
-                self.sigma_image,
-                "must be between 0.05 and 64 pixels for key optimisation",
-            ));
-        }
-        check_positive("attempts per pixel", self.attempts_per_pixel)?;
-        if self.attempts_per_pixel > 1e6 {
-            return Err(Error::invalid(
-                "attempts per pixel",
-                self.attempts_per_pixel,
-                "must be at most 1e6",
-            ));
-        }
-        if !(0.0..=1.0).contains(&self.local_fraction) {
-            return Err(Error::invalid(
-                "local fraction",
-                self.local_fraction,
-                "must be in [0, 1]",
-            ));
-        }
-        if self.local_radius == 0 || self.local_radius > 64 {
-            return Err(Error::invalid(
-                "local radius",
-                self.local_radius,
-                "must be between 1 and 64",
-            ));
-        }
-        if !(self.start_acceptance > 0.0 && self.start_acceptance < 1.0) {
-            return Err(Error::invalid(
-                "start acceptance",
-                self.start_acceptance,
-                "must be in (0, 1)",
-            ));
-        }
-        if !(self.end_ratio > 0.0 && self.end_ratio <= 1.0) {
-            return Err(Error::invalid(
-                "end ratio",
-                self.end_ratio,
-                "must be in (0, 1]",
-            ));
-        }
-        Ok(())
-    }
-
-    /// Swap attempts of the whole schedule.
-    pub fn total_attempts(&self) -> u64 {
-        ((self.attempts_per_pixel * (self.width * self.height) as f64).round() as u64).max(1)
-    }
-}
 
 /// Progress of a key optimisation.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -170,53 +57,6 @@ pub struct KeyStats {
     pub drift: f64,
     /// Wall time spent in [`KeyOptimiser::step`] and set-up, seconds.
     pub seconds: f64,
-}
-
-/// The periodised, truncated image kernel of a tile: weights per wrapped offset and the list
-/// of offsets where they are not zero.
-#[derive(Clone, Debug)]
-struct TileKernel {
-    width: usize,
-    weights: Vec<f32>,
-    window: Vec<(usize, usize, f32)>,
-}
-
-impl TileKernel {
-    fn new(width: usize, height: usize, sigma: f64) -> Self {
-        let radius = (sigma * (1.0 / KERNEL_TOLERANCE).ln().sqrt()).floor() as i64;
-        let mut weights = vec![0.0f64; width * height];
-        for dy in -radius..=radius {
-            for dx in -radius..=radius {
-                let w = (-((dx * dx + dy * dy) as f64) / (sigma * sigma)).exp();
-                if w >= KERNEL_TOLERANCE {
-                    let ox = dx.rem_euclid(width as i64) as usize;
-                    let oy = dy.rem_euclid(height as i64) as usize;
-                    weights[oy * width + ox] += w;
-                }
-            }
-        }
-        let window = weights
-            .iter()
-            .enumerate()
-            .filter(|&(_, &w)| w > 0.0)
-            .map(|(i, &w)| (i % width, i / width, w as f32))
-            .collect();
-        TileKernel {
-            width,
-            weights: weights.into_iter().map(|w| w as f32).collect(),
-            window,
-        }
-    }
-
-    #[inline]
-    fn at(&self, ox: usize, oy: usize) -> f32 {
-        self.weights[oy * self.width + ox]
-    }
-
-    /// Sum of the weights at offsets other than 0.
-    fn off_diagonal_sum(&self) -> f64 {
-        self.weights.iter().map(|&w| w as f64).sum::<f64>() - self.weights[0] as f64
-    }
 }
 
 /// Simulated annealing of a key permutation, driven step by step (see the module docs).
@@ -249,10 +89,11 @@ impl KeyOptimiser {
         spec.validate()?;
         let start = std::time::Instant::now();
         let keys = SobolKeys::new(spec.width, spec.height, spec.dim, spec.spp, spec.seed)?;
-        let integrands = TestIntegrands::new(
+        let integrands = TestIntegrands::with_edge_width(
             spec.dim,
             spec.integrands,
             derive_seed(spec.seed, INTEGRAND_STREAM),
+            spec.edge_width,
         );
         let lanes = spec.integrands.div_ceil(LANES) * LANES;
         let errors = key_errors(&keys, &integrands, spec.spp, lanes);
@@ -474,7 +315,7 @@ impl KeyOptimiser {
         let attempts_before = self.attempts;
         let mut temperature = self.temperature_at(self.attempts);
         while self.attempts < end {
-            if self.attempts % 4096 == 0 {
+            if self.attempts.is_multiple_of(4096) {
                 temperature = self.temperature_at(self.attempts);
             }
             let (a, b) = self.propose(&mut rng);
@@ -490,7 +331,7 @@ impl KeyOptimiser {
                 self.energy += d;
                 self.accepted += 1;
             }
-            if self.attempts % interval == 0 || self.attempts == total {
+            if self.attempts.is_multiple_of(interval) || self.attempts == total {
                 let exact = self.recompute();
                 if exact.abs() > 0.0 {
                     self.drift = self.drift.max((self.energy - exact).abs() / exact.abs());
