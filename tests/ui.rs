@@ -8,7 +8,7 @@
 use std::time::Duration;
 
 use bluenoise::app::{
-    AnnealSnapshot, Explorer, OffsetMode, RunState, ScheduleChoice, Settings, Tab,
+    AnnealSnapshot, Explorer, MaskSource, OffsetMode, RunState, ScheduleChoice, Settings, Tab,
 };
 use eframe::egui;
 use egui::accesskit::Role;
@@ -254,6 +254,161 @@ fn export_writes_valid_files_to_the_typed_path() {
     assert_eq!(sidecar.swaps, Some(8 * 32 * 32));
     assert!(sidecar.energy.is_some_and(f64::is_finite));
     h.get_by_label_contains("wrote ");
+}
+
+/// A file dropped on the window, as egui-winit hands it over.
+#[derive(Debug)]
+struct DroppedPath(std::path::PathBuf);
+
+impl egui::DroppedFile for DroppedPath {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+/// Drops `paths` on the window in the next frame.
+fn drop_files(h: &mut Harness<'_, Explorer>, paths: &[&std::path::Path]) {
+    h.input_mut().dropped_files = paths
+        .iter()
+        .map(|p| std::sync::Arc::new(DroppedPath(p.to_path_buf())) as egui::DroppedFileHandle)
+        .collect();
+    h.step();
+}
+
+/// Writes a white-noise 32×32 d = 2 mask (the default scene's d) as .npy.
+fn write_white_mask(path: &std::path::Path, seed: u64) -> bluenoise::mask::Mask {
+    let mask = bluenoise::mask::Mask::white(32, 32, 2, seed).unwrap();
+    let sidecar = bluenoise::io::Sidecar::for_mask(&mask);
+    bluenoise::io::write_mask(path, &mask, bluenoise::io::Format::Npy, &sidecar, false).unwrap();
+    mask
+}
+
+/// Waits until the imported mask is `mask` and every view shows it: its image and analysis,
+/// the source selector, and a blue preview accumulation made with it.
+fn assert_imported_everywhere(
+    h: &mut Harness<'_, Explorer>,
+    mask: &bluenoise::mask::Mask,
+    name: &str,
+) {
+    drive(h, "the imported mask in every view", this, |a| {
+        a.views_show(MaskSource::Imported)
+            && a.preview_mask()
+                .is_some_and(|m| m.values() == mask.values())
+            && a.preview_spp(OffsetMode::Blue).is_some_and(|spp| spp > 0)
+    });
+    let a = h.state();
+    assert_eq!(a.settings.view.source, MaskSource::Imported);
+    assert_eq!(a.imported_mask().unwrap().values(), mask.values());
+    assert_eq!(a.selected_mask().unwrap().values(), mask.values());
+    assert!(a.errors().is_empty(), "{:?}", a.errors());
+    h.step();
+    h.get_by_label(&format!("Imported: {name}"));
+    for tab in [Tab::Mask, Tab::Spectrum, Tab::Preview] {
+        h.get_by_label(tab.label()).click();
+        h.run_steps(2);
+        assert_eq!(h.state().settings.view.tab, tab);
+        assert_eq!(h.state().selected_mask().unwrap().values(), mask.values());
+    }
+    h.get_by_label(Tab::Mask.label()).click();
+    h.run_steps(2);
+    h.get_by_label(&format!("Imported: {name}"));
+}
+
+#[test]
+fn a_dropped_mask_is_imported_and_shown_in_every_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("dropped.npy");
+    let mask = write_white_mask(&first, 5);
+    let second = dir.path().join("second.npy");
+    write_white_mask(&second, 6);
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+
+    // While a file hovers, the window says what dropping it will do.
+    h.input_mut().hovered_files = vec![egui::HoveredFile {
+        path: Some(first.clone()),
+        mime: String::new(),
+    }];
+    h.run_steps(2); // a new area is laid out invisibly in its first frame
+    h.get_by_label_contains("Drop to import dropped.npy");
+    h.input_mut().hovered_files.clear();
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("Drop to import").is_none());
+
+    drop_files(&mut h, &[&first, &second]);
+    assert_imported_everywhere(&mut h, &mask, "dropped.npy");
+    let notices = h.state().notices().join(" | ");
+    assert!(
+        notices.contains("1 more dropped file ignored (second.npy)"),
+        "{notices}"
+    );
+}
+
+#[test]
+fn a_typed_import_path_imports_on_enter() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("typed.npy");
+    let mask = write_white_mask(&path, 9);
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    let field = h.get_by_role_and_label(Role::TextInput, "Import path");
+    field.click();
+    field.type_text(&path.display().to_string());
+    h.step();
+    h.key_press(egui::Key::Enter);
+    h.step();
+    assert_eq!(h.state().settings.import.path, path.display().to_string());
+    assert_imported_everywhere(&mut h, &mask, "typed.npy");
+    h.get_by_label_contains("imported ");
+}
+
+#[test]
+fn a_bad_dropped_file_shows_the_clis_error_and_leaves_the_annealed_mask_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.npy");
+    std::fs::write(&bad, b"this is not a mask").unwrap();
+    // What `bluenoise analyze` says about it.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"))
+        .arg("analyze")
+        .arg(&bad)
+        .output()
+        .expect("the binary runs");
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let cli_error = stderr
+        .trim()
+        .strip_prefix("error: ")
+        .unwrap_or_else(|| panic!("unexpected CLI output: {stderr}"))
+        .to_owned();
+    assert!(cli_error.contains("bad.npy"), "{cli_error}");
+
+    let mut settings = small_settings();
+    settings.run.swaps_per_pixel = 8.0;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the schedule to end", this, |a| {
+        a.status().is_some_and(|s| s.state == RunState::Converged)
+    });
+    let annealed = h.state().selected_mask().unwrap();
+    drop_files(&mut h, &[&bad]);
+    h.step();
+    let errors = h.state().errors().to_vec();
+    assert!(
+        errors.iter().any(|e| e.contains(&cli_error)),
+        "{errors:?} vs {cli_error}"
+    );
+    h.get_by_label_contains(&cli_error);
+    let a = h.state();
+    assert_eq!(a.settings.view.source, MaskSource::Annealed);
+    assert!(a.imported_mask().is_none());
+    let after = a.selected_mask().unwrap();
+    assert!(
+        std::sync::Arc::ptr_eq(&annealed, &after),
+        "the annealed mask was replaced"
+    );
+    assert_eq!(a.status().unwrap().mask.values(), annealed.values());
 }
 
 #[test]

@@ -119,12 +119,14 @@ pub struct Explorer {
     pub preview_errors: [Vec<ErrorSample>; 3],
     pub(super) preview_config: Option<PreviewConfig>,
     pub(super) preview_mask_sent: Option<Instant>,
+    /// The mask the blue accumulation uses (the one last handed to the preview).
+    pub(super) preview_mask: Option<Arc<Mask>>,
     pub(super) errors: Vec<String>,
     pub(super) notices: Vec<String>,
     pub(super) failures_seen: [bool; 3],
     pub(super) last_analysis: Instant,
     pub(super) frames: FrameStats,
-    pub(super) dialog: Option<std::sync::mpsc::Receiver<super::files::DialogResult>>,
+    pub(super) dialog: Option<super::dialog::DialogWorker>,
     /// Measurement mode: repaint continuously and close after this many seconds.
     pub measure_seconds: Option<f64>,
     pub(super) started: Instant,
@@ -166,6 +168,7 @@ impl Explorer {
             preview_errors: [Vec::new(), Vec::new(), Vec::new()],
             preview_config: None,
             preview_mask_sent: None,
+            preview_mask: None,
             errors: Vec::new(),
             notices: Vec::new(),
             failures_seen: [false; 3],
@@ -239,6 +242,43 @@ impl Explorer {
         match (&self.status, &v.analysis) {
             (Some(s), Some(a)) => {
                 !v.analysis_in_flight && !v.analysis_stale && Arc::ptr_eq(&s.mask, &a.mask)
+            }
+            _ => false,
+        }
+    }
+
+    /// Notices shown in the status bar (the last one is shown), oldest first.
+    pub fn notices(&self) -> &[String] {
+        &self.notices
+    }
+
+    /// The imported mask, if one was imported.
+    pub fn imported_mask(&self) -> Option<Arc<Mask>> {
+        self.imported.as_ref().and_then(|i| i.views.mask.clone())
+    }
+
+    /// The mask the blue preview accumulates with (`None`: blue is not rendered).
+    pub fn preview_mask(&self) -> Option<Arc<Mask>> {
+        self.preview_mask.clone()
+    }
+
+    /// True when every view of `source`'s mask shows that mask: its image is drawn, and its
+    /// spectra and layers are its own.
+    pub fn views_show(&self, source: MaskSource) -> bool {
+        let views = match source {
+            MaskSource::Annealed => &self.annealed,
+            MaskSource::Imported => match &self.imported {
+                Some(i) => &i.views,
+                None => return false,
+            },
+        };
+        match (&views.mask, &views.analysis) {
+            (Some(m), Some(a)) => {
+                Arc::ptr_eq(m, &a.mask)
+                    && !views.analysis_in_flight
+                    && !views.analysis_stale
+                    && !views.images_stale
+                    && views.mask_texture.is_some()
             }
             _ => false,
         }
@@ -400,6 +440,7 @@ impl Explorer {
         self.preview_slots[OffsetMode::Blue.index()] = None;
         self.preview_errors[OffsetMode::Blue.index()].clear();
         self.preview_mask_sent = Some(Instant::now());
+        self.preview_mask = mask.clone();
         if let Some(w) = &mut self.preview {
             w.send(PreviewCommand::SetMask {
                 generation: self.preview_generation,

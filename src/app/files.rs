@@ -1,34 +1,17 @@
 //! Export and import. The actions (`export_to`, `import_from`) take a path and are what the
-//! file dialogs and the tests call; the dialogs run on their own named thread so the UI never
-//! waits on them.
+//! file dialogs, the typed paths, dropped files and the tests call; the dialogs run on the
+//! `file-dialog` worker thread ([`super::dialog`]) so the UI never waits on them.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::Context as _;
 
+use super::dialog::{self, DialogKind, DialogOutcome, NO_DIALOG};
 use super::explorer::{Explorer, Imported, MaskViews};
 use super::settings::MaskSource;
 use super::settings::MethodChoice;
 use crate::io::{read_mask, write_mask, Format, Sidecar};
-
-/// Which dialog was answered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DialogKind {
-    /// Choose where to export.
-    Export,
-    /// Choose a mask to import.
-    Import,
-}
-
-/// The answer of a file dialog (`None` when cancelled).
-#[derive(Debug)]
-pub struct DialogResult {
-    /// Which dialog.
-    pub kind: DialogKind,
-    /// The chosen path.
-    pub path: Option<PathBuf>,
-}
 
 /// The formats chosen in the settings, with the file name suffix of each. Every file gets its
 /// own name (and so its own `.json` sidecar): `name.npy`, `name_16bit.png`, `name_8bit.png`,
@@ -179,52 +162,76 @@ impl Explorer {
         sidecar
     }
 
-    /// Opens a file dialog on its own thread; the answer arrives in [`Self::poll_dialog`].
+    /// Opens a file dialog on the `file-dialog` thread; the answer arrives in
+    /// [`Self::poll_dialog`]. Does nothing while one is open.
     pub fn open_dialog(&mut self, kind: DialogKind) {
         if self.dialog.is_some() {
             return;
         }
-        let (tx, rx) = std::sync::mpsc::sync_channel(1);
         let ctx = self.ctx.clone();
-        let spawned = std::thread::Builder::new()
-            .name("file-dialog".into())
-            .spawn(move || {
-                let dialog = rfd::FileDialog::new();
-                let path = match kind {
-                    DialogKind::Export => dialog.set_file_name("mask.npy").save_file(),
-                    DialogKind::Import => dialog
-                        .add_filter("masks", &["npy", "png", "exr"])
-                        .pick_file(),
-                };
-                let _ = tx.send(DialogResult { kind, path });
-                ctx.request_repaint();
-            });
-        match spawned {
-            Ok(_) => self.dialog = Some(rx),
-            Err(e) => self.report(format!("could not open a file dialog: {e}")),
+        match dialog::spawn(kind, move || ctx.request_repaint()) {
+            Ok(worker) => self.dialog = Some(worker),
+            Err(e) => self.report(format!("could not open a file dialog: {e:#}")),
         }
     }
 
     /// Takes a dialog's answer if it has come.
     pub(super) fn poll_dialog(&mut self) {
-        let Some(rx) = &self.dialog else { return };
-        let answer = match rx.try_recv() {
-            Ok(answer) => answer,
-            Err(std::sync::mpsc::TryRecvError::Empty) => return,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                self.dialog = None;
-                self.report("the file dialog closed without an answer".into());
-                return;
-            }
+        let Some(worker) = &mut self.dialog else {
+            return;
+        };
+        let answer = match worker.try_recv() {
+            Some(answer) => answer,
+            None => match worker.failure() {
+                // Ended without an answer (a panic in the dialog library).
+                Some(why) => {
+                    let message = format!("the file dialog closed without an answer: {why}");
+                    self.dialog = None;
+                    self.report(message);
+                    return;
+                }
+                None => return,
+            },
         };
         self.dialog = None;
-        let Some(path) = answer.path else { return };
-        match answer.kind {
-            DialogKind::Export => {
+        match (answer.kind, answer.outcome) {
+            (_, DialogOutcome::Cancelled) => {}
+            (_, DialogOutcome::Unavailable) => self.report(NO_DIALOG.to_owned()),
+            (DialogKind::Export, DialogOutcome::Chosen(path)) => {
                 self.settings.export.path = path.with_extension("").display().to_string();
                 self.export_and_report(&path);
             }
-            DialogKind::Import => self.import_and_report(&path),
+            (DialogKind::Import, DialogOutcome::Chosen(path)) => {
+                self.settings.import.path = path.display().to_string();
+                self.import_and_report(&path);
+            }
+        }
+    }
+
+    /// Imports the first of the files dropped on the window; the status bar names the rest,
+    /// which are ignored (one mask is compared at a time).
+    pub fn import_dropped(&mut self, paths: &[PathBuf]) {
+        let Some((first, rest)) = paths.split_first() else {
+            return;
+        };
+        self.import_and_report(first);
+        if !rest.is_empty() {
+            let names: Vec<String> = rest
+                .iter()
+                .map(|p| {
+                    p.file_name()
+                        .unwrap_or(p.as_os_str())
+                        .to_string_lossy()
+                        .into_owned()
+                })
+                .collect();
+            let n = rest.len();
+            let files = if n == 1 { "file" } else { "files" };
+            self.notices.push(format!(
+                "imported only {}: {n} more dropped {files} ignored ({})",
+                first.display(),
+                names.join(", ")
+            ));
         }
     }
 }

@@ -9,6 +9,7 @@ use eframe::egui;
 
 mod analysis_worker;
 mod anneal_worker;
+mod dialog;
 mod explorer;
 mod files;
 mod images;
@@ -20,6 +21,7 @@ mod ui;
 mod worker;
 
 pub use anneal_worker::{AnnealSnapshot, RunState};
+pub use dialog::NO_DIALOG;
 pub use explorer::{Explorer, Series};
 pub use render_worker::ErrorSample;
 pub use settings::{

@@ -27,6 +27,8 @@ pub struct Settings {
     pub preview: PreviewSettings,
     /// Export choices.
     pub export: ExportSettings,
+    /// Import choices.
+    pub import: ImportSettings,
 }
 
 impl Default for Settings {
@@ -37,6 +39,7 @@ impl Default for Settings {
             view: ViewSettings::default(),
             preview: PreviewSettings::default(),
             export: ExportSettings::default(),
+            import: ImportSettings::default(),
         }
     }
 }
@@ -395,6 +398,14 @@ impl Default for ExportSettings {
             overwrite: false,
         }
     }
+}
+
+/// Import choices.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ImportSettings {
+    /// Path of the mask file typed or chosen last.
+    pub path: String,
 }
 
 #[cfg(test)]

@@ -140,10 +140,61 @@ impl Explorer {
     }
 }
 
+/// While files are dragged over the window: a dimmed window and what dropping will do.
+fn drop_hint(ctx: &egui::Context) {
+    let hovered: Vec<String> = ctx.input(|i| {
+        i.raw
+            .hovered_files
+            .iter()
+            .map(|f| {
+                f.path
+                    .as_ref()
+                    .and_then(|p| p.file_name())
+                    .map_or("a file".to_owned(), |n| n.to_string_lossy().into_owned())
+            })
+            .collect()
+    });
+    let Some(first) = hovered.first() else {
+        return;
+    };
+    let screen = ctx.content_rect();
+    ctx.layer_painter(egui::LayerId::new(
+        egui::Order::Foreground,
+        egui::Id::unique("drop-shade"),
+    ))
+    .rect_filled(screen, 0.0, Color32::from_black_alpha(160));
+    let more = match hovered.len() {
+        1 => String::new(),
+        n => format!(" (the first of {n}; the others are ignored)"),
+    };
+    egui::Area::new(egui::Id::unique("drop-hint"))
+        .order(egui::Order::Tooltip)
+        .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+        .interactable(false)
+        .show(ctx, |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.label(
+                    RichText::new(format!("Drop to import {first}{more}"))
+                        .heading()
+                        .strong(),
+                );
+                ui.label("a mask as .npy, 16/8-bit PNG or EXR");
+            });
+        });
+}
+
 impl eframe::App for Explorer {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         self.frames.begin();
         self.poll_workers();
+        let dropped: Vec<std::path::PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_owned())
+                .collect()
+        });
+        self.import_dropped(&dropped);
         if let Some(limit) = self.measure_seconds {
             // Measurement mode: repaint continuously, then close and report.
             if self.started.elapsed().as_secs_f64() >= limit {
@@ -173,6 +224,7 @@ impl eframe::App for Explorer {
             ui.separator();
             self.show_tab(ui, self.settings.view.tab);
         });
+        drop_hint(ui.ctx());
         self.frames.end();
     }
 

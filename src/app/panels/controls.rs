@@ -4,8 +4,8 @@ use eframe::egui;
 use egui::{ComboBox, DragValue, Response, Slider, Ui, Widget};
 
 use super::super::anneal_worker::RunState;
+use super::super::dialog::DialogKind;
 use super::super::explorer::Explorer;
-use super::super::files::DialogKind;
 use super::super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
 use crate::mask::{Init, ValueMoves, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA, MAX_VAC_PIXELS};
 
@@ -242,11 +242,31 @@ fn files_section(app: &mut Explorer, ui: &mut Ui) {
             app.open_dialog(DialogKind::Export);
         }
     });
-    if ui
-        .button("Import mask…")
-        .on_hover_text(".npy, 16/8-bit PNG or EXR, from any tool")
-        .clicked()
-    {
-        app.open_dialog(DialogKind::Import);
-    }
+    ui.separator();
+    let path_label = ui.label("Import path");
+    let field = ui
+        .add(
+            egui::TextEdit::singleline(&mut app.settings.import.path)
+                .hint_text("folder/mask.npy, .png or .exr"),
+        )
+        .labelled_by(path_label.id)
+        .on_hover_text("Type a mask's path and press Enter, or drop the file on the window");
+    let entered = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+    ui.horizontal(|ui| {
+        let path = app.settings.import.path.trim().to_owned();
+        let clicked = ui
+            .add_enabled(!path.is_empty(), egui::Button::new("Import from path"))
+            .on_hover_text(".npy, 16/8-bit PNG or EXR, from any tool")
+            .clicked();
+        if (clicked || entered) && !path.is_empty() {
+            app.import_and_report(std::path::Path::new(&path));
+        }
+        if ui
+            .button("Import mask…")
+            .on_hover_text("Choose a file in a dialog (or drop it on the window)")
+            .clicked()
+        {
+            app.open_dialog(DialogKind::Import);
+        }
+    });
 }
