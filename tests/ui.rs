@@ -24,7 +24,7 @@ fn small_settings() -> Settings {
     s.run.width = 32;
     s.run.height = 32;
     s.preview.resolution = 64;
-    s.preview.max_spp = 8;
+    s.preview.max_spp = Some(8);
     s.preview.reference = false;
     s
 }
@@ -209,6 +209,116 @@ fn the_preview_toggle_switches_between_blue_and_white() {
     h.get_by_label("Blue").click();
     h.step();
     assert!(matches!(h.state().preview_shown(), (OffsetMode::Blue, Some(spp)) if spp > 0));
+}
+
+/// The spp of the blue and the white images shown, when both have one.
+fn blue_and_white_spp(a: &Explorer) -> Option<(u32, u32)> {
+    Some((
+        a.preview_spp(OffsetMode::Blue)?,
+        a.preview_spp(OffsetMode::White)?,
+    ))
+}
+
+#[test]
+fn the_split_view_compares_blue_and_white_at_the_same_spp_after_a_restart() {
+    let mut settings = small_settings();
+    settings.preview.split = true;
+    settings.preview.max_spp = Some(64);
+    let mut h = app_harness(settings);
+    drive(&mut h, "blue and white at 64 spp", this, |a| {
+        blue_and_white_spp(a) == Some((64, 64))
+    });
+    // Restart the blue accumulation: white starts again with it, and no frame shows them at
+    // different spp (the old preview showed "Blue · 28 spp" beside "White · 256 spp").
+    h.get_by_label("Use current mask").click();
+    let mut restarted = false;
+    for _ in 0..MAX_FRAMES {
+        h.step();
+        let a = h.state();
+        if let Some((blue, white)) = blue_and_white_spp(a) {
+            assert_eq!(blue, white, "split view at unequal spp");
+            restarted |= blue < 64;
+            if restarted && blue == 64 {
+                break;
+            }
+        }
+        a.wait_for_workers(Duration::from_millis(50));
+    }
+    assert!(restarted, "the accumulations did not start again");
+    h.step();
+    h.get_by_label_contains("Blue offsets · 64 spp");
+    h.get_by_label_contains("White offsets · 64 spp");
+    // The toggle shows the same spp for each mode.
+    h.state_mut().settings.preview.split = false;
+    for mode in ["White", "None", "Blue"] {
+        h.get_by_label(mode).click();
+        h.run_steps(2);
+        h.get_by_label_contains(&format!("{mode} offsets · 64 spp"));
+    }
+}
+
+#[test]
+fn the_preview_stops_at_the_chosen_spp_and_steps_one_pass() {
+    let mut settings = small_settings();
+    settings.preview.max_spp = Some(64);
+    let mut h = app_harness(settings);
+    drive(&mut h, "the preview at 64 spp", this, |a| {
+        blue_and_white_spp(a) == Some((64, 64))
+    });
+    // Below the current spp: every accumulation starts again and stops at 9.
+    h.get_by_label("9 spp").click();
+    drive(&mut h, "the preview to stop at 9 spp", this, |a| {
+        blue_and_white_spp(a) == Some((9, 9))
+    });
+    assert_eq!(h.state().settings.preview.max_spp, Some(9));
+    for _ in 0..20 {
+        h.step();
+        h.state().wait_for_workers(Duration::from_millis(20));
+        assert_eq!(blue_and_white_spp(h.state()), Some((9, 9)), "went past 9");
+    }
+    h.get_by_label("Step one pass").click();
+    drive(&mut h, "one more pass", this, |a| {
+        blue_and_white_spp(a) == Some((10, 10))
+    });
+    assert!(
+        !h.state().settings.preview.render,
+        "stepping pauses the passes"
+    );
+    assert_eq!(h.state().preview_spp(OffsetMode::None), Some(10));
+    // Run on, rendering again: past the old stop.
+    h.get_by_label("Run on").click();
+    h.get_by_label("Render passes").click();
+    drive(&mut h, "the preview to run on", this, |a| {
+        blue_and_white_spp(a).is_some_and(|(b, w)| b > 10 && w > 10)
+    });
+    assert_eq!(h.state().settings.preview.max_spp, None);
+}
+
+#[test]
+fn the_papers_blue_vs_white_figure_is_two_clicks_away() {
+    let mut h = app_harness(small_settings());
+    h.step();
+    h.get_by_label(Tab::Preview.label()).click();
+    h.step();
+    h.get_by_label("Blue vs white at 1 and 9 spp").click();
+    h.step();
+    assert!(h.state().settings.preview.paper_figure);
+    // The stop (8 spp in these settings) moved up to 9 so that both rows exist.
+    assert_eq!(h.state().settings.preview.max_spp, Some(9));
+    drive(&mut h, "blue and white kept at 1 and 9 spp", this, |a| {
+        [OffsetMode::Blue, OffsetMode::White]
+            .into_iter()
+            .all(|m| a.preview_kept(m, 1).is_some() && a.preview_kept(m, 9).is_some())
+    });
+    h.step();
+    for label in [
+        "Blue offsets at 1 spp",
+        "White offsets at 1 spp",
+        "Blue offsets at 9 spp",
+        "White offsets at 9 spp",
+    ] {
+        h.get_by_label(label);
+    }
 }
 
 #[test]
@@ -552,7 +662,7 @@ fn snapshot_of_the_controls() {
 #[ignore]
 fn screenshots() {
     let mut settings = Settings::default();
-    settings.preview.max_spp = 64;
+    settings.preview.max_spp = Some(64);
     settings.preview.reference_dir = Some("target/screenshot-references".into());
     settings.preview.reference_spp = 1024;
     settings.run.swaps_per_pixel = 32.0;

@@ -13,7 +13,7 @@ use super::anneal_worker::{
     self, AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunConfig, RunState,
 };
 use super::render_worker::{
-    self, ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewWorker,
+    self, ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewRound, PreviewWorker,
 };
 use super::settings::{MaskSource, OffsetMode, Settings};
 use super::stats::FrameStats;
@@ -95,6 +95,16 @@ pub struct PreviewSlot {
     pub texture: TextureHandle,
 }
 
+/// An image kept at one spp (for the paper's figure).
+pub struct KeptImage {
+    /// Which accumulation.
+    pub mode: OffsetMode,
+    /// Its samples per pixel.
+    pub spp: u32,
+    /// The image.
+    pub texture: TextureHandle,
+}
+
 /// The explorer application.
 pub struct Explorer {
     /// Persisted settings.
@@ -115,6 +125,8 @@ pub struct Explorer {
     pub(super) annealed: MaskViews,
     pub(super) imported: Option<Imported>,
     pub(super) preview_slots: [Option<PreviewSlot>; 3],
+    /// Images kept at [`render_worker::KEPT_SPP`] since the accumulations last started.
+    pub(super) preview_kept: Vec<KeptImage>,
     /// Error against time per offset mode.
     pub preview_errors: [Vec<ErrorSample>; 3],
     pub(super) preview_config: Option<PreviewConfig>,
@@ -165,6 +177,7 @@ impl Explorer {
             annealed: MaskViews::default(),
             imported: None,
             preview_slots: [None, None, None],
+            preview_kept: Vec::new(),
             preview_errors: [Vec::new(), Vec::new(), Vec::new()],
             preview_config: None,
             preview_mask_sent: None,
@@ -397,7 +410,6 @@ impl Explorer {
         let config = PreviewConfig {
             scene: p.scene.clone(),
             resolution: p.resolution,
-            max_spp: p.max_spp,
             seed: 1,
             reference_spp: p.reference_spp.max(1),
             reference_dir: match (&p.reference_dir, p.reference) {
@@ -412,9 +424,12 @@ impl Explorer {
         self.preview_generation += 1;
         self.preview_config = Some(config.clone());
         self.preview_slots = [None, None, None];
+        self.preview_kept.clear();
         self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
         let paused = !self.settings.preview.render;
+        let stop = self.settings.preview.max_spp;
         if let Some(w) = &mut self.preview {
+            w.send(PreviewCommand::StopAt(stop));
             w.send(PreviewCommand::Configure {
                 generation: self.preview_generation,
                 config,
@@ -432,13 +447,18 @@ impl Explorer {
         }
     }
 
-    /// Hands the selected mask to the preview (restarting only the blue accumulation).
+    /// Hands the selected mask to the preview. Every accumulation starts again, white and
+    /// none too, so that they are compared at the same spp; the images shown stay until the
+    /// new ones come.
     pub fn refresh_preview_mask(&mut self) {
         let dims = render_worker::scene_dims(&self.settings.preview.scene);
         let mask = self.selected_mask().filter(|m| Some(m.dim()) == dims);
         self.preview_generation += 1;
-        self.preview_slots[OffsetMode::Blue.index()] = None;
-        self.preview_errors[OffsetMode::Blue.index()].clear();
+        if mask.is_none() {
+            self.preview_slots[OffsetMode::Blue.index()] = None;
+        }
+        self.preview_kept.clear();
+        self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
         self.preview_mask_sent = Some(Instant::now());
         self.preview_mask = mask.clone();
         if let Some(w) = &mut self.preview {
@@ -455,6 +475,31 @@ impl Explorer {
         if let Some(w) = &mut self.preview {
             w.send(PreviewCommand::Pause(!render));
         }
+    }
+
+    /// Stops adding passes at `stop` spp (`None`: run on); below the current spp the
+    /// accumulations start again to stop there.
+    pub fn set_preview_stop(&mut self, stop: Option<u32>) {
+        self.settings.preview.max_spp = stop;
+        if let Some(w) = &mut self.preview {
+            w.send(PreviewCommand::StopAt(stop));
+        }
+    }
+
+    /// Pauses the passes and adds one to every accumulation.
+    pub fn step_preview(&mut self) {
+        self.set_preview_rendering(false);
+        if let Some(w) = &mut self.preview {
+            w.send(PreviewCommand::Step);
+        }
+    }
+
+    /// The image of `mode` kept at `spp` (one of [`render_worker::KEPT_SPP`]), if reached.
+    pub fn preview_kept(&self, mode: OffsetMode, spp: u32) -> Option<&TextureHandle> {
+        self.preview_kept
+            .iter()
+            .find(|k| k.mode == mode && k.spp == spp)
+            .map(|k| &k.texture)
     }
 
     /// Samples per pixel of a mode's latest image, if it has one.
@@ -628,30 +673,8 @@ impl Explorer {
         }
         for event in events {
             match event {
-                PreviewEvent::Frame(f) if f.generation == self.preview_generation => {
-                    let i = f.mode.index();
-                    self.preview_errors[i].extend(f.errors.iter().copied());
-                    match &mut self.preview_slots[i] {
-                        Some(slot) => {
-                            slot.texture.set(f.image, TextureOptions::NEAREST);
-                            slot.spp = f.spp;
-                            slot.pass_seconds = f.pass_seconds;
-                            slot.total_seconds = f.total_seconds;
-                        }
-                        None => {
-                            let texture = self.ctx.load_texture(
-                                format!("preview-{i}"),
-                                f.image,
-                                TextureOptions::NEAREST,
-                            );
-                            self.preview_slots[i] = Some(PreviewSlot {
-                                spp: f.spp,
-                                pass_seconds: f.pass_seconds,
-                                total_seconds: f.total_seconds,
-                                texture,
-                            });
-                        }
-                    }
+                PreviewEvent::Frame(round) if round.generation == self.preview_generation => {
+                    self.take_round(round);
                 }
                 PreviewEvent::Frame(_) => {}
                 PreviewEvent::Reference { generation, cached }
@@ -670,6 +693,58 @@ impl Explorer {
                     message,
                 } if generation == self.preview_generation => self.report(message),
                 PreviewEvent::Error { .. } => {}
+            }
+        }
+    }
+}
+
+impl Explorer {
+    /// Shows the images of one round: every accumulation at the same spp.
+    fn take_round(&mut self, round: PreviewRound) {
+        if round.restarted {
+            self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
+            self.preview_kept.clear();
+        }
+        for (mode, spp, image) in round.kept {
+            self.preview_kept.retain(|k| (k.mode, k.spp) != (mode, spp));
+            let texture = self.ctx.load_texture(
+                format!("kept-{}-{spp}", mode.index()),
+                image,
+                TextureOptions::NEAREST,
+            );
+            self.preview_kept.push(KeptImage { mode, spp, texture });
+        }
+        let mut shown = [false; 3];
+        for m in round.images {
+            let i = m.mode.index();
+            shown[i] = true;
+            self.preview_errors[i].extend(m.errors.iter().copied());
+            match &mut self.preview_slots[i] {
+                Some(slot) => {
+                    slot.texture.set(m.image, TextureOptions::NEAREST);
+                    slot.spp = round.spp;
+                    slot.pass_seconds = m.pass_seconds;
+                    slot.total_seconds = m.total_seconds;
+                }
+                None => {
+                    let texture = self.ctx.load_texture(
+                        format!("preview-{i}"),
+                        m.image,
+                        TextureOptions::NEAREST,
+                    );
+                    self.preview_slots[i] = Some(PreviewSlot {
+                        spp: round.spp,
+                        pass_seconds: m.pass_seconds,
+                        total_seconds: m.total_seconds,
+                        texture,
+                    });
+                }
+            }
+        }
+        // An accumulation missing from the round (blue without a mask) shows nothing.
+        for (slot, shown) in self.preview_slots.iter_mut().zip(shown) {
+            if !shown {
+                *slot = None;
             }
         }
     }

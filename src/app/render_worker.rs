@@ -1,6 +1,9 @@
 //! The progressive preview on the `preview` thread: one accumulation per offset mode (blue,
 //! white, none), advanced in lock-step so that switching between them is instant and they are
-//! always compared at the same samples per pixel.
+//! always compared at the same samples per pixel: they start again together (a new mask
+//! restarts white and none too), every pass adds one sample per pixel to each, and their
+//! images reach the UI together in one [`PreviewRound`]. The images at [`KEPT_SPP`] are kept
+//! for the paper's figure.
 
 use eframe::egui;
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
@@ -18,8 +21,11 @@ use crate::render::{
 use crate::rng::derive_seed;
 use crate::sampling::Offsets;
 
-/// Most image updates per second and mode.
+/// Most image updates per second.
 pub const FRAME_RATE_HZ: f64 = 15.0;
+
+/// The samples per pixel whose images are kept (the paper compares blue and white at 1 and 9).
+pub const KEPT_SPP: [u32; 2] = [1, 9];
 
 /// What to render.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,8 +34,6 @@ pub struct PreviewConfig {
     pub scene: String,
     /// Image side.
     pub resolution: usize,
-    /// Stop at this spp.
-    pub max_spp: u32,
     /// Seed of the sample pattern and of white offsets.
     pub seed: u64,
     /// Folder of cached reference images; `None`: no reference, no error plot.
@@ -58,6 +62,11 @@ pub enum PreviewCommand {
     },
     /// Stop or continue adding passes.
     Pause(bool),
+    /// Stop adding passes at this spp (`None`: run on). Below the current spp, every
+    /// accumulation starts again to stop there.
+    StopAt(Option<u32>),
+    /// Add one pass to every accumulation, paused or not and past the stop too.
+    Step,
 }
 
 /// Error of one pass against the reference.
@@ -73,30 +82,42 @@ pub struct ErrorSample {
     pub lowpass_rmse: f64,
 }
 
-/// One updated image.
+/// The image of one accumulation in a round.
 #[derive(Clone, Debug)]
-pub struct PreviewFrame {
-    /// Tag.
-    pub generation: u64,
+pub struct ModeImage {
     /// Which accumulation.
     pub mode: OffsetMode,
-    /// Samples per pixel.
-    pub spp: u32,
-    /// Seconds of the last pass.
+    /// Seconds of its last pass.
     pub pass_seconds: f64,
-    /// Seconds of all passes.
+    /// Seconds of all its passes.
     pub total_seconds: f64,
     /// The tonemapped image.
     pub image: ColorImage,
-    /// Errors of the passes since the previous frame of this mode (empty without a reference).
+    /// Errors of its passes since the previous round (empty without a reference).
     pub errors: Vec<ErrorSample>,
+}
+
+/// The images of every accumulation at the same samples per pixel.
+#[derive(Clone, Debug)]
+pub struct PreviewRound {
+    /// Tag.
+    pub generation: u64,
+    /// Samples per pixel of every image.
+    pub spp: u32,
+    /// The first round since the accumulations started again (earlier errors and kept images
+    /// belong to other accumulations).
+    pub restarted: bool,
+    /// One image per accumulation (blue is missing without a mask of the scene's d).
+    pub images: Vec<ModeImage>,
+    /// Images at one of [`KEPT_SPP`] reached since the previous round: (mode, spp, image).
+    pub kept: Vec<(OffsetMode, u32, ColorImage)>,
 }
 
 /// Messages from the preview.
 #[derive(Debug)]
 pub enum PreviewEvent {
-    /// A new image.
-    Frame(PreviewFrame),
+    /// New images.
+    Frame(PreviewRound),
     /// The reference image is ready (errors follow in the frames).
     Reference {
         /// Tag.
@@ -149,10 +170,8 @@ struct Accumulation {
     renderer: Renderer,
     total_seconds: f64,
     last_pass: f64,
-    last_sent: Option<Instant>,
     errors: Vec<ErrorSample>,
     spp: u32,
-    sent_spp: u32,
 }
 
 /// The answer of the `reference` thread: the image and whether it came from the cache.
@@ -166,6 +185,13 @@ struct Preview {
     scene: Option<Scene>,
     mask: Option<Arc<Mask>>,
     modes: [Option<Accumulation>; 3],
+    /// Samples per pixel of every accumulation (they move in lock-step).
+    spp: u32,
+    /// The spp of the last round sent; `None`: none sent since they started again.
+    sent_spp: Option<u32>,
+    last_sent: Option<Instant>,
+    kept: Vec<(OffsetMode, u32, ColorImage)>,
+    stop_at: Option<u32>,
     paused: bool,
     reference: Option<LinearImage>,
     reference_rx: Option<Receiver<ReferenceResult>>,
@@ -181,6 +207,11 @@ impl Preview {
             scene: None,
             mask: None,
             modes: [None, None, None],
+            spp: 0,
+            sent_spp: None,
+            last_sent: None,
+            kept: Vec::new(),
+            stop_at: None,
             paused: false,
             reference: None,
             reference_rx: None,
@@ -188,12 +219,14 @@ impl Preview {
     }
 
     fn busy(&self) -> bool {
-        let max = self.config.as_ref().map_or(0, |c| c.max_spp);
-        !self.paused && self.modes.iter().flatten().any(|a| a.spp < max)
+        !self.paused
+            && self.modes.iter().any(Option::is_some)
+            && self.stop_at.is_none_or(|stop| self.spp < stop)
     }
 
     fn unsent(&self) -> bool {
-        self.modes.iter().flatten().any(|a| a.sent_spp != a.spp)
+        self.modes.iter().any(Option::is_some) && self.sent_spp != Some(self.spp)
+            || !self.kept.is_empty()
     }
 
     fn run(mut self, rx: Receiver<PreviewCommand>) {
@@ -259,16 +292,22 @@ impl Preview {
                     );
                 }
                 self.config = Some(config);
-                for mode in OffsetMode::ALL {
-                    self.rebuild(mode);
-                }
+                self.rebuild_all();
             }
             PreviewCommand::SetMask { generation, mask } => {
                 self.generation = generation;
                 self.mask = mask;
-                self.rebuild(OffsetMode::Blue);
+                // White and none start again too, so that all are compared at the same spp.
+                self.rebuild_all();
             }
             PreviewCommand::Pause(paused) => self.paused = paused,
+            PreviewCommand::StopAt(stop) => {
+                self.stop_at = stop;
+                if stop.is_some_and(|stop| stop < self.spp) {
+                    self.rebuild_all();
+                }
+            }
+            PreviewCommand::Step => self.pass(),
         }
     }
 
@@ -315,9 +354,7 @@ impl Preview {
             Ok((image, cached)) => {
                 self.reference = Some(image);
                 // Start every accumulation again so that each error curve is complete.
-                for mode in OffsetMode::ALL {
-                    self.rebuild(mode);
-                }
+                self.rebuild_all();
                 let _ = self.tx.send(PreviewEvent::Reference {
                     generation: self.generation,
                     cached,
@@ -325,6 +362,16 @@ impl Preview {
                 (self.wake)();
             }
             Err(message) => self.error(message),
+        }
+    }
+
+    /// Starts every accumulation again from 0 spp.
+    fn rebuild_all(&mut self) {
+        self.spp = 0;
+        self.sent_spp = None;
+        self.kept.clear();
+        for mode in OffsetMode::ALL {
+            self.rebuild(mode);
         }
     }
 
@@ -355,77 +402,87 @@ impl Preview {
                     renderer,
                     total_seconds: 0.0,
                     last_pass: 0.0,
-                    last_sent: None,
                     errors: Vec::new(),
                     spp: 0,
-                    sent_spp: 0,
                 });
             }
             Err(e) => self.error(e.to_string()),
         }
     }
 
-    /// One pass of every accumulation that is behind the others (lock-step).
+    /// One pass of every accumulation (lock-step: they all reach the same spp).
     fn pass(&mut self) {
-        let max = self.config.as_ref().map_or(0, |c| c.max_spp);
-        let lowest = self
-            .modes
-            .iter()
-            .flatten()
-            .map(|a| a.spp)
-            .min()
-            .unwrap_or(max);
-        for acc in self.modes.iter_mut().flatten() {
-            if acc.spp == lowest && acc.spp < max {
-                let stats = acc.renderer.add_pass();
-                acc.spp = stats.passes.min(u32::MAX as u64) as u32;
-                acc.last_pass = stats.seconds;
-                acc.total_seconds = stats.total_seconds;
-                if let Some(reference) = self
-                    .reference
-                    .as_ref()
-                    .filter(|_| measured_at(stats.passes))
-                {
-                    if let Ok(m) = measure(&acc.renderer.image(), reference, DEFAULT_LOWPASS_SIGMA)
-                    {
-                        acc.errors.push(ErrorSample {
-                            spp: acc.spp,
-                            seconds: acc.total_seconds,
-                            rmse: m.rmse,
-                            lowpass_rmse: m.lowpass_rmse,
-                        });
-                    }
+        if self.modes.iter().all(Option::is_none) {
+            return;
+        }
+        for (mode, slot) in OffsetMode::ALL.into_iter().zip(&mut self.modes) {
+            let Some(acc) = slot else { continue };
+            let stats = acc.renderer.add_pass();
+            acc.spp = stats.passes.min(u32::MAX as u64) as u32;
+            acc.last_pass = stats.seconds;
+            acc.total_seconds = stats.total_seconds;
+            if let Some(reference) = self
+                .reference
+                .as_ref()
+                .filter(|_| measured_at(stats.passes))
+            {
+                if let Ok(m) = measure(&acc.renderer.image(), reference, DEFAULT_LOWPASS_SIGMA) {
+                    acc.errors.push(ErrorSample {
+                        spp: acc.spp,
+                        seconds: acc.total_seconds,
+                        rmse: m.rmse,
+                        lowpass_rmse: m.lowpass_rmse,
+                    });
                 }
             }
+            if KEPT_SPP.contains(&acc.spp) {
+                self.kept.push((mode, acc.spp, srgb_image(&acc.renderer)));
+            }
+            self.spp = acc.spp;
         }
     }
 
+    /// Sends the images of every accumulation, at most [`FRAME_RATE_HZ`] times a second.
     fn send_due(&mut self) {
         let period = Duration::from_secs_f64(1.0 / FRAME_RATE_HZ);
-        for mode in OffsetMode::ALL {
-            let Some(acc) = &mut self.modes[mode.index()] else {
-                continue;
-            };
-            if acc.sent_spp == acc.spp || acc.last_sent.is_some_and(|t| t.elapsed() < period) {
-                continue;
-            }
-            let rgb = acc.renderer.image_srgb();
-            let size = [rgb.width() as usize, rgb.height() as usize];
-            let frame = PreviewFrame {
-                generation: self.generation,
-                mode,
-                spp: acc.spp,
-                pass_seconds: acc.last_pass,
-                total_seconds: acc.total_seconds,
-                image: ColorImage::from_rgb(size, rgb.as_raw()),
-                errors: acc.errors.clone(),
-            };
-            if self.tx.try_send(PreviewEvent::Frame(frame)).is_ok() {
+        if !self.unsent() || self.last_sent.is_some_and(|t| t.elapsed() < period) {
+            return;
+        }
+        let images = OffsetMode::ALL
+            .into_iter()
+            .zip(&self.modes)
+            .filter_map(|(mode, slot)| {
+                slot.as_ref().map(|acc| ModeImage {
+                    mode,
+                    pass_seconds: acc.last_pass,
+                    total_seconds: acc.total_seconds,
+                    image: srgb_image(&acc.renderer),
+                    errors: acc.errors.clone(),
+                })
+            })
+            .collect();
+        let round = PreviewRound {
+            generation: self.generation,
+            spp: self.spp,
+            restarted: self.sent_spp.is_none(),
+            images,
+            kept: self.kept.clone(),
+        };
+        if self.tx.try_send(PreviewEvent::Frame(round)).is_ok() {
+            for acc in self.modes.iter_mut().flatten() {
                 acc.errors.clear();
-                acc.sent_spp = acc.spp;
-                acc.last_sent = Some(Instant::now());
-                (self.wake)();
             }
+            self.kept.clear();
+            self.sent_spp = Some(self.spp);
+            self.last_sent = Some(Instant::now());
+            (self.wake)();
         }
     }
+}
+
+/// The accumulation's current image, tonemapped for the screen.
+fn srgb_image(renderer: &Renderer) -> ColorImage {
+    let rgb = renderer.image_srgb();
+    let size = [rgb.width() as usize, rgb.height() as usize];
+    ColorImage::from_rgb(size, rgb.as_raw())
 }

@@ -337,8 +337,10 @@ pub struct PreviewSettings {
     pub split: bool,
     /// Image side in pixels.
     pub resolution: usize,
-    /// Stop adding passes at this many samples per pixel.
-    pub max_spp: u32,
+    /// Stop adding passes at this many samples per pixel (`None`: run on).
+    pub max_spp: Option<u32>,
+    /// Show the paper's comparison: blue and white offsets at 1 and at 9 spp.
+    pub paper_figure: bool,
     /// Hand the annealed mask to the preview whenever the annealer pauses or converges.
     pub auto_refresh: bool,
     /// Add passes (off: the accumulations are kept but not advanced, leaving the CPU to the
@@ -359,7 +361,8 @@ impl Default for PreviewSettings {
             mode: OffsetMode::Blue,
             split: false,
             resolution: 256,
-            max_spp: 256,
+            max_spp: Some(256),
+            paper_figure: false,
             auto_refresh: true,
             render: true,
             reference: true,

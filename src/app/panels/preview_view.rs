@@ -1,15 +1,22 @@
-//! The progressive preview: Blue / White / None toggle, split view, spp and pass time, and
-//! error against time once a reference exists.
+//! The progressive preview: Blue / White / None toggle, split view, where to stop (spp) and
+//! one pass at a time, the paper's blue-vs-white figure at 1 and 9 spp, spp and pass time of
+//! each image, and error against time once a reference exists.
 
 use eframe::egui;
 use egui::{ComboBox, Ui};
 
 use super::super::explorer::Explorer;
-use super::super::render_worker::scene_list;
+use super::super::render_worker::{scene_list, KEPT_SPP};
 use super::super::settings::OffsetMode;
 use super::plots::{line, log_points, plot};
 
 const RESOLUTIONS: [usize; 4] = [128, 256, 384, 512];
+
+/// Where the preview can stop, in samples per pixel (9 is the paper's second column).
+pub const STOP_SPP: [u32; 9] = [1, 2, 4, 8, 9, 16, 32, 64, 256];
+
+/// The button that shows the paper's figure.
+pub const PAPER_FIGURE: &str = "Blue vs white at 1 and 9 spp";
 
 /// Scene, resolution, mask refresh and the toggle.
 pub fn preview_controls(app: &mut Explorer, ui: &mut Ui) {
@@ -41,14 +48,14 @@ pub fn preview_controls(app: &mut Explorer, ui: &mut Ui) {
         ui.checkbox(&mut p.auto_refresh, "Follow the annealer");
     });
     let p = &app.settings.preview;
-    let reconfigure =
-        p.scene != before.scene || p.resolution != before.resolution || p.max_spp != before.max_spp;
+    let reconfigure = p.scene != before.scene || p.resolution != before.resolution;
     if p.scene != before.scene {
         app.apply_settings(); // the scene may change d
     }
     if reconfigure {
         app.configure_preview();
     }
+    stop_controls(app, ui);
     ui.horizontal(|ui| {
         let mut render = app.settings.preview.render;
         if ui.checkbox(&mut render, "Render passes").changed() {
@@ -62,6 +69,49 @@ pub fn preview_controls(app: &mut Explorer, ui: &mut Ui) {
             app.refresh_preview_mask();
         }
     });
+}
+
+/// Where to stop, one pass at a time, and the paper's figure.
+fn stop_controls(app: &mut Explorer, ui: &mut Ui) {
+    let mut stop = app.settings.preview.max_spp;
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Stop at");
+        for n in STOP_SPP {
+            ui.selectable_value(&mut stop, Some(n), format!("{n} spp"));
+        }
+        ui.selectable_value(&mut stop, None, "Run on")
+            .on_hover_text("Keep adding passes");
+        if ui
+            .button("Step one pass")
+            .on_hover_text("Pause the passes and add one sample per pixel to every image")
+            .clicked()
+        {
+            app.step_preview();
+        }
+        let mut paper = app.settings.preview.paper_figure;
+        if ui
+            .toggle_value(&mut paper, PAPER_FIGURE)
+            .on_hover_text(
+                "The paper's comparison: blue-noise and white-noise offsets side by side at \
+                 1 and at 9 samples per pixel",
+            )
+            .changed()
+        {
+            app.settings.preview.paper_figure = paper;
+            if paper {
+                // Both rows need 9 passes, rendering.
+                if stop.is_some_and(|s| s < 9) {
+                    stop = Some(9);
+                }
+                if !app.settings.preview.render {
+                    app.set_preview_rendering(true);
+                }
+            }
+        }
+    });
+    if stop != app.settings.preview.max_spp {
+        app.set_preview_stop(stop);
+    }
 }
 
 /// Words about one accumulation.
@@ -105,9 +155,45 @@ fn image(app: &Explorer, ui: &mut Ui, mode: OffsetMode, side: f32) {
     });
 }
 
+/// Blue and white at each of [`KEPT_SPP`]: the paper's figure, sized to `space` points.
+fn paper_figure(app: &Explorer, ui: &mut Ui, space: f32) {
+    let side = (space / 2.0 - 10.0).max(48.0);
+    egui::Grid::new("paper-figure")
+        .num_columns(2)
+        .spacing([8.0, 4.0])
+        .show(ui, |ui| {
+            for spp in KEPT_SPP {
+                for mode in [OffsetMode::Blue, OffsetMode::White] {
+                    ui.vertical(|ui| {
+                        match app.preview_kept(mode, spp) {
+                            Some(t) => {
+                                ui.add(
+                                    egui::Image::new((t.id(), egui::vec2(side, side)))
+                                        .fit_to_exact_size(egui::vec2(side, side)),
+                                );
+                            }
+                            None => {
+                                let (rect, _) = ui.allocate_exact_size(
+                                    egui::vec2(side, side),
+                                    egui::Sense::hover(),
+                                );
+                                ui.painter()
+                                    .rect_filled(rect, 0.0, ui.visuals().extreme_bg_color);
+                            }
+                        }
+                        ui.label(format!("{} offsets at {spp} spp", mode.label()));
+                    });
+                }
+                ui.end_row();
+            }
+        });
+}
+
 /// The image(s), sized to `space` points.
 pub fn preview_images(app: &Explorer, ui: &mut Ui, space: f32) {
-    if app.settings.preview.split {
+    if app.settings.preview.paper_figure {
+        paper_figure(app, ui, space);
+    } else if app.settings.preview.split {
         let side = (space / 2.0 - 8.0).max(64.0);
         ui.horizontal_top(|ui| {
             image(app, ui, OffsetMode::Blue, side);
