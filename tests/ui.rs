@@ -228,23 +228,32 @@ fn the_split_view_compares_blue_and_white_at_the_same_spp_after_a_restart() {
     drive(&mut h, "blue and white at 64 spp", this, |a| {
         blue_and_white_spp(a) == Some((64, 64))
     });
-    // Restart the blue accumulation: white starts again with it, and no frame shows them at
-    // different spp (the old preview showed "Blue · 28 spp" beside "White · 256 spp").
+    // Paused, restart the blue accumulation: white starts again with it (the old preview
+    // showed "Blue · 28 spp" beside "White · 256 spp"), and both wait at 0 spp.
+    h.get_by_label("Render passes").click();
+    h.step();
+    assert!(!h.state().settings.preview.render);
     h.get_by_label("Use current mask").click();
-    let mut restarted = false;
+    drive(&mut h, "both to start again", this, |a| {
+        blue_and_white_spp(a) == Some((0, 0))
+    });
+    h.get_by_label("Step one pass").click();
+    drive(&mut h, "both at 1 spp", this, |a| {
+        blue_and_white_spp(a) == Some((1, 1))
+    });
+    // Rendering again, no frame shows them at different spp on the way to 64.
+    h.get_by_label("Render passes").click();
     for _ in 0..MAX_FRAMES {
         h.step();
         let a = h.state();
-        if let Some((blue, white)) = blue_and_white_spp(a) {
-            assert_eq!(blue, white, "split view at unequal spp");
-            restarted |= blue < 64;
-            if restarted && blue == 64 {
-                break;
-            }
+        let (blue, white) = blue_and_white_spp(a).expect("both images stay shown");
+        assert_eq!(blue, white, "split view at unequal spp");
+        if blue == 64 {
+            break;
         }
         a.wait_for_workers(Duration::from_millis(50));
     }
-    assert!(restarted, "the accumulations did not start again");
+    assert_eq!(blue_and_white_spp(h.state()), Some((64, 64)));
     h.step();
     h.get_by_label_contains("Blue offsets · 64 spp");
     h.get_by_label_contains("White offsets · 64 spp");
@@ -318,6 +327,48 @@ fn the_papers_blue_vs_white_figure_is_two_clicks_away() {
         "White offsets at 9 spp",
     ] {
         h.get_by_label(label);
+    }
+}
+
+#[test]
+fn at_1400x900_the_preview_tab_shows_the_images_and_the_error_plot_without_scrolling() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut settings = small_settings();
+    settings.preview.reference = true;
+    settings.preview.reference_dir = Some(dir.path().display().to_string());
+    settings.preview.reference_spp = 16;
+    settings.preview.max_spp = Some(16);
+    settings.view.tab = Tab::Preview;
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings));
+    drive(&mut h, "error curves of blue and white", this, |a| {
+        !a.preview_errors[OffsetMode::Blue.index()].is_empty()
+            && !a.preview_errors[OffsetMode::White.index()].is_empty()
+    });
+    for (split, paper, caption) in [
+        (false, false, "Blue offsets ·"),
+        (true, false, "White offsets ·"),
+        (false, true, "White offsets at 9 spp"),
+    ] {
+        h.state_mut().settings.preview.split = split;
+        h.state_mut().settings.preview.paper_figure = paper;
+        h.run_steps(3);
+        // The status bar's top is the bottom of what shows without scrolling.
+        let bottom = h.get_by_label_contains("ms/frame").rect().min.y;
+        let legend = h.get_by_label("White low-pass RMSE").rect();
+        let image_caption = h.get_by_label_contains(caption).rect();
+        assert!(
+            legend.max.y <= bottom,
+            "split {split}, paper {paper}: the plot's legend ends at {} below {bottom}",
+            legend.max.y
+        );
+        assert!(
+            image_caption.max.y < legend.min.y - 200.0,
+            "split {split}, paper {paper}: the images reach {} with the legend at {}",
+            image_caption.max.y,
+            legend.min.y
+        );
     }
 }
 

@@ -4,7 +4,7 @@ use eframe::egui;
 use egui::Ui;
 
 use super::super::explorer::Explorer;
-use super::plots::{line, log_points, plot};
+use super::plots::{dim_colour, log_points, plot, Entry};
 
 /// Swaps/s, acceptance, drift and temperature in words.
 pub fn run_figures(app: &Explorer, ui: &mut Ui) {
@@ -62,23 +62,19 @@ pub fn format_count(v: f64) -> String {
 
 /// The two convergence plots.
 pub fn plots(app: &Explorer, ui: &mut Ui, height: f32) {
+    let energy = Entry::solid("E / E(start)", dim_colour(2));
     ui.label("Energy / start energy against annealing time (log-log)");
     plot("energy", height, true, true)
         .x_axis_label("seconds")
         .show(ui, |p| {
-            p.line(line(
-                "E / E(start)",
-                log_points(&app.energy_history.points, true, true),
-            ));
+            p.line(energy.line(log_points(&app.energy_history.points, true, true)));
         });
+    let lf = Entry::solid("low-frequency power", dim_colour(3));
     ui.label("Low-frequency power against annealing time (white noise = 1; log-log)");
     plot("lf-power", height, true, true)
         .x_axis_label("seconds")
         .show(ui, |p| {
-            p.line(line(
-                "low-frequency power",
-                log_points(&app.lf_history.points, true, true),
-            ));
+            p.line(lf.line(log_points(&app.lf_history.points, true, true)));
         });
 }
 

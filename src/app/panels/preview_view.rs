@@ -8,7 +8,7 @@ use egui::{ComboBox, Ui};
 use super::super::explorer::Explorer;
 use super::super::render_worker::{scene_list, KEPT_SPP};
 use super::super::settings::OffsetMode;
-use super::plots::{line, log_points, plot};
+use super::plots::{legend, log_points, plot, Entry};
 
 const RESOLUTIONS: [usize; 4] = [128, 256, 384, 512];
 
@@ -204,44 +204,80 @@ pub fn preview_images(app: &Explorer, ui: &mut Ui, space: f32) {
     }
 }
 
-/// RMSE and low-pass RMSE against render time, a line per mask and metric.
+/// The colour of a mode's lines in the error plot.
+fn mode_colour(mode: OffsetMode) -> egui::Color32 {
+    match mode {
+        OffsetMode::Blue => egui::Color32::from_rgb(90, 150, 240),
+        OffsetMode::White => egui::Color32::from_rgb(225, 225, 225),
+        OffsetMode::None => egui::Color32::from_rgb(230, 160, 60),
+    }
+}
+
+/// RMSE (solid) and low-pass RMSE (dashed) against render time, per offset mode; the legend
+/// below the plot.
 pub fn error_plot(app: &Explorer, ui: &mut Ui, height: f32) {
     if app.preview_errors.iter().all(Vec::is_empty) {
         ui.small("Error against time appears once the scene's reference image exists.");
         return;
     }
     ui.label("Error against render time (log-log)");
+    let modes: Vec<OffsetMode> = OffsetMode::ALL
+        .into_iter()
+        .filter(|m| !app.preview_errors[m.index()].is_empty())
+        .collect();
+    let entries: Vec<(OffsetMode, Entry, Entry)> = modes
+        .iter()
+        .map(|&m| {
+            let c = mode_colour(m);
+            (
+                m,
+                Entry::solid(format!("{} RMSE", m.label()), c),
+                Entry::dashed(format!("{} low-pass RMSE", m.label()), c),
+            )
+        })
+        .collect();
     plot("preview-error", height, true, true)
         .x_axis_label("seconds")
         .show(ui, |p| {
-            for mode in OffsetMode::ALL {
+            for (mode, rmse_entry, low_entry) in &entries {
                 let errors = &app.preview_errors[mode.index()];
-                if errors.is_empty() {
-                    continue;
-                }
                 let rmse: Vec<[f64; 2]> = errors.iter().map(|e| [e.seconds, e.rmse]).collect();
                 let low: Vec<[f64; 2]> =
                     errors.iter().map(|e| [e.seconds, e.lowpass_rmse]).collect();
-                p.line(line(
-                    format!("{} RMSE", mode.label()),
-                    log_points(&rmse, true, true),
-                ));
-                p.line(line(
-                    format!("{} low-pass RMSE", mode.label()),
-                    log_points(&low, true, true),
-                ));
+                p.line(rmse_entry.line(log_points(&rmse, true, true)));
+                p.line(low_entry.line(log_points(&low, true, true)));
             }
         });
+    legend(ui, entries.iter().flat_map(|(_, rmse, low)| [rmse, low]));
 }
 
-/// The preview tab.
+/// Height of the error plot on the preview tab, in points.
+const ERROR_PLOT_HEIGHT: f32 = 220.0;
+
+/// The preview tab: the images sized so that they and the error plot fit without scrolling
+/// (the scroll area only matters in windows too small for the smallest images).
 pub fn preview_tab(app: &mut Explorer, ui: &mut Ui) {
     preview_controls(app, ui);
     egui::ScrollArea::vertical().show(ui, |ui| {
-        let space = (ui.available_width())
-            .min(ui.available_height() - 60.0)
+        // Height the images may take: the rest goes to captions, the plot and its legend.
+        let captions = if app.settings.preview.paper_figure {
+            2.0
+        } else {
+            1.0
+        } * 24.0;
+        let image_height = ui.available_height() - ERROR_PLOT_HEIGHT - 90.0 - captions;
+        // `space` is the images' total width: split shows two squares side by side, the
+        // paper's figure two rows of two.
+        let per_height = if app.settings.preview.split && !app.settings.preview.paper_figure {
+            2.0
+        } else {
+            1.0
+        };
+        let space = ui
+            .available_width()
+            .min(image_height * per_height)
             .clamp(128.0, 768.0);
         preview_images(app, ui, space);
-        error_plot(app, ui, 200.0);
+        error_plot(app, ui, ERROR_PLOT_HEIGHT);
     });
 }

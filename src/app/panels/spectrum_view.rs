@@ -6,7 +6,7 @@ use egui_plot::HLine;
 
 use super::super::images::{LOG_POWER_MAX, LOG_POWER_MIN};
 use super::mask_view::{draw_tiled, fit_zoom, selected_views, source_selector};
-use super::plots::{dim_colour, line, log_points, plot};
+use super::plots::{dim_colour, legend, log_points, plot, Entry};
 
 /// The spectrum tab.
 pub fn spectrum_tab(app: &mut super::super::explorer::Explorer, ui: &mut Ui) {
@@ -54,29 +54,28 @@ pub fn profiles(app: &mut super::super::explorer::Explorer, ui: &mut Ui, height:
     let views = selected_views(app);
     let Some(a) = &views.analysis else { return };
     ui.label("Radial average (power; white noise = 1)");
+    let entries: Vec<Entry> = (0..a.dims.len())
+        .map(|k| Entry::solid(format!("dim {k}"), dim_colour(k)))
+        .chain(std::iter::once(Entry::solid(
+            "white noise",
+            egui::Color32::GRAY,
+        )))
+        .collect();
+    legend(ui, &entries);
     plot("radial", height, false, true)
         .x_axis_label("frequency (cycles / pixel)")
         .show(ui, |p| {
             p.hline(HLine::new("white noise", 0.0).color(egui::Color32::GRAY));
-            for (k, dim) in a.dims.iter().enumerate() {
-                p.line(
-                    line(format!("dim {k}"), log_points(&dim.radial, false, true))
-                        .color(dim_colour(k)),
-                );
+            for (dim, entry) in a.dims.iter().zip(&entries) {
+                p.line(entry.line(log_points(&dim.radial, false, true)));
             }
         });
     ui.label("Anisotropy (dB)");
     plot("anisotropy", height * 0.6, false, false)
         .x_axis_label("frequency (cycles / pixel)")
         .show(ui, |p| {
-            for (k, dim) in a.dims.iter().enumerate() {
-                p.line(
-                    line(
-                        format!("dim {k}"),
-                        log_points(&dim.anisotropy, false, false),
-                    )
-                    .color(dim_colour(k)),
-                );
+            for (dim, entry) in a.dims.iter().zip(&entries) {
+                p.line(entry.line(log_points(&dim.anisotropy, false, false)));
             }
         });
 }
