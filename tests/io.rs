@@ -266,32 +266,59 @@ fn bad_input_names_the_file_and_the_problem() {
 
 /// The shared reference masks, by the crate-relative path CI also uses
 /// (`BLUENOISE_REFERENCE_MASKS` overrides it, for checkouts kept elsewhere).
-fn reference_dir() -> Option<PathBuf> {
-    let dir = match std::env::var_os("BLUENOISE_REFERENCE_MASKS") {
-        Some(d) => PathBuf::from(d),
-        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference-masks"),
-    };
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!(
-            "note: {} is absent; reference-mask checks skipped",
-            dir.display()
-        );
-        None
+/// The example masks the project ships, made by its own generator (assets/README.md).
+fn asset_masks() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/masks")
+}
+
+/// Folders of masks to check: assets/masks always, and the reference masks of other
+/// generators where this checkout has them (`BLUENOISE_REFERENCE_MASKS`, or
+/// ../shared/reference-masks beside the project). A folder that was named explicitly but is
+/// missing is an error, not a skip.
+fn mask_dirs() -> Vec<PathBuf> {
+    let mut dirs = vec![asset_masks()];
+    match std::env::var_os("BLUENOISE_REFERENCE_MASKS") {
+        Some(d) => {
+            let dir = PathBuf::from(d);
+            assert!(
+                dir.is_dir(),
+                "BLUENOISE_REFERENCE_MASKS = {} is not a folder",
+                dir.display()
+            );
+            dirs.push(dir);
+        }
+        None => {
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference-masks");
+            if dir.is_dir() {
+                dirs.push(dir);
+            } else {
+                println!(
+                    "note: {} is absent; checking the masks in assets/masks only",
+                    dir.display()
+                );
+            }
+        }
     }
+    dirs
 }
 
 #[test]
 fn reference_masks_from_other_generators_are_read_and_are_blue() {
-    let Some(dir) = reference_dir() else { return };
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
+    for dir in mask_dirs() {
+        check_masks_are_blue(&dir);
+    }
+}
+
+/// Every .npy and .png in `dir` (named generator_SIZE_dD.ext) reads with its named shape,
+/// holds values in [0, 1) and is blue noise.
+fn check_masks_are_blue(dir: &Path) {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".npy") || n.ends_with(".png"))
         .collect();
     names.sort();
-    assert!(names.len() >= 10, "{names:?}");
+    assert!(names.len() >= 10, "{}: {names:?}", dir.display());
     let mut analyzer = SpectrumAnalyzer::new();
     for name in &names {
         // Names are generator_SIZE_dD.ext.
@@ -329,11 +356,25 @@ fn reference_masks_from_other_generators_are_read_and_are_blue() {
 }
 
 #[test]
-fn mig_two_channel_png_keeps_its_alpha_as_the_second_value() {
-    let Some(dir) = reference_dir() else { return };
-    let mask = read_mask(&dir.join("mig-vac_64_d2.png")).unwrap();
-    // Two independent void-and-cluster textures: each channel holds each 16-bit rank of
-    // 4096 pixels at most once, so every channel's values are all distinct.
+fn two_channel_pngs_keep_their_alpha_as_the_second_value() {
+    // The project's own 64² d = 2 PNG, and another generator's where the checkout has it.
+    let mut files = vec![asset_masks().join("bluenoise-png16_64_d2.png")];
+    files.extend(
+        mask_dirs()
+            .iter()
+            .map(|d| d.join("mig-vac_64_d2.png"))
+            .filter(|p| p.is_file()),
+    );
+    for file in files {
+        check_two_distinct_channels(&file);
+    }
+}
+
+fn check_two_distinct_channels(file: &Path) {
+    let mask = read_mask(file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+    // Each channel holds each 16-bit rank of 4096 pixels at most once (two independent
+    // void-and-cluster textures; the annealer's stratified start permuted), so every
+    // channel's values are all distinct.
     for k in 0..2 {
         let mut c = mask.channel(k);
         c.sort_by(f32::total_cmp);

@@ -28,18 +28,29 @@ pub use settings::{
     Channel, MaskSource, MethodChoice, OffsetMode, ProposalChoice, ScheduleChoice, Settings, Tab,
 };
 
+/// The window icon: a 64×64 d = 3 blue-noise mask made by the project's generator
+/// (assets/README.md), shown as colour.
+fn window_icon() -> Result<egui::IconData, image::ImageError> {
+    eframe::icon_data::from_png_bytes(include_bytes!("../../assets/icon.png"))
+}
+
 /// Opens the explorer window (blocks until it is closed).
 ///
 /// Environment: `BLUENOISE_MEASURE_SECONDS=N` repaints continuously for N seconds while
 /// annealing, then closes the window and prints frame-time statistics (used for
 /// BENCHMARKS.md).
 pub fn run() -> anyhow::Result<()> {
+    let mut viewport = egui::ViewportBuilder::default()
+        .with_title("bluenoise explorer")
+        .with_inner_size([1400.0, 900.0])
+        .with_min_inner_size([800.0, 560.0]);
+    // The shipped icon decodes (tested below); without it the window keeps the default icon.
+    if let Ok(icon) = window_icon() {
+        viewport = viewport.with_icon(icon);
+    }
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
-        viewport: egui::ViewportBuilder::default()
-            .with_title("bluenoise explorer")
-            .with_inner_size([1400.0, 900.0])
-            .with_min_inner_size([800.0, 560.0]),
+        viewport,
         ..Default::default()
     };
     let mut measured = None;
@@ -68,4 +79,14 @@ pub fn run() -> anyhow::Result<()> {
              and a GPU or software Vulkan/GL driver; the subcommands (`bluenoise --help`) work without one"
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_window_icon_decodes_to_64_by_64() {
+        let icon = super::window_icon().expect("assets/icon.png decodes");
+        assert_eq!((icon.width, icon.height), (64, 64));
+        assert_eq!(icon.rgba.len(), 64 * 64 * 4);
+    }
 }
