@@ -50,7 +50,7 @@ impl Default for KeySpec {
             edge_width: 0.3,
             sigma_image: crate::mask::DEFAULT_SIGMA_IMAGE,
             attempts_per_pixel: 256.0,
-            local_fraction: 0.9,
+            local_fraction: 0.5,
             local_radius: 2,
             start_acceptance: 0.1,
             end_ratio: 1e-3,
