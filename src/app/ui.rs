@@ -95,7 +95,8 @@ impl Explorer {
                 ui.vertical(|ui| {
                     ui.set_width(half_w);
                     preview_view::preview_controls(self, ui);
-                    preview_view::preview_images(self, ui, (half_h - 90.0).max(120.0));
+                    // The controls take three rows, the caption one.
+                    preview_view::preview_images(self, ui, (half_h - 150.0).max(120.0));
                 });
                 ui.end_row();
             });

@@ -56,7 +56,12 @@ pub fn log_marks(bounds: (f64, f64)) -> Vec<GridMark> {
         for &m in ms {
             let value = k as f64 + m.log10();
             if (lo..=hi).contains(&value) {
-                let step_size = if m == 1.0 { DECADE } else { minor };
+                // 2 and 5 are labelled: their spacing is that of the 1-2-5 marks.
+                let step_size = match m {
+                    1.0 => DECADE,
+                    2.0 | 5.0 => minor.max(0.3),
+                    _ => minor,
+                };
                 marks.push(GridMark { value, step_size });
             }
         }
