@@ -34,7 +34,7 @@ fn main() -> anyhow::Result<()> {
         .nth(1)
         .map(PathBuf::from)
         .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/masks/blue_64x64_d2.npy")
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/masks/bluenoise_64_d2.npy")
         });
     // Any .npy, 16-bit PNG or EXR mask written by `bluenoise generate` (or another tool).
     let mask = read_mask(&path)?;

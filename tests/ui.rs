@@ -8,7 +8,7 @@
 use std::time::Duration;
 
 use bluenoise::app::{
-    AnnealSnapshot, Explorer, OffsetMode, RunState, ScheduleChoice, Settings, Tab,
+    AnnealSnapshot, Explorer, MaskSource, OffsetMode, RunState, ScheduleChoice, Settings, Tab,
 };
 use eframe::egui;
 use egui::accesskit::Role;
@@ -24,7 +24,7 @@ fn small_settings() -> Settings {
     s.run.width = 32;
     s.run.height = 32;
     s.preview.resolution = 64;
-    s.preview.max_spp = 8;
+    s.preview.max_spp = Some(8);
     s.preview.reference = false;
     s
 }
@@ -211,6 +211,167 @@ fn the_preview_toggle_switches_between_blue_and_white() {
     assert!(matches!(h.state().preview_shown(), (OffsetMode::Blue, Some(spp)) if spp > 0));
 }
 
+/// The spp of the blue and the white images shown, when both have one.
+fn blue_and_white_spp(a: &Explorer) -> Option<(u32, u32)> {
+    Some((
+        a.preview_spp(OffsetMode::Blue)?,
+        a.preview_spp(OffsetMode::White)?,
+    ))
+}
+
+#[test]
+fn the_split_view_compares_blue_and_white_at_the_same_spp_after_a_restart() {
+    let mut settings = small_settings();
+    settings.preview.split = true;
+    settings.preview.max_spp = Some(64);
+    let mut h = app_harness(settings);
+    drive(&mut h, "blue and white at 64 spp", this, |a| {
+        blue_and_white_spp(a) == Some((64, 64))
+    });
+    // Paused, restart the blue accumulation: white starts again with it (the old preview
+    // showed "Blue · 28 spp" beside "White · 256 spp"), and both wait at 0 spp.
+    h.get_by_label("Render passes").click();
+    h.step();
+    assert!(!h.state().settings.preview.render);
+    h.get_by_label("Use current mask").click();
+    drive(&mut h, "both to start again", this, |a| {
+        blue_and_white_spp(a) == Some((0, 0))
+    });
+    h.get_by_label("Step one pass").click();
+    drive(&mut h, "both at 1 spp", this, |a| {
+        blue_and_white_spp(a) == Some((1, 1))
+    });
+    // Rendering again, no frame shows them at different spp on the way to 64.
+    h.get_by_label("Render passes").click();
+    for _ in 0..MAX_FRAMES {
+        h.step();
+        let a = h.state();
+        let (blue, white) = blue_and_white_spp(a).expect("both images stay shown");
+        assert_eq!(blue, white, "split view at unequal spp");
+        if blue == 64 {
+            break;
+        }
+        a.wait_for_workers(Duration::from_millis(50));
+    }
+    assert_eq!(blue_and_white_spp(h.state()), Some((64, 64)));
+    h.step();
+    h.get_by_label_contains("Blue offsets · 64 spp");
+    h.get_by_label_contains("White offsets · 64 spp");
+    // The toggle shows the same spp for each mode.
+    h.state_mut().settings.preview.split = false;
+    for mode in ["White", "None", "Blue"] {
+        h.get_by_label(mode).click();
+        h.run_steps(2);
+        h.get_by_label_contains(&format!("{mode} offsets · 64 spp"));
+    }
+}
+
+#[test]
+fn the_preview_stops_at_the_chosen_spp_and_steps_one_pass() {
+    let mut settings = small_settings();
+    settings.preview.max_spp = Some(64);
+    let mut h = app_harness(settings);
+    drive(&mut h, "the preview at 64 spp", this, |a| {
+        blue_and_white_spp(a) == Some((64, 64))
+    });
+    // Below the current spp: every accumulation starts again and stops at 9.
+    h.get_by_label("9 spp").click();
+    drive(&mut h, "the preview to stop at 9 spp", this, |a| {
+        blue_and_white_spp(a) == Some((9, 9))
+    });
+    assert_eq!(h.state().settings.preview.max_spp, Some(9));
+    for _ in 0..20 {
+        h.step();
+        h.state().wait_for_workers(Duration::from_millis(20));
+        assert_eq!(blue_and_white_spp(h.state()), Some((9, 9)), "went past 9");
+    }
+    h.get_by_label("Step one pass").click();
+    drive(&mut h, "one more pass", this, |a| {
+        blue_and_white_spp(a) == Some((10, 10))
+    });
+    assert!(
+        !h.state().settings.preview.render,
+        "stepping pauses the passes"
+    );
+    assert_eq!(h.state().preview_spp(OffsetMode::None), Some(10));
+    // Run on, rendering again: past the old stop.
+    h.get_by_label("Run on").click();
+    h.get_by_label("Render passes").click();
+    drive(&mut h, "the preview to run on", this, |a| {
+        blue_and_white_spp(a).is_some_and(|(b, w)| b > 10 && w > 10)
+    });
+    assert_eq!(h.state().settings.preview.max_spp, None);
+}
+
+#[test]
+fn the_papers_blue_vs_white_figure_is_two_clicks_away() {
+    let mut h = app_harness(small_settings());
+    h.step();
+    h.get_by_label(Tab::Preview.label()).click();
+    h.step();
+    h.get_by_label("Blue vs white at 1 and 9 spp").click();
+    h.step();
+    assert!(h.state().settings.preview.paper_figure);
+    // The stop (8 spp in these settings) moved up to 9 so that both rows exist.
+    assert_eq!(h.state().settings.preview.max_spp, Some(9));
+    drive(&mut h, "blue and white kept at 1 and 9 spp", this, |a| {
+        [OffsetMode::Blue, OffsetMode::White]
+            .into_iter()
+            .all(|m| a.preview_kept(m, 1).is_some() && a.preview_kept(m, 9).is_some())
+    });
+    h.step();
+    for label in [
+        "Blue offsets at 1 spp",
+        "White offsets at 1 spp",
+        "Blue offsets at 9 spp",
+        "White offsets at 9 spp",
+    ] {
+        h.get_by_label(label);
+    }
+}
+
+#[test]
+fn at_1400x900_the_preview_tab_shows_the_images_and_the_error_plot_without_scrolling() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut settings = small_settings();
+    settings.preview.reference = true;
+    settings.preview.reference_dir = Some(dir.path().display().to_string());
+    settings.preview.reference_spp = 16;
+    settings.preview.max_spp = Some(16);
+    settings.view.tab = Tab::Preview;
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings));
+    drive(&mut h, "error curves of blue and white", this, |a| {
+        !a.preview_errors[OffsetMode::Blue.index()].is_empty()
+            && !a.preview_errors[OffsetMode::White.index()].is_empty()
+    });
+    for (split, paper, caption) in [
+        (false, false, "Blue offsets ·"),
+        (true, false, "White offsets ·"),
+        (false, true, "White offsets at 9 spp"),
+    ] {
+        h.state_mut().settings.preview.split = split;
+        h.state_mut().settings.preview.paper_figure = paper;
+        h.run_steps(3);
+        // The status bar's top is the bottom of what shows without scrolling.
+        let bottom = h.get_by_label_contains("ms/frame").rect().min.y;
+        let legend = h.get_by_label("White low-pass RMSE").rect();
+        let image_caption = h.get_by_label_contains(caption).rect();
+        assert!(
+            legend.max.y <= bottom,
+            "split {split}, paper {paper}: the plot's legend ends at {} below {bottom}",
+            legend.max.y
+        );
+        assert!(
+            image_caption.max.y < legend.min.y - 200.0,
+            "split {split}, paper {paper}: the images reach {} with the legend at {}",
+            image_caption.max.y,
+            legend.min.y
+        );
+    }
+}
+
 #[test]
 fn export_writes_valid_files_to_the_typed_path() {
     let dir = tempfile::tempdir().unwrap();
@@ -254,6 +415,161 @@ fn export_writes_valid_files_to_the_typed_path() {
     assert_eq!(sidecar.swaps, Some(8 * 32 * 32));
     assert!(sidecar.energy.is_some_and(f64::is_finite));
     h.get_by_label_contains("wrote ");
+}
+
+/// A file dropped on the window, as egui-winit hands it over.
+#[derive(Debug)]
+struct DroppedPath(std::path::PathBuf);
+
+impl egui::DroppedFile for DroppedPath {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+/// Drops `paths` on the window in the next frame.
+fn drop_files(h: &mut Harness<'_, Explorer>, paths: &[&std::path::Path]) {
+    h.input_mut().dropped_files = paths
+        .iter()
+        .map(|p| std::sync::Arc::new(DroppedPath(p.to_path_buf())) as egui::DroppedFileHandle)
+        .collect();
+    h.step();
+}
+
+/// Writes a white-noise 32×32 d = 2 mask (the default scene's d) as .npy.
+fn write_white_mask(path: &std::path::Path, seed: u64) -> bluenoise::mask::Mask {
+    let mask = bluenoise::mask::Mask::white(32, 32, 2, seed).unwrap();
+    let sidecar = bluenoise::io::Sidecar::for_mask(&mask);
+    bluenoise::io::write_mask(path, &mask, bluenoise::io::Format::Npy, &sidecar, false).unwrap();
+    mask
+}
+
+/// Waits until the imported mask is `mask` and every view shows it: its image and analysis,
+/// the source selector, and a blue preview accumulation made with it.
+fn assert_imported_everywhere(
+    h: &mut Harness<'_, Explorer>,
+    mask: &bluenoise::mask::Mask,
+    name: &str,
+) {
+    drive(h, "the imported mask in every view", this, |a| {
+        a.views_show(MaskSource::Imported)
+            && a.preview_mask()
+                .is_some_and(|m| m.values() == mask.values())
+            && a.preview_spp(OffsetMode::Blue).is_some_and(|spp| spp > 0)
+    });
+    let a = h.state();
+    assert_eq!(a.settings.view.source, MaskSource::Imported);
+    assert_eq!(a.imported_mask().unwrap().values(), mask.values());
+    assert_eq!(a.selected_mask().unwrap().values(), mask.values());
+    assert!(a.errors().is_empty(), "{:?}", a.errors());
+    h.step();
+    h.get_by_label(&format!("Imported: {name}"));
+    for tab in [Tab::Mask, Tab::Spectrum, Tab::Preview] {
+        h.get_by_label(tab.label()).click();
+        h.run_steps(2);
+        assert_eq!(h.state().settings.view.tab, tab);
+        assert_eq!(h.state().selected_mask().unwrap().values(), mask.values());
+    }
+    h.get_by_label(Tab::Mask.label()).click();
+    h.run_steps(2);
+    h.get_by_label(&format!("Imported: {name}"));
+}
+
+#[test]
+fn a_dropped_mask_is_imported_and_shown_in_every_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("dropped.npy");
+    let mask = write_white_mask(&first, 5);
+    let second = dir.path().join("second.npy");
+    write_white_mask(&second, 6);
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+
+    // While a file hovers, the window says what dropping it will do.
+    h.input_mut().hovered_files = vec![egui::HoveredFile {
+        path: Some(first.clone()),
+        mime: String::new(),
+    }];
+    h.run_steps(2); // a new area is laid out invisibly in its first frame
+    h.get_by_label_contains("Drop to import dropped.npy");
+    h.input_mut().hovered_files.clear();
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("Drop to import").is_none());
+
+    drop_files(&mut h, &[&first, &second]);
+    assert_imported_everywhere(&mut h, &mask, "dropped.npy");
+    let notices = h.state().notices().join(" | ");
+    assert!(
+        notices.contains("1 more dropped file ignored (second.npy)"),
+        "{notices}"
+    );
+}
+
+#[test]
+fn a_typed_import_path_imports_on_enter() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("typed.npy");
+    let mask = write_white_mask(&path, 9);
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    let field = h.get_by_role_and_label(Role::TextInput, "Import path");
+    field.click();
+    field.type_text(&path.display().to_string());
+    h.step();
+    h.key_press(egui::Key::Enter);
+    h.step();
+    assert_eq!(h.state().settings.import.path, path.display().to_string());
+    assert_imported_everywhere(&mut h, &mask, "typed.npy");
+    h.get_by_label_contains("imported ");
+}
+
+#[test]
+fn a_bad_dropped_file_shows_the_clis_error_and_leaves_the_annealed_mask_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.npy");
+    std::fs::write(&bad, b"this is not a mask").unwrap();
+    // What `bluenoise analyze` says about it.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"))
+        .arg("analyze")
+        .arg(&bad)
+        .output()
+        .expect("the binary runs");
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let cli_error = stderr
+        .trim()
+        .strip_prefix("error: ")
+        .unwrap_or_else(|| panic!("unexpected CLI output: {stderr}"))
+        .to_owned();
+    assert!(cli_error.contains("bad.npy"), "{cli_error}");
+
+    let mut settings = small_settings();
+    settings.run.swaps_per_pixel = 8.0;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the schedule to end", this, |a| {
+        a.status().is_some_and(|s| s.state == RunState::Converged)
+    });
+    let annealed = h.state().selected_mask().unwrap();
+    drop_files(&mut h, &[&bad]);
+    h.step();
+    let errors = h.state().errors().to_vec();
+    assert!(
+        errors.iter().any(|e| e.contains(&cli_error)),
+        "{errors:?} vs {cli_error}"
+    );
+    h.get_by_label_contains(&cli_error);
+    let a = h.state();
+    assert_eq!(a.settings.view.source, MaskSource::Annealed);
+    assert!(a.imported_mask().is_none());
+    let after = a.selected_mask().unwrap();
+    assert!(
+        std::sync::Arc::ptr_eq(&annealed, &after),
+        "the annealed mask was replaced"
+    );
+    assert_eq!(a.status().unwrap().mask.values(), annealed.values());
 }
 
 #[test]
@@ -397,7 +713,7 @@ fn snapshot_of_the_controls() {
 #[ignore]
 fn screenshots() {
     let mut settings = Settings::default();
-    settings.preview.max_spp = 64;
+    settings.preview.max_spp = Some(64);
     settings.preview.reference_dir = Some("target/screenshot-references".into());
     settings.preview.reference_spp = 1024;
     settings.run.swaps_per_pixel = 32.0;
