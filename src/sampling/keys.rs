@@ -14,7 +14,7 @@
 //! permutation the keys are. [`super::KeyOptimiser`] chooses that permutation.
 
 use crate::error::{Error, Result};
-use crate::mask::{MAX_DIM, MAX_SIDE};
+use crate::mask::{check_shape, MAX_DIM};
 use crate::rng::{derive_seed, Rng};
 
 use super::sobol::{fraction_to_f32, hash3, owen_scramble, shuffle_index, sobol};
@@ -41,15 +41,8 @@ pub struct SobolKeys {
 
 /// Checks the parameters shared by key tables and their optimiser.
 pub(crate) fn check_tile(width: usize, height: usize, dim: usize, spp: usize) -> Result<()> {
-    for (name, v) in [("width", width), ("height", height)] {
-        if v == 0 || v > MAX_SIDE {
-            return Err(Error::invalid(
-                name,
-                v,
-                format!("must be between 1 and {MAX_SIDE}"),
-            ));
-        }
-    }
+    // The tile's sides obey the masks' limits (dim 1 is always valid there).
+    check_shape(width, height, 1)?;
     if dim == 0 || dim > MAX_DIM {
         return Err(Error::invalid(
             "dims",

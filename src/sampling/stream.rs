@@ -4,8 +4,8 @@
 use super::offsets::Offsets;
 use super::pattern::{wrap_add, Pattern};
 use super::sampler::{heitz_sample, Sampler};
-use crate::error::{Error, Result};
-use crate::mask::{MAX_DIM, MAX_SIDE};
+use crate::error::Result;
+use crate::mask::{check_shape, MAX_DIM};
 use crate::rng::derive_seed;
 
 /// Per-pixel samples of a `width × height` image in `dim` dimensions.
@@ -39,15 +39,8 @@ impl PixelSamples {
         pattern_size: usize,
         seed: u64,
     ) -> Result<Self> {
-        for (name, v) in [("width", width), ("height", height)] {
-            if v == 0 || v > MAX_SIDE {
-                return Err(Error::invalid(
-                    name,
-                    v,
-                    format!("must be between 1 and {MAX_SIDE}"),
-                ));
-            }
-        }
+        // The tile's sides obey the masks' limits (dim 1 is always valid there).
+        check_shape(width, height, 1)?;
         sampler.check_dim(dim)?;
         let pattern = Pattern::new(pattern_size, dim, derive_seed(seed, 0))?;
         let offset_table = match &sampler {
