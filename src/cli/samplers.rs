@@ -182,6 +182,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 fn keys_path(dir: &Path, spec: &KeySpec) -> PathBuf {
     // Plain parameters always serialise.
     let json = serde_json::to_string(spec).expect("a key spec serialises");
+    let json = format!("{json} v{}", crate::sampling::KEY_OPTIMISER_VERSION);
     dir.join(format!(
         "keys-{}x{}-d{}-spp{}-{:016x}.npy",
         spec.width,

@@ -29,7 +29,7 @@ pub use integrands::TestIntegrands;
 pub use key_spec::KeySpec;
 pub use keys::{SobolKeys, MAX_KEY_SPP};
 pub use offsets::Offsets;
-pub use optimise::{KeyOptimiser, KeyStats};
+pub use optimise::{KeyOptimiser, KeyStats, KEY_OPTIMISER_VERSION};
 pub use pattern::{grid_shape, wrap_add, Pattern, MAX_PATTERN_SIZE};
 pub use sampler::Sampler;
 pub use stream::PixelSamples;

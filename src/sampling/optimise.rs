@@ -28,12 +28,23 @@ use super::integrands::TestIntegrands;
 use super::key_spec::{KeySpec, TileKernel};
 use super::keys::SobolKeys;
 use crate::error::Result;
+use crate::mask::energy::simd::{run_widest, WideLoop};
 use crate::rng::{derive_seed, Rng};
+
+/// Versions the keys a [`KeySpec`] gives: caches of key tables hold it in their names. Bump it
+/// when a change makes a spec's swaps differ.
+pub const KEY_OPTIMISER_VERSION: u32 = 2;
 
 /// Lanes of the error vectors (their length is padded to a multiple of it).
 const LANES: usize = 8;
 const INTEGRAND_STREAM: u64 = 0x1D7E_6A4D;
 const ANNEAL_STREAM: u64 = 0xA22E_A100;
+/// Swap attempts per pixel in one phase of the banded schedule.
+const PHASE_ATTEMPTS_PER_PIXEL: u64 = 4;
+/// Tiles this many rows high or more are split into row bands annealed in parallel.
+const BAND_ROWS: usize = 64;
+/// A band keeps at least this many rows outside its margins.
+const MIN_FREE_ROWS: usize = 8;
 
 /// Progress of a key optimisation.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -60,6 +71,14 @@ pub struct KeyStats {
 }
 
 /// Simulated annealing of a key permutation, driven step by step (see the module docs).
+///
+/// The schedule runs in phases of [`PHASE_ATTEMPTS_PER_PIXEL`] attempts per pixel. In each
+/// phase the tile, rotated by a random number of rows, is cut into row bands; both pixels of a
+/// swap lie in one band, at least the kernel's radius from its edges, so every ΔE a band reads
+/// and every F it writes are its own, and the bands run in parallel (rayon) with seeds of their
+/// own. The keys depend on the seed and the parameters, not on the thread count or on how the
+/// schedule is cut into [`KeyOptimiser::step`] calls (a step runs whole phases). Tiles lower
+/// than two bands run as one band that wraps around.
 #[derive(Clone, Debug)]
 pub struct KeyOptimiser {
     spec: KeySpec,
@@ -68,10 +87,19 @@ pub struct KeyOptimiser {
     lanes: usize,
     /// Error vector of each key, key-major.
     errors: Vec<f32>,
-    /// F(p) per pixel, pixel-major.
+    /// F(p) per pixel, pixel-major, in the rotated frame (see `shift`).
     field: Vec<f32>,
+    /// The key of each pixel, in the rotated frame.
     perm: Vec<u32>,
+    /// Row r of `field` and `perm` is row (r + shift) mod height of the tile.
+    shift: usize,
     kernel: TileKernel,
+    /// The kernel window as (column offset mod width, signed row offset, weight).
+    window: Vec<(usize, isize, f32)>,
+    /// Bands per phase (1: the whole tile, wrapping around).
+    bands: usize,
+    /// Rows at each band edge where no swap happens (the kernel's row radius).
+    margin: usize,
     rng: Rng,
     energy: f64,
     random_energy: f64,
@@ -80,7 +108,218 @@ pub struct KeyOptimiser {
     accepted: u64,
     drift: f64,
     seconds: f64,
-    delta: Vec<f32>,
+}
+
+/// What the swaps of one band read: shared by every band of a phase.
+struct BandShared<'a> {
+    width: usize,
+    height: usize,
+    lanes: usize,
+    errors: &'a [f32],
+    kernel: &'a TileKernel,
+    window: &'a [(usize, isize, f32)],
+    local_fraction: f64,
+    local_radius: usize,
+    temperature: f64,
+}
+
+/// One band's rows of F and of the permutation, and where its swaps may fall.
+struct Band<'a> {
+    field: &'a mut [f32],
+    perm: &'a mut [u32],
+    rows: usize,
+    /// Whether rows wrap around (the whole tile as one band).
+    wraps: bool,
+    /// Rows [lo, hi) hold the pixels that may swap.
+    lo: usize,
+    hi: usize,
+}
+
+impl BandShared<'_> {
+    /// A swap proposal in the band: a uniform pixel of its free rows and a partner near it or
+    /// anywhere there; `None` when the near partner falls outside them.
+    #[inline(always)]
+    fn propose(&self, band: &Band, rng: &mut Rng) -> Option<(usize, usize)> {
+        let w = self.width;
+        let free = (band.hi - band.lo) * w;
+        let a = band.lo * w + rng.index(free);
+        if rng.next_f64() < self.local_fraction {
+            let r = self.local_radius as i64;
+            let side = 2 * r + 1;
+            let mut o = rng.below((side * side - 1) as u64) as i64;
+            if o >= side * r + r {
+                o += 1; // skip the centre
+            }
+            let (dx, dy) = (o % side - r, o / side - r);
+            let x = ((a % w) as i64 + dx).rem_euclid(w as i64) as usize;
+            let mut y = (a / w) as i64 + dy;
+            if band.wraps {
+                y = y.rem_euclid(band.rows as i64);
+            } else if y < band.lo as i64 || y >= band.hi as i64 {
+                return None;
+            }
+            Some((a, y as usize * w + x))
+        } else {
+            Some((a, band.lo * w + rng.index(free)))
+        }
+    }
+
+    /// ΔE of swapping the keys of the band's pixels a and b.
+    #[inline(always)]
+    fn delta_energy(&self, band: &Band, a: usize, b: usize) -> f64 {
+        let lanes = self.lanes;
+        let (ka, kb) = (band.perm[a] as usize, band.perm[b] as usize);
+        let ea = &self.errors[ka * lanes..(ka + 1) * lanes];
+        let eb = &self.errors[kb * lanes..(kb + 1) * lanes];
+        let fa = &band.field[a * lanes..(a + 1) * lanes];
+        let fb = &band.field[b * lanes..(b + 1) * lanes];
+        let mut s1 = [0.0f32; LANES];
+        let mut s2 = [0.0f32; LANES];
+        for c in 0..lanes / LANES {
+            for l in 0..LANES {
+                let i = c * LANES + l;
+                let d = eb[i] - ea[i];
+                s1[l] += d * (fa[i] - fb[i]);
+                s2[l] += d * d;
+            }
+        }
+        let s1: f64 = s1.iter().map(|&v| v as f64).sum();
+        let s2: f64 = s2.iter().map(|&v| v as f64).sum();
+        let (w, h) = (self.width, self.height);
+        let ox = (b % w + w - a % w) % w;
+        // Rows of a band are rows of the tile (mod height) in the same order.
+        let oy = ((b / w) as i64 - (a / w) as i64).rem_euclid(h as i64) as usize;
+        let k0 = self.kernel.weights[0] as f64;
+        2.0 * s1 + 2.0 * s2 * (k0 - self.kernel.at(ox, oy) as f64)
+    }
+
+    /// Swaps the keys of the band's pixels a and b and updates F over the union of their kernel
+    /// windows: F(r) += (K(r − a) − K(r − b)) δ, one pass per pixel of the union.
+    #[inline(always)]
+    fn apply(&self, band: &mut Band, a: usize, b: usize, delta: &mut [f32]) {
+        let lanes = self.lanes;
+        let (ka, kb) = (band.perm[a] as usize, band.perm[b] as usize);
+        for (t, d) in delta.iter_mut().enumerate() {
+            *d = self.errors[kb * lanes + t] - self.errors[ka * lanes + t];
+        }
+        let (w, h) = (self.width, self.height as isize);
+        let (ax, ay) = (a % w, (a / w) as isize);
+        let (bx, by) = (b % w, (b / w) as isize);
+        // b − a, wrapped.
+        let ox = (bx + w - ax) % w;
+        let oy = by - ay;
+        let rows = band.rows as isize;
+        let add = |x: usize, y: isize, weight: f32, field: &mut [f32]| {
+            let row = if band.wraps { y.rem_euclid(rows) } else { y };
+            let r = row as usize * w + x % w;
+            let f = &mut field[r * lanes..(r + 1) * lanes];
+            for (fv, &d) in f.iter_mut().zip(delta.iter()) {
+                *fv += weight * d;
+            }
+        };
+        for &(dx, dy, k) in self.window {
+            // r = a + (dx, dy); r − b = (dx − ox, dy − oy).
+            let kb = self
+                .kernel
+                .at((dx + w - ox) % w, (dy - oy).rem_euclid(h) as usize);
+            add(ax + dx, ay + dy, k - kb, band.field);
+        }
+        for &(dx, dy, k) in self.window {
+            // r = b + (dx, dy), done above when it is in a's window too.
+            if self
+                .kernel
+                .at((dx + ox) % w, (dy + oy).rem_euclid(h) as usize)
+                != 0.0
+            {
+                continue;
+            }
+            add(bx + dx, by + dy, -k, band.field);
+        }
+        band.perm.swap(a, b);
+    }
+
+    /// Runs `attempts` Metropolis attempts in the band, built for the widest instruction set;
+    /// returns (accepted, ΔE sum).
+    fn run(&self, band: &mut Band, rng: Rng, attempts: u64) -> (u64, f64) {
+        run_widest(BandJob {
+            shared: self,
+            band,
+            rng,
+            attempts,
+        })
+    }
+
+    #[inline(always)]
+    fn run_here(&self, band: &mut Band, mut rng: Rng, attempts: u64) -> (u64, f64) {
+        let mut delta = vec![0.0f32; self.lanes];
+        let (mut accepted, mut change) = (0u64, 0.0f64);
+        for _ in 0..attempts {
+            let Some((a, b)) = self.propose(band, &mut rng) else {
+                continue;
+            };
+            if a == b {
+                continue;
+            }
+            let d = self.delta_energy(band, a, b);
+            let accept = d < 0.0
+                || (self.temperature > 0.0 && rng.next_f64() < (-d / self.temperature).exp());
+            if accept {
+                self.apply(band, a, b, &mut delta);
+                change += d;
+                accepted += 1;
+            }
+        }
+        (accepted, change)
+    }
+}
+
+/// One band's share of a phase, as a loop for [`run_widest`].
+struct BandJob<'s, 'a, 'b> {
+    shared: &'s BandShared<'a>,
+    band: &'s mut Band<'b>,
+    rng: Rng,
+    attempts: u64,
+}
+
+impl WideLoop for BandJob<'_, '_, '_> {
+    type Output = (u64, f64);
+    #[inline(always)]
+    fn run(self) -> (u64, f64) {
+        self.shared.run_here(self.band, self.rng, self.attempts)
+    }
+}
+
+/// F for a run of pixels: Σ_q K(p − q) e(q) in f32, as a loop for [`run_widest`].
+struct WindowSums<'a> {
+    width: usize,
+    height: usize,
+    lanes: usize,
+    first: usize,
+    perm: &'a [u32],
+    errors: &'a [f32],
+    window: &'a [(usize, usize, f32)],
+    out: &'a mut [f32],
+}
+
+impl WideLoop for WindowSums<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let (w, h, lanes) = (self.width, self.height, self.lanes);
+        for (i, acc) in self.out.chunks_mut(lanes).enumerate() {
+            let p = self.first + i;
+            let (x, y) = (p % w, p / w);
+            acc.fill(0.0);
+            for &(dx, dy, k) in self.window {
+                let q = ((y + dy) % h) * w + (x + dx) % w;
+                let key = self.perm[q] as usize;
+                let eq = &self.errors[key * lanes..(key + 1) * lanes];
+                for (a, &e) in acc.iter_mut().zip(eq) {
+                    *a += k * e;
+                }
+            }
+        }
+    }
 }
 
 impl KeyOptimiser {
@@ -97,8 +336,30 @@ impl KeyOptimiser {
         );
         let lanes = spec.integrands.div_ceil(LANES) * LANES;
         let errors = key_errors(&keys, &integrands, spec.spp, lanes);
-        let pixels = spec.width * spec.height;
-        let kernel = TileKernel::new(spec.width, spec.height, spec.sigma_image);
+        let (w, h) = (spec.width, spec.height);
+        let pixels = w * h;
+        let kernel = TileKernel::new(w, h, spec.sigma_image);
+        let window: Vec<(usize, isize, f32)> = kernel
+            .window
+            .iter()
+            .map(|&(ox, oy, k)| {
+                let dy = if oy > h / 2 {
+                    oy as isize - h as isize
+                } else {
+                    oy as isize
+                };
+                (ox, dy, k)
+            })
+            .collect();
+        let margin = window
+            .iter()
+            .map(|&(_, dy, _)| dy.unsigned_abs())
+            .max()
+            .unwrap_or(0);
+        let mut bands = (h / BAND_ROWS).max(1);
+        if h / bands < 2 * margin + MIN_FREE_ROWS || 2 * margin >= h / 2 {
+            bands = 1;
+        }
         let norm2: f64 = errors.iter().map(|&e| e as f64 * e as f64).sum();
         let random_energy = if pixels > 1 {
             norm2 * (kernel.weights[0] as f64 - kernel.off_diagonal_sum() / (pixels - 1) as f64)
@@ -113,7 +374,11 @@ impl KeyOptimiser {
             errors,
             field: vec![0.0; pixels * lanes],
             perm,
+            shift: 0,
             kernel,
+            window,
+            bands,
+            margin,
             rng: Rng::new(derive_seed(spec.seed, ANNEAL_STREAM)),
             energy: 0.0,
             random_energy,
@@ -122,7 +387,6 @@ impl KeyOptimiser {
             accepted: 0,
             drift: 0.0,
             seconds: 0.0,
-            delta: vec![0.0; lanes],
         };
         opt.energy = opt.recompute();
         opt.calibrate();
@@ -145,26 +409,17 @@ impl KeyOptimiser {
         self.energy
     }
 
-    /// The energy recomputed from scratch (f64 sums over the kernel window), without changing
-    /// the optimiser.
+    /// Row bands a phase is cut into (1: the tile is too low to split).
+    pub fn bands(&self) -> usize {
+        self.bands
+    }
+
+    /// The energy recomputed from scratch (the kernel-window sums F in f32, Σ_p ⟨e(p), F(p)⟩
+    /// in f64), without changing the optimiser.
     pub fn full_energy(&self) -> f64 {
-        let (w, h) = (self.spec.width, self.spec.height);
-        let lanes = self.lanes;
-        (0..w * h)
-            .into_par_iter()
-            .map(|p| {
-                let (x, y) = (p % w, p / w);
-                let ep = self.error_at(p);
-                let mut acc = 0.0f64;
-                for &(dx, dy, k) in &self.kernel.window {
-                    let q = ((y + dy) % h) * w + (x + dx) % w;
-                    let eq = self.error_at(q);
-                    let dot: f64 = (0..lanes).map(|t| ep[t] as f64 * eq[t] as f64).sum();
-                    acc += k as f64 * dot;
-                }
-                acc
-            })
-            .sum()
+        let mut field = vec![0.0f32; self.field.len()];
+        self.window_sums(&mut field);
+        self.energy_of(&field)
     }
 
     #[inline]
@@ -173,29 +428,73 @@ impl KeyOptimiser {
         &self.errors[k * self.lanes..(k + 1) * self.lanes]
     }
 
+    /// Σ_q K(p − q) e(q) for every pixel p into `out` (pixel-major), in row blocks in parallel.
+    fn window_sums(&self, out: &mut [f32]) {
+        let (w, lanes) = (self.spec.width, self.lanes);
+        let block = w * 8;
+        out.par_chunks_mut(block * lanes)
+            .enumerate()
+            .for_each(|(i, out)| {
+                run_widest(WindowSums {
+                    width: w,
+                    height: self.spec.height,
+                    lanes,
+                    first: i * block,
+                    perm: &self.perm,
+                    errors: &self.errors,
+                    window: &self.kernel.window,
+                    out,
+                })
+            });
+    }
+
+    /// Σ_p ⟨e(p), field(p)⟩ in f64.
+    fn energy_of(&self, field: &[f32]) -> f64 {
+        field
+            .par_chunks(self.lanes)
+            .enumerate()
+            .map(|(p, f)| {
+                self.error_at(p)
+                    .iter()
+                    .zip(f)
+                    .map(|(&a, &b)| a as f64 * b as f64)
+                    .sum::<f64>()
+            })
+            .sum()
+    }
+
     /// Rebuilds F from the permutation and returns the exact energy.
     fn recompute(&mut self) -> f64 {
-        let (w, h, lanes) = (self.spec.width, self.spec.height, self.lanes);
-        let (perm, errors, kernel) = (&self.perm, &self.errors, &self.kernel);
-        self.field
-            .par_chunks_mut(lanes)
-            .enumerate()
-            .for_each(|(p, f)| {
-                let (x, y) = (p % w, p / w);
-                let mut acc = vec![0.0f64; lanes];
-                for &(dx, dy, k) in &kernel.window {
-                    let q = ((y + dy) % h) * w + (x + dx) % w;
-                    let key = perm[q] as usize;
-                    let eq = &errors[key * lanes..(key + 1) * lanes];
-                    for (a, &e) in acc.iter_mut().zip(eq) {
-                        *a += k as f64 * e as f64;
-                    }
-                }
-                for (fv, a) in f.iter_mut().zip(acc) {
-                    *fv = a as f32;
-                }
-            });
-        self.full_energy()
+        let mut field = std::mem::take(&mut self.field);
+        self.window_sums(&mut field);
+        self.field = field;
+        self.energy_of(&self.field)
+    }
+
+    /// The whole tile as one wrapping band (the calibration and the tests use it).
+    fn whole(&mut self) -> (BandShared<'_>, Band<'_>) {
+        let h = self.spec.height;
+        (
+            BandShared {
+                width: self.spec.width,
+                height: h,
+                lanes: self.lanes,
+                errors: &self.errors,
+                kernel: &self.kernel,
+                window: &self.window,
+                local_fraction: self.spec.local_fraction,
+                local_radius: self.spec.local_radius,
+                temperature: 0.0,
+            },
+            Band {
+                field: &mut self.field,
+                perm: &mut self.perm,
+                rows: h,
+                wraps: true,
+                lo: 0,
+                hi: h,
+            },
+        )
     }
 
     /// T₀ from the mean uphill ΔE of sampled proposals, so that it is accepted with the
@@ -203,15 +502,20 @@ impl KeyOptimiser {
     fn calibrate(&mut self) {
         let mut rng = Rng::new(derive_seed(self.spec.seed, ANNEAL_STREAM ^ 1));
         let (mut sum, mut count) = (0.0f64, 0u64);
-        for _ in 0..2048 {
-            let (a, b) = self.propose(&mut rng);
-            if a == b {
-                continue;
-            }
-            let d = self.delta_energy(a, b);
-            if d > 0.0 {
-                sum += d;
-                count += 1;
+        {
+            let (shared, band) = self.whole();
+            for _ in 0..2048 {
+                let Some((a, b)) = shared.propose(&band, &mut rng) else {
+                    continue;
+                };
+                if a == b {
+                    continue;
+                }
+                let d = shared.delta_energy(&band, a, b);
+                if d > 0.0 {
+                    sum += d;
+                    count += 1;
+                }
             }
         }
         self.start_temperature = if count > 0 {
@@ -221,74 +525,19 @@ impl KeyOptimiser {
         };
     }
 
-    /// A swap proposal: a uniform pixel and a partner near it or anywhere.
-    #[inline]
-    fn propose(&self, rng: &mut Rng) -> (usize, usize) {
-        let (w, h) = (self.spec.width, self.spec.height);
-        let a = rng.index(w * h);
-        if rng.next_f64() < self.spec.local_fraction {
-            let r = self.spec.local_radius as i64;
-            let side = 2 * r + 1;
-            let mut o = rng.below((side * side - 1) as u64) as i64;
-            if o >= side * r + r {
-                o += 1; // skip the centre
-            }
-            let (dx, dy) = (o % side - r, o / side - r);
-            let x = (((a % w) as i64 + dx).rem_euclid(w as i64)) as usize;
-            let y = (((a / w) as i64 + dy).rem_euclid(h as i64)) as usize;
-            (a, y * w + x)
-        } else {
-            (a, rng.index(w * h))
-        }
+    /// ΔE of swapping the keys of pixels a and b (indices of the rotated frame).
+    #[cfg(test)]
+    fn delta_energy(&mut self, a: usize, b: usize) -> f64 {
+        let (shared, band) = self.whole();
+        shared.delta_energy(&band, a, b)
     }
 
-    /// ΔE of swapping the keys of pixels a and b.
-    #[inline]
-    fn delta_energy(&self, a: usize, b: usize) -> f64 {
-        let lanes = self.lanes;
-        let (ea, eb) = (self.error_at(a), self.error_at(b));
-        let fa = &self.field[a * lanes..(a + 1) * lanes];
-        let fb = &self.field[b * lanes..(b + 1) * lanes];
-        let mut s1 = [0.0f32; LANES];
-        let mut s2 = [0.0f32; LANES];
-        for c in 0..lanes / LANES {
-            for l in 0..LANES {
-                let i = c * LANES + l;
-                let d = eb[i] - ea[i];
-                s1[l] += d * (fa[i] - fb[i]);
-                s2[l] += d * d;
-            }
-        }
-        let s1: f64 = s1.iter().map(|&v| v as f64).sum();
-        let s2: f64 = s2.iter().map(|&v| v as f64).sum();
-        let w = self.spec.width;
-        let h = self.spec.height;
-        let ox = (b % w + w - a % w) % w;
-        let oy = (b / w + h - a / w) % h;
-        let k0 = self.kernel.weights[0] as f64;
-        2.0 * s1 + 2.0 * s2 * (k0 - self.kernel.at(ox, oy) as f64)
-    }
-
-    /// Swaps the keys of a and b and updates F.
+    /// Swaps the keys of a and b (indices of the rotated frame) and updates F.
+    #[cfg(test)]
     fn apply(&mut self, a: usize, b: usize) {
-        let lanes = self.lanes;
-        let (ka, kb) = (self.perm[a] as usize, self.perm[b] as usize);
-        for t in 0..lanes {
-            self.delta[t] = self.errors[kb * lanes + t] - self.errors[ka * lanes + t];
-        }
-        let (w, h) = (self.spec.width, self.spec.height);
-        for (centre, sign) in [(a, 1.0f32), (b, -1.0f32)] {
-            let (x, y) = (centre % w, centre / w);
-            for &(dx, dy, k) in &self.kernel.window {
-                let r = ((y + dy) % h) * w + (x + dx) % w;
-                let kw = sign * k;
-                let f = &mut self.field[r * lanes..(r + 1) * lanes];
-                for (fv, &d) in f.iter_mut().zip(&self.delta) {
-                    *fv += kw * d;
-                }
-            }
-        }
-        self.perm.swap(a, b);
+        let mut delta = vec![0.0f32; self.lanes];
+        let (shared, mut band) = self.whole();
+        shared.apply(&mut band, a, b, &mut delta);
     }
 
     fn temperature_at(&self, attempt: u64) -> f64 {
@@ -296,42 +545,92 @@ impl KeyOptimiser {
         if attempt >= total || self.start_temperature <= 0.0 {
             return 0.0;
         }
-        // Held per block of attempts so the power is not taken per attempt.
-        let block = attempt - attempt % 4096;
-        self.start_temperature * self.spec.end_ratio.powf(block as f64 / total as f64)
+        self.start_temperature * self.spec.end_ratio.powf(attempt as f64 / total as f64)
     }
 
-    /// Runs up to `budget` swap attempts of the schedule (none past its end) and returns the
-    /// progress. The energy is recomputed from scratch every 32 attempts per pixel and at the
-    /// schedule's end.
+    /// One phase of up to `attempts` attempts: rotate, cut into bands, anneal them in parallel.
+    /// Returns the temperature it ran at.
+    fn phase(&mut self, attempts: u64) -> f64 {
+        let (w, h) = (self.spec.width, self.spec.height);
+        let temperature = self.temperature_at(self.attempts);
+        let phase_seed = self.rng.next_u64();
+        let bands = self.bands;
+        if bands > 1 {
+            let turn = self.rng.index(h);
+            self.field.rotate_left(turn * w * self.lanes);
+            self.perm.rotate_left(turn * w);
+            self.shift = (self.shift + turn) % h;
+        }
+        let rows = h / bands;
+        let per_band = attempts / bands as u64;
+        let shared = BandShared {
+            width: w,
+            height: h,
+            lanes: self.lanes,
+            errors: &self.errors,
+            kernel: &self.kernel,
+            window: &self.window,
+            local_fraction: self.spec.local_fraction,
+            local_radius: self.spec.local_radius,
+            temperature,
+        };
+        let margin = if bands > 1 { self.margin } else { 0 };
+        let wraps = bands == 1;
+        // The last band takes the rows left over when `bands` does not divide the height.
+        let mut parts = Vec::with_capacity(bands);
+        let (mut field, mut perm) = (&mut self.field[..], &mut self.perm[..]);
+        for i in 0..bands {
+            let n = if i + 1 == bands { h - rows * i } else { rows };
+            let (f, rest_f) = field.split_at_mut(n * w * self.lanes);
+            let (p, rest_p) = perm.split_at_mut(n * w);
+            (field, perm) = (rest_f, rest_p);
+            parts.push(Band {
+                field: f,
+                perm: p,
+                rows: n,
+                wraps,
+                lo: margin,
+                hi: n - margin,
+            });
+        }
+        let results: Vec<(u64, f64)> = parts
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, band)| {
+                let rng = Rng::new(derive_seed(phase_seed, i as u64));
+                shared.run(band, rng, per_band)
+            })
+            .collect();
+        for (accepted, change) in results {
+            self.accepted += accepted;
+            self.energy += change;
+        }
+        self.attempts += per_band * bands as u64;
+        temperature
+    }
+
+    /// Runs the schedule in whole phases until at least `budget` more attempts are done or it
+    /// ends, and returns the progress. The energy is recomputed from scratch every 64 attempts
+    /// per pixel and at the schedule's end.
     pub fn step(&mut self, budget: u64) -> KeyStats {
         let start = std::time::Instant::now();
         let total = self.spec.total_attempts();
         let end = self.attempts.saturating_add(budget).min(total);
         let pixels = (self.spec.width * self.spec.height) as u64;
-        let interval = (32 * pixels).max(1 << 16);
-        let mut rng = self.rng.clone();
+        let phase_len = (PHASE_ATTEMPTS_PER_PIXEL * pixels).max(self.bands as u64);
+        let interval = 64 * pixels;
         let accepted_before = self.accepted;
         let attempts_before = self.attempts;
         let mut temperature = self.temperature_at(self.attempts);
         while self.attempts < end {
-            if self.attempts.is_multiple_of(4096) {
-                temperature = self.temperature_at(self.attempts);
+            let before = self.attempts;
+            // Whole phases only, the last one cut to the schedule's end.
+            temperature = self.phase(phase_len.min(total - self.attempts));
+            if self.attempts == before {
+                // Fewer attempts left than bands: the schedule is done.
+                self.attempts = total;
             }
-            let (a, b) = self.propose(&mut rng);
-            self.attempts += 1;
-            if a == b {
-                continue;
-            }
-            let d = self.delta_energy(a, b);
-            let accept =
-                d < 0.0 || (temperature > 0.0 && rng.next_f64() < (-d / temperature).exp());
-            if accept {
-                self.apply(a, b);
-                self.energy += d;
-                self.accepted += 1;
-            }
-            if self.attempts.is_multiple_of(interval) || self.attempts == total {
+            if self.attempts / interval != before / interval || self.attempts >= total {
                 let exact = self.recompute();
                 if exact.abs() > 0.0 {
                     self.drift = self.drift.max((self.energy - exact).abs() / exact.abs());
@@ -339,7 +638,6 @@ impl KeyOptimiser {
                 self.energy = exact;
             }
         }
-        self.rng = rng;
         self.seconds += start.elapsed().as_secs_f64();
         let done = self.attempts - attempts_before;
         KeyStats {
@@ -375,10 +673,14 @@ impl KeyOptimiser {
 
     /// The key table as it stands.
     pub fn keys(&self) -> SobolKeys {
+        // Undo the frame's rotation: tile row y is row (y − shift) mod height of `perm`.
+        let (w, h) = (self.spec.width, self.spec.height);
+        let mut perm = self.perm.clone();
+        perm.rotate_right((self.shift % h) * w);
         // The permutation is kept a permutation by swaps only.
         self.keys
             .clone()
-            .with_keys(self.perm.clone())
+            .with_keys(perm)
             .expect("swaps keep a permutation")
     }
 }
@@ -496,6 +798,75 @@ mod tests {
             opt.keys(),
             "same seed, same keys, whatever the steps"
         );
+    }
+
+    /// A tile tall enough to be cut into two row bands.
+    fn banded() -> KeySpec {
+        KeySpec {
+            width: 24,
+            height: 128,
+            integrands: 16,
+            attempts_per_pixel: 24.0,
+            ..small(2, 2)
+        }
+    }
+
+    /// In row bands (rotated each phase) the running energy stays the recomputed one, F stays
+    /// the window sums of the keys, and the keys stay a permutation of the tile's.
+    #[test]
+    fn banded_phases_keep_energy_field_and_permutation_exact() {
+        let mut opt = KeyOptimiser::new(&banded()).unwrap();
+        assert_eq!(opt.bands(), 2);
+        let pixels = 24 * 128;
+        // Three phases, fewer attempts than the recompute interval.
+        opt.step(3 * PHASE_ATTEMPTS_PER_PIXEL * pixels as u64);
+        assert!(opt.shift != 0, "the frame was rotated");
+        let exact = opt.full_energy();
+        assert!(
+            (opt.energy() - exact).abs() < 1e-4 * exact.abs(),
+            "running {} vs recomputed {exact}",
+            opt.energy()
+        );
+        let mut field = vec![0.0f32; opt.field.len()];
+        opt.window_sums(&mut field);
+        let worst = field
+            .iter()
+            .zip(&opt.field)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-4, "F drifted by {worst}");
+        let mut keys = opt.keys().keys().to_vec();
+        keys.sort_unstable();
+        assert_eq!(keys, (0..pixels as u32).collect::<Vec<u32>>());
+    }
+
+    /// The keys depend on the seed, not on the threads the bands run on nor on the
+    /// instruction set of the hot loops.
+    #[test]
+    fn keys_do_not_depend_on_threads_or_instruction_set() {
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    let mut opt = KeyOptimiser::new(&banded()).unwrap();
+                    opt.run();
+                    opt.keys()
+                })
+        };
+        let one = run(1);
+        assert_eq!(one, run(2));
+        assert_eq!(one, run(3));
+        crate::mask::energy::simd::set_simd_max(crate::mask::energy::simd::SimdLevel::Baseline);
+        let baseline = run(2);
+        crate::mask::energy::simd::set_simd_max(crate::mask::energy::simd::SimdLevel::Avx512);
+        assert_eq!(one, baseline);
+        let mut other = banded();
+        other.seed += 1;
+        let mut opt = KeyOptimiser::new(&other).unwrap();
+        opt.run();
+        assert_ne!(opt.keys(), one, "another seed, other keys");
     }
 
     /// A random arrangement's energy is about E_random: over many seeds the mean ratio of the

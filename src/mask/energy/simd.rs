@@ -105,3 +105,41 @@ macro_rules! with_simd {
     };
 }
 pub(crate) use with_simd;
+
+/// A hot loop that [`run_widest`] compiles for each instruction set. `run` must be
+/// `#[inline(always)]`, and so must what it calls in its inner loops, so that they are built
+/// into each copy.
+pub(crate) trait WideLoop {
+    /// What the loop returns.
+    type Output;
+    /// The loop.
+    fn run(self) -> Self::Output;
+}
+
+/// Runs `job` compiled for the widest instruction set of [`simd_level`] (as [`with_simd!`]
+/// does for functions generic over the dimension). The same IEEE operations run in the same
+/// order in every copy, so the result does not depend on the level.
+pub(crate) fn run_widest<L: WideLoop>(job: L) -> L::Output {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2_copy<L: WideLoop>(job: L) -> L::Output {
+            job.run()
+        }
+        #[target_feature(enable = "avx512f")]
+        fn avx512_copy<L: WideLoop>(job: L) -> L::Output {
+            job.run()
+        }
+        match simd_level() {
+            // SAFETY: `simd_level()` only returns Avx512 when the CPU supports AVX-512F, the
+            // only requirement of calling a function compiled with it.
+            #[allow(unsafe_code)]
+            SimdLevel::Avx512 => return unsafe { avx512_copy(job) },
+            // SAFETY: likewise for AVX2.
+            #[allow(unsafe_code)]
+            SimdLevel::Avx2 => return unsafe { avx2_copy(job) },
+            SimdLevel::Baseline => {}
+        }
+    }
+    job.run()
+}
