@@ -150,8 +150,8 @@ fn value_moves_reach_a_lower_energy_and_less_low_frequency_power_than_local_swap
     for seed in [1, 2] {
         let on = run(ValueMoves::default(), seed);
         let off = run(ValueMoves::OFF, seed);
-        // Measured (BENCHMARKS.md) at this length: E/E_random ≈ 0.9661 against ≈ 0.9676, a
-        // gap of ≈ 0.15% of E where seeds differ by ≈ 0.01%; LF about half.
+        // Measured at this length: E/E_random ≈ 0.9661 against ≈ 0.9676, a gap of ≈ 0.15% of E
+        // where seeds differ by ≈ 0.01%; LF about half.
         assert!(
             on.energy < off.energy * (1.0 - 5e-4),
             "seed {seed}: {} vs {}",
@@ -189,7 +189,7 @@ fn steered_value_moves_lower_the_low_frequency_power_at_no_cost_in_energy() {
     for (seed, threads) in [(1, 1), (2, 2)] {
         let steered = run(ValueMoves::default().candidates, seed, threads);
         let plain = run(1, seed, threads);
-        // Measured (BENCHMARKS.md, "Steered value moves") at the default 64 attempts/px: about
+        // Measured (docs/notes/value-moves.md, "Steered value moves") at 64 attempts/px: about
         // half the low-frequency power, seeds differing by ≈ 15%; the energy a little lower,
         // where seeds differ by ≈ 1e-4 of E.
         assert!(

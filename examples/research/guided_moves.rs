@@ -1,5 +1,5 @@
 //! Experiment: value moves *guided* by a first-order estimate of ΔE, with the plain scalar ΔE,
-//! compared at equal attempts (BENCHMARKS.md, "Guided value moves: tried, not kept").
+//! compared at equal attempts (docs/notes/value-moves.md, "Guided value moves").
 //!
 //! With F_p(s) = Σ_q k(p,q) g(s, s_q) (pixel p's potential for the value s) and G_p = ∇F_p(s_p),
 //! a value move a ↔ b (b outside a's window) has ΔE ≈ 2 (G_a − G_b)·(s_b − s_a). The annealer of

@@ -1,5 +1,5 @@
-//! Experiment behind a method the annealer does *not* use (see BENCHMARKS.md, "A low-rank
-//! surrogate of the sample kernel"): anneal on a Fourier approximation of the sample-space
+//! Experiment behind a method the annealer does *not* use (docs/notes/convergence.md, "A
+//! low-rank surrogate of the sample kernel"): anneal on a Fourier approximation of the sample-space
 //! kernel, whose ΔE costs J multiply-adds instead of a window of `exp`s, then judge the mask with
 //! the exact energy.
 //!

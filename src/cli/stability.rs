@@ -1,5 +1,6 @@
-//! `bluenoise stability`: runs the numerical-stability sweep ([`crate::stability`]) and prints
-//! its markdown table, or writes it into a markdown file between generated-section marks.
+//! `bluenoise stability`: runs the numerical-stability sweep ([`crate::tooling::stability`])
+//! and prints its markdown table, or writes it into a markdown file between generated-section
+//! marks.
 
 use std::io::Write;
 use std::path::PathBuf;

@@ -5,9 +5,8 @@
 //! [`crate::mask::Schedule::default`], geometric cooling over 64 swap attempts per pixel with
 //! local partners and [`crate::mask::ValueMoves`]) runs to its end, then the energy is
 //! recomputed. The default is sized for the explorer; BENCHMARKS.md measures it against the
-//! benchmark criterion of [`crate::tooling::converge`] and against the earlier local-only
-//! annealer; at d = 1 [`crate::mask::Init::Ordered`] with greedy swaps meets the criterion in
-//! a few hundredths of a second.
+//! benchmark criterion of `tooling::converge`; at d = 1 [`crate::mask::Init::Ordered`] with
+//! greedy swaps meets the criterion in a few hundredths of a second.
 
 use std::time::Instant;
 

@@ -20,11 +20,8 @@ use crate::mask::energy::total::{estimate, EnergyEstimate};
 use crate::mask::sample_mask::Mask;
 use crate::rng::{derive_seed, Rng};
 
-/// Changes whenever the swaps an annealer makes for a given seed and configuration change (a
-/// new proposal scheme or parallel layout), so that stored results keyed by the configuration
-/// (the bench's reference runs) are not reused across such changes. 2: value moves in parallel
-/// strips; 3: a strip draws partners among its inner rows' values only (no rejected draws);
-/// 4: neighbouring strips share one gap of frozen rows instead of a margin each.
+/// Versions the swaps an annealer makes for a given seed and configuration, and is part of the
+/// key of stored results (the bench's reference runs); bump it whenever a change alters them.
 pub const ANNEALER_REVISION: u32 = 4;
 
 /// Stream of the calibration's random choices.

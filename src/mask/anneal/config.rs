@@ -12,9 +12,9 @@ pub const MAX_THREADS: usize = 64;
 pub const MAX_LOCAL_RADIUS: usize = 16;
 
 /// The default partner radius of local proposals: the 8 neighbours. With value moves carrying
-/// values across the mask, the local swaps only need to settle neighbours; measured in
-/// BENCHMARKS.md ("Local radius"), radius 1 ends lower than 2 or 3 at every size and d = 2, 4
-/// (equal at d = 1) and its attempts are cheaper (smaller union windows).
+/// values across the mask, the local swaps only need to settle neighbours, and radius 1 ends
+/// lower than 2 or 3 with cheaper attempts (smaller union windows; docs/notes/schedule.md,
+/// "Local radius").
 pub const DEFAULT_LOCAL_RADIUS: usize = 1;
 
 /// How swap partners are chosen. The first pixel is uniform over the mask in both cases.
@@ -64,8 +64,8 @@ pub enum Schedule {
 
 /// The default: 64 attempts per pixel (sized for the explorer), from an acceptance of 0.02 down
 /// to 3e-4 of the start temperature. Value moves are accepted far more often than local swaps,
-/// so a cool start pays: at 128×128 d = 2 (BENCHMARKS.md, "Schedule") 0.02 / 3e-4 ends lower
-/// than 0.2 / 1e-3 at every length measured, with less low-frequency power.
+/// so a cool start pays: it ends lower, with less low-frequency power, than a hotter one
+/// (docs/notes/schedule.md, "Schedule: a cool start").
 impl Default for Schedule {
     fn default() -> Self {
         Schedule::Geometric {

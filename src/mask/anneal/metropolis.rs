@@ -13,7 +13,8 @@ pub(crate) const METROPOLIS_CUTOFF: f64 = 37.0;
 
 /// The Metropolis test of an uphill ΔE = `d` > 0 at temperature `t` > 0. Swaps with
 /// d/t > [`METROPOLIS_CUTOFF`] are rejected without a draw (exp(−37) ≈ 8.5e-17 < 2⁻⁵³, the
-/// smallest non-zero draw), a saving measured at 3% of the run at low temperatures.
+/// smallest non-zero draw), which saves a draw and an `exp` for most attempts once the mask is
+/// cold.
 #[inline(always)]
 pub(crate) fn metropolis(rng: &mut Rng, d: f64, t: f64) -> bool {
     let x = d / t;

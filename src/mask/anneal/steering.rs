@@ -1,13 +1,14 @@
 //! Steering value moves towards a balanced mask: less low-frequency power for the same work.
 //!
 //! The energy's image kernel reaches a few pixels, so it holds the large-scale balance of the
-//! values (the low-frequency power) only weakly, and annealing relaxes it slowly (BENCHMARKS.md,
-//! "Convergence"). A value move a ↔ b changes a's value by δ = s_b − s_a and b's by −δ; with B
-//! the mask's values minus ½, low-pass filtered (a wrapped Gaussian of σ = [`BALANCE_SIGMA`]
-//! pixels), the swap changes Σ B² by 2c (B_a − B_b)·δ to first order (c the filter's centre
-//! weight). A steered value move draws several partners, each as an unsteered one is drawn, and
-//! tries the one with the lowest (B_a − B_b)·δ; its ΔE is evaluated exactly and judged by the
-//! same Metropolis test, so steering changes which swaps are tried, never how one is judged.
+//! values (the low-frequency power) only weakly, and annealing relaxes it slowly
+//! (docs/notes/value-moves.md, "Steered value moves"). A value move a ↔ b changes a's value by
+//! δ = s_b − s_a and b's by −δ; with B the mask's values minus ½, low-pass filtered (a wrapped
+//! Gaussian of σ = [`BALANCE_SIGMA`] pixels), the swap changes Σ B² by 2c (B_a − B_b)·δ to first
+//! order (c the filter's centre weight). A steered value move draws several partners, each as
+//! an unsteered one is drawn, and tries the one with the lowest (B_a − B_b)·δ; its ΔE is
+//! evaluated exactly and judged by the same Metropolis test, so steering changes which swaps
+//! are tried, never how one is judged.
 //!
 //! B changes slowly (each swap moves it by a filter's weight of a small δ), so it is a snapshot,
 //! recomputed every [`REFRESH_PER_PIXEL`] attempts per pixel and read-only in between (the
@@ -15,8 +16,8 @@
 
 use crate::mask::energy::planes::Planes;
 
-/// σ of the low-pass filter, in pixels: measured best of 1.5, 2, 3 and 6 at 64×64 d = 2
-/// (BENCHMARKS.md, "Steered value moves").
+/// σ of the low-pass filter, in pixels: the width that leaves the least low-frequency power at
+/// the same energy (docs/notes/value-moves.md, "Steered value moves").
 pub(crate) const BALANCE_SIGMA: f32 = 2.0;
 
 /// B is recomputed every this many attempts per pixel.

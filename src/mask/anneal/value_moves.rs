@@ -6,7 +6,7 @@
 //! mask, that holds one of the values nearest to a's: a small change of both neighbourhoods
 //! that is often accepted, and that carries a value across the mask in one step. Mixed with
 //! local proposals they lower the energy and the low-frequency power far faster than local
-//! proposals alone (measured in BENCHMARKS.md, "Value moves").
+//! proposals alone (docs/notes/value-moves.md, "Value moves").
 //!
 //! The values never change during an anneal (swaps permute them), so they are indexed once: a
 //! grid of cells over the value space, each listing the values inside it. A value move draws
@@ -22,8 +22,9 @@ use crate::rng::Rng;
 /// Largest `neighbours` of [`ValueMoves`].
 pub const MAX_VALUE_NEIGHBOURS: usize = 4096;
 
-/// The default `candidates` of [`ValueMoves`]: steered value moves (BENCHMARKS.md, "Steered
-/// value moves"; 3 rather than 2 since "Strips share their gaps; three candidates").
+/// The default `candidates` of [`ValueMoves`]: steered value moves. Three leave less
+/// low-frequency power than two at the same energy; four raise the energy
+/// (docs/notes/value-moves.md, "Strips share their gaps; three candidates").
 pub const DEFAULT_VALUE_CANDIDATES: usize = 3;
 
 /// Largest `candidates` of [`ValueMoves`].
@@ -33,7 +34,7 @@ pub const MAX_VALUE_CANDIDATES: usize = 16;
 /// `fraction` an attempt pairs its first pixel with the pixel, anywhere in the mask, holding a
 /// value drawn from about the `neighbours` values nearest its own (see
 /// the value index below). Small, often accepted changes that carry values across the mask in
-/// one step: far faster convergence than local proposals alone (BENCHMARKS.md).
+/// one step: far faster convergence than local proposals alone (BENCHMARKS.md, "Quality").
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct ValueMoves {

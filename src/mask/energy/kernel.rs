@@ -16,9 +16,8 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-12;
 /// fraction of the whole (for a Gaussian the tail beyond the radius where it drops to τ holds a
 /// fraction τ of its integral), and the far terms it drops barely depend on the arrangement.
 /// At σ_i = 2.1, τ = 1e-2 keeps a disk of radius 4.5 px (61 offsets, against 127 at 1e-4):
-/// measured at 64×64 d = 2 (`examples/tune_schedule`), masks annealed at 1e-2 reach the same
-/// exact energy as at 1e-4 (to 1e-4 of E_random, the seed-to-seed spread) in about half the
-/// time, while 3e-2 and 1e-1 end measurably higher (see BENCHMARKS.md).
+/// masks annealed at 1e-2 reach the same exact energy as at 1e-4 in about half the time, while
+/// looser tolerances end higher (docs/notes/schedule.md, "Tuning the annealer").
 pub const DEFAULT_ANNEAL_TOLERANCE: f64 = 1e-2;
 
 /// Most kernel-term evaluations a full energy may need (pixels × kept offsets); larger σ_i for

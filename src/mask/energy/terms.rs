@@ -3,10 +3,10 @@
 //! [`LANES`] values at a time, which the compiler keeps in SIMD registers, 8 lanes per
 //! instruction with AVX2); the products and sums are a second pass in `f64`, in [`LANES`]
 //! independent accumulators added in a fixed order. (One fused loop mixing both makes the
-//! compiler pick the `f64` vector width, 4 lanes, for the `f32` work too: measured half the
-//! speed.) A ΔE runs over one packed window of a pixel ([`row_terms2`]); the full energy runs
-//! along image rows, one kernel offset at a time ([`pair_terms`]: the lanes are neighbouring
-//! pixels and their partners at that offset). So the running energy (a sum of ΔE's) and a full
+//! compiler pick the `f64` vector width, 4 lanes, for the `f32` work too, at half the speed.)
+//! A ΔE runs over one packed window of a pixel ([`row_terms2`]); the full energy runs along
+//! image rows, one kernel offset at a time ([`pair_terms`]: the lanes are neighbouring pixels
+//! and their partners at that offset). So the running energy (a sum of ΔE's) and a full
 //! recompute are two `f64` evaluations of sums of the same `f32` terms, and agree to `f64`
 //! rounding.
 

@@ -5,7 +5,7 @@
 //! over the image (the classic 1-D blue-noise mask). Values sorted along a Hilbert curve (d = 2)
 //! or a Morton curve (d ≥ 3) are close in value space when their positions in the order are
 //! close, so pixels holding close values are far apart: the structure the energy rewards, before
-//! any swap. Measured at 64×64 (`examples/tune_schedule`, BENCHMARKS.md): at d = 1 this start
+//! any swap. At 64×64 (docs/notes/schedule.md, "Ordered start"): at d = 1 this start
 //! alone lies below every annealed mask and greedy swaps barely move it; at d = 2 it is a better
 //! start for annealing. The values are the stratified start's, so the histogram is the same.
 

@@ -44,8 +44,8 @@ impl Filter {
 
 /// Pixels per block of the search structure: each block keeps its best one and best zero, so
 /// a search scans N/BLOCK block bests and a toggle rescans only the blocks it touched. Same
-/// masks as a full scan per step (tested), measured 5× faster at 128×128 (0.14 s) and 18× at
-/// 256×256 (0.73 s, `bluenoise generate --method void-and-cluster`).
+/// masks as a full scan per step (tested), and several times faster from 128×128 on
+/// (docs/notes/annealer.md, "Figures from code comments").
 const BLOCK: usize = 64;
 
 /// The binary pattern and its filtered "energy" field.
