@@ -768,3 +768,64 @@ fn without_a_display_the_explorer_exits_with_a_clear_message() {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// The Samplers tab: "Optimise keys" runs the key optimiser on its thread with live figures,
+/// the finished table reaches the preview's Optimised accumulation, which renders beside
+/// Heitz 2019's table at the same spp; another target spp optimises again for it.
+#[test]
+fn the_samplers_tab_optimises_keys_and_compares_them_with_heitz_at_equal_spp() {
+    let mut settings = small_settings();
+    settings.view.tab = Tab::Samplers;
+    settings.preview.max_spp = Some(4);
+    settings.preview.key_size = 32;
+    settings.preview.key_attempts = 32.0;
+    let mut h = app_harness(settings);
+    h.run_steps(2);
+    assert!(h.state().keys.keys.is_none(), "no keys before asking");
+    h.get_by_label_contains("Optimised keys · none yet");
+    h.get_by_label("Optimise keys").click();
+    drive(&mut h, "optimised keys", this, |a| a.keys.keys.is_some());
+    let a = h.state();
+    let keys = a.keys.keys.clone().unwrap();
+    assert_eq!((keys.width(), keys.dim(), keys.block_size()), (32, 2, 4));
+    let progress = a.keys.progress.as_ref().expect("figures shown");
+    assert!(progress.stats.progress >= 1.0);
+    assert!(
+        progress.stats.energy_ratio < 0.9,
+        "the keys' energy fell below white noise's: {}",
+        progress.stats.energy_ratio
+    );
+    assert!(progress.spectrum.is_some(), "the error spectrum is shown");
+    assert!(!a.keys.energy_history.points.is_empty());
+    // Both samplers reach the stop together.
+    let both = |a: &Explorer| {
+        (
+            a.preview_spp(OffsetMode::Optimised),
+            a.preview_spp(OffsetMode::Heitz2019),
+        )
+    };
+    drive(&mut h, "optimised and Heitz at 4 spp", this, |a| {
+        both(a) == (Some(4), Some(4))
+    });
+    h.step();
+    h.get_by_label_contains("Optimised keys (4 spp) · 4 spp");
+    h.get_by_label_contains("Heitz 2019 (4 spp table) · 4 spp");
+    // A new target: the old keys go, keys for 1 spp are optimised, Heitz's 1-spp table renders.
+    // Open the combo box, then pick "1 spp" in its list (the first of the labels: the "Stop at"
+    // row has one too).
+    h.get_by_label("Optimise for").click();
+    h.run_steps(2);
+    let entries: Vec<_> = h.get_all_by_label("1 spp").collect();
+    assert_eq!(entries.len(), 2, "the stop row's and the open list's");
+    entries.first().unwrap().click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings.preview.target_spp, 1);
+    drive(&mut h, "keys for 1 spp", this, |a| {
+        a.keys.keys.as_ref().is_some_and(|k| k.block_size() == 1)
+    });
+    drive(&mut h, "both at 4 spp again", this, |a| {
+        both(a) == (Some(4), Some(4))
+    });
+    h.step();
+    h.get_by_label_contains("Heitz 2019 (1 spp table) · 4 spp");
+}

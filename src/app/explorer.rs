@@ -12,6 +12,7 @@ use super::analysis_worker::{self, Analysis, AnalysisRequest, AnalysisWorker};
 use super::anneal_worker::{
     self, AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunConfig, RunState,
 };
+use super::keys::KeyRun;
 use super::render_worker::{
     self, ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewRound, PreviewWorker,
 };
@@ -124,16 +125,18 @@ pub struct Explorer {
     pub lf_history: Series,
     pub(super) annealed: MaskViews,
     pub(super) imported: Option<Imported>,
-    pub(super) preview_slots: [Option<PreviewSlot>; 3],
+    pub(super) preview_slots: [Option<PreviewSlot>; OffsetMode::COUNT],
     /// Images kept at [`render_worker::KEPT_SPP`] since the accumulations last started.
     pub(super) preview_kept: Vec<KeptImage>,
     /// Error against time per offset mode.
-    pub preview_errors: [Vec<ErrorSample>; 3],
+    pub preview_errors: [Vec<ErrorSample>; OffsetMode::COUNT],
     pub(super) preview_config: Option<PreviewConfig>,
     pub(super) preview_mask_sent: Option<Instant>,
     /// The mask the blue accumulation uses (the one last handed to the preview).
     pub(super) preview_mask: Option<Arc<Mask>>,
     pub(super) errors: Vec<String>,
+    /// The optimised keys (Samplers tab, and the preview's Optimised accumulation).
+    pub keys: KeyRun,
     pub(super) notices: Vec<String>,
     pub(super) failures_seen: [bool; 3],
     pub(super) last_analysis: Instant,
@@ -144,6 +147,7 @@ pub struct Explorer {
     pub(super) started: Instant,
     pub(super) frame_report: Arc<std::sync::Mutex<Option<String>>>,
     wake_rx: std::sync::mpsc::Receiver<()>,
+    wake_tx: std::sync::mpsc::SyncSender<()>,
 }
 
 impl Explorer {
@@ -176,13 +180,14 @@ impl Explorer {
             lf_history: Series::default(),
             annealed: MaskViews::default(),
             imported: None,
-            preview_slots: [None, None, None],
+            preview_slots: Default::default(),
             preview_kept: Vec::new(),
-            preview_errors: [Vec::new(), Vec::new(), Vec::new()],
+            preview_errors: Default::default(),
             preview_config: None,
             preview_mask_sent: None,
             preview_mask: None,
             errors: Vec::new(),
+            keys: KeyRun::default(),
             notices: Vec::new(),
             failures_seen: [false; 3],
             last_analysis: Instant::now(),
@@ -192,6 +197,7 @@ impl Explorer {
             started: Instant::now(),
             frame_report: Arc::default(),
             wake_rx,
+            wake_tx: wake_tx.clone(),
         };
         if render_worker::scene_dims(&app.settings.preview.scene).is_none() {
             app.settings.preview.scene = render_worker::scene_list()
@@ -423,13 +429,14 @@ impl Explorer {
         }
         self.preview_generation += 1;
         self.preview_config = Some(config.clone());
-        self.preview_slots = [None, None, None];
+        self.preview_slots = Default::default();
         self.preview_kept.clear();
-        self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
+        self.preview_errors = Default::default();
         let paused = !self.settings.preview.render;
         let stop = self.settings.preview.max_spp;
         if let Some(w) = &mut self.preview {
             w.send(PreviewCommand::StopAt(stop));
+            w.send(PreviewCommand::SetTarget(self.settings.preview.target_spp));
             w.send(PreviewCommand::Configure {
                 generation: self.preview_generation,
                 config,
@@ -458,13 +465,88 @@ impl Explorer {
             self.preview_slots[OffsetMode::Blue.index()] = None;
         }
         self.preview_kept.clear();
-        self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
+        self.preview_errors = Default::default();
         self.preview_mask_sent = Some(Instant::now());
         self.preview_mask = mask.clone();
         if let Some(w) = &mut self.preview {
             w.send(PreviewCommand::SetMask {
                 generation: self.preview_generation,
                 mask,
+            });
+        }
+    }
+
+    /// Something to call from a worker thread to wake the UI (and `wait_for_workers`).
+    fn waker(&self) -> impl Fn() + Send + Sync + 'static {
+        let ctx = self.ctx.clone();
+        let wake_tx = self.wake_tx.clone();
+        move || {
+            ctx.request_repaint();
+            let _ = wake_tx.try_send(());
+        }
+    }
+
+    /// The key table the Samplers tab optimises: the preview scene's d, the target spp, the
+    /// table size and schedule of the settings, seed 1 and the library's defaults otherwise.
+    pub fn key_spec(&self) -> crate::sampling::KeySpec {
+        let p = &self.settings.preview;
+        crate::sampling::KeySpec {
+            dim: render_worker::scene_dims(&p.scene).unwrap_or(2),
+            spp: p.target_spp as usize,
+            width: p.key_size,
+            height: p.key_size,
+            attempts_per_pixel: p.key_attempts,
+            ..crate::sampling::KeySpec::default()
+        }
+    }
+
+    /// The spp the keys in use were optimised for (the target when there are none).
+    pub fn keys_target_spp(&self) -> usize {
+        self.keys
+            .keys
+            .as_ref()
+            .map(|k| k.block_size())
+            .unwrap_or(self.settings.preview.target_spp as usize)
+    }
+
+    /// Starts optimising keys for [`Explorer::key_spec`] on the `keys` thread; when they are
+    /// finished the preview's Optimised accumulation renders with them.
+    pub fn optimise_keys(&mut self) {
+        let spec = self.key_spec();
+        let wake = self.waker();
+        self.keys.start(spec, wake);
+    }
+
+    /// Sets the spp the optimised keys and Heitz's table are made for. Keys for another spp are
+    /// dropped; if there were any, keys for the new target are optimised at once.
+    pub fn set_target_spp(&mut self, spp: u32) {
+        if spp == self.settings.preview.target_spp {
+            return;
+        }
+        self.settings.preview.target_spp = spp;
+        let had_keys = self.keys.keys.is_some() || self.keys.running();
+        self.keys.clear();
+        self.send_keys(None);
+        if let Some(w) = &mut self.preview {
+            w.send(PreviewCommand::SetTarget(spp));
+        }
+        if had_keys {
+            self.optimise_keys();
+        }
+    }
+
+    /// Hands a key table to the preview (every accumulation starts again, to stay at one spp).
+    fn send_keys(&mut self, keys: Option<Arc<crate::sampling::SobolKeys>>) {
+        self.preview_generation += 1;
+        self.preview_kept.clear();
+        self.preview_errors = Default::default();
+        if keys.is_none() {
+            self.preview_slots[OffsetMode::Optimised.index()] = None;
+        }
+        if let Some(w) = &mut self.preview {
+            w.send(PreviewCommand::SetKeys {
+                generation: self.preview_generation,
+                keys,
             });
         }
     }
@@ -522,6 +604,9 @@ impl Explorer {
         self.poll_analysis();
         self.poll_preview();
         self.poll_dialog();
+        if let Some(keys) = self.keys.poll(&self.ctx) {
+            self.send_keys(Some(keys));
+        }
         let failures = [
             self.anneal
                 .as_mut()
@@ -702,7 +787,7 @@ impl Explorer {
     /// Shows the images of one round: every accumulation at the same spp.
     fn take_round(&mut self, round: PreviewRound) {
         if round.restarted {
-            self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
+            self.preview_errors = Default::default();
             self.preview_kept.clear();
         }
         for (mode, spp, image) in round.kept {
@@ -714,7 +799,7 @@ impl Explorer {
             );
             self.preview_kept.push(KeptImage { mode, spp, texture });
         }
-        let mut shown = [false; 3];
+        let mut shown = [false; OffsetMode::COUNT];
         for m in round.images {
             let i = m.mode.index();
             shown[i] = true;

@@ -13,6 +13,8 @@ mod dialog;
 mod explorer;
 mod files;
 mod images;
+mod key_worker;
+mod keys;
 mod panels;
 mod render_worker;
 mod settings;
@@ -23,9 +25,11 @@ mod worker;
 pub use anneal_worker::{AnnealSnapshot, RunState};
 pub use dialog::NO_DIALOG;
 pub use explorer::{Explorer, Series};
+pub use keys::KeyRun;
 pub use render_worker::ErrorSample;
 pub use settings::{
     Channel, MaskSource, MethodChoice, OffsetMode, ProposalChoice, ScheduleChoice, Settings, Tab,
+    TARGET_SPP,
 };
 
 /// The window icon: a 64×64 d = 3 blue-noise mask made by the project's generator

@@ -19,7 +19,7 @@ use crate::render::{
     measure, scenes, LinearImage, ReferenceCache, Renderer, Scene, DEFAULT_LOWPASS_SIGMA,
 };
 use crate::rng::derive_seed;
-use crate::sampling::Offsets;
+use crate::sampling::{Heitz2019, Offsets, Sampler, SobolKeys};
 
 /// Most image updates per second.
 pub const FRAME_RATE_HZ: f64 = 15.0;
@@ -60,6 +60,16 @@ pub enum PreviewCommand {
         /// The mask.
         mask: Option<Arc<Mask>>,
     },
+    /// The optimised key table (restarts every accumulation, so that all stay at one spp).
+    /// `None`: no keys of the scene's d; the optimised accumulation is not rendered.
+    SetKeys {
+        /// Tag of every following frame.
+        generation: u64,
+        /// The keys.
+        keys: Option<Arc<SobolKeys>>,
+    },
+    /// The spp Heitz's table is taken for (restarts every accumulation).
+    SetTarget(u32),
     /// Stop or continue adding passes.
     Pause(bool),
     /// Stop adding passes at this spp (`None`: run on). Below the current spp, every
@@ -184,7 +194,9 @@ struct Preview {
     config: Option<PreviewConfig>,
     scene: Option<Scene>,
     mask: Option<Arc<Mask>>,
-    modes: [Option<Accumulation>; 3],
+    keys: Option<Arc<SobolKeys>>,
+    target_spp: u32,
+    modes: [Option<Accumulation>; OffsetMode::COUNT],
     /// Samples per pixel of every accumulation (they move in lock-step).
     spp: u32,
     /// The spp of the last round sent; `None`: none sent since they started again.
@@ -206,7 +218,9 @@ impl Preview {
             config: None,
             scene: None,
             mask: None,
-            modes: [None, None, None],
+            keys: None,
+            target_spp: 4,
+            modes: Default::default(),
             spp: 0,
             sent_spp: None,
             last_sent: None,
@@ -300,6 +314,17 @@ impl Preview {
                 // White and none start again too, so that all are compared at the same spp.
                 self.rebuild_all();
             }
+            PreviewCommand::SetKeys { generation, keys } => {
+                self.generation = generation;
+                self.keys = keys;
+                self.rebuild_all();
+            }
+            PreviewCommand::SetTarget(spp) => {
+                if spp != self.target_spp {
+                    self.target_spp = spp;
+                    self.rebuild_all();
+                }
+            }
             PreviewCommand::Pause(paused) => self.paused = paused,
             PreviewCommand::StopAt(stop) => {
                 self.stop_at = stop;
@@ -380,21 +405,36 @@ impl Preview {
         let (Some(scene), Some(config)) = (&self.scene, &self.config) else {
             return;
         };
-        let offsets = match mode {
+        let sampler = match mode {
             OffsetMode::Blue => match &self.mask {
-                Some(mask) if mask.dim() == scene.dim() => Offsets::Blue((**mask).clone()),
+                Some(mask) if mask.dim() == scene.dim() => {
+                    Sampler::Shifted(Offsets::Blue((**mask).clone()))
+                }
                 _ => return,
             },
-            OffsetMode::White => Offsets::White {
+            OffsetMode::White => Sampler::Shifted(Offsets::White {
                 seed: derive_seed(config.seed, 1),
+            }),
+            OffsetMode::None => Sampler::Shifted(Offsets::None),
+            OffsetMode::Optimised => match &self.keys {
+                Some(keys) if keys.dim() == scene.dim() => Sampler::Sobol((**keys).clone()),
+                _ => return,
             },
-            OffsetMode::None => Offsets::None,
+            OffsetMode::Heitz2019 => {
+                // Not rendered where the tables cannot serve the scene (captions say why).
+                match Heitz2019::check_dim(scene.dim())
+                    .and_then(|()| Heitz2019::new(self.target_spp as usize))
+                {
+                    Ok(table) => Sampler::Heitz2019(table),
+                    Err(_) => return,
+                }
+            }
         };
-        match Renderer::new(
+        match Renderer::with_sampler(
             scene,
             config.resolution,
             config.resolution,
-            offsets,
+            sampler,
             config.seed,
         ) {
             Ok(renderer) => {

@@ -232,16 +232,19 @@ pub enum Tab {
     Convergence,
     /// The progressive renderer.
     Preview,
+    /// Optimised keys against Heitz et al. 2019: the key optimiser and both side by side.
+    Samplers,
 }
 
 impl Tab {
     /// All tabs, in order.
-    pub const ALL: [Tab; 5] = [
+    pub const ALL: [Tab; 6] = [
         Tab::Overview,
         Tab::Mask,
         Tab::Spectrum,
         Tab::Convergence,
         Tab::Preview,
+        Tab::Samplers,
     ];
 
     /// The tab's title.
@@ -252,6 +255,7 @@ impl Tab {
             Tab::Spectrum => "Spectrum",
             Tab::Convergence => "Convergence",
             Tab::Preview => "Preview",
+            Tab::Samplers => "Samplers",
         }
     }
 }
@@ -300,11 +304,25 @@ pub enum OffsetMode {
     White,
     /// No offset: every pixel uses the same pattern.
     None,
+    /// Per-pixel Owen-scrambled Sobol keys optimised for the target spp (made on demand by
+    /// "Optimise keys").
+    Optimised,
+    /// Heitz et al. 2019's published table for the target spp.
+    Heitz2019,
 }
 
 impl OffsetMode {
+    /// How many modes there are (the length of per-mode arrays).
+    pub const COUNT: usize = 5;
+
     /// All modes, in toggle order.
-    pub const ALL: [OffsetMode; 3] = [OffsetMode::Blue, OffsetMode::White, OffsetMode::None];
+    pub const ALL: [OffsetMode; Self::COUNT] = [
+        OffsetMode::Blue,
+        OffsetMode::White,
+        OffsetMode::None,
+        OffsetMode::Optimised,
+        OffsetMode::Heitz2019,
+    ];
 
     /// The name shown in the UI.
     pub fn label(self) -> &'static str {
@@ -312,6 +330,19 @@ impl OffsetMode {
             OffsetMode::Blue => "Blue",
             OffsetMode::White => "White",
             OffsetMode::None => "None",
+            OffsetMode::Optimised => "Optimised",
+            OffsetMode::Heitz2019 => "Heitz 2019",
+        }
+    }
+
+    /// What the mode's images are made with, for captions and hover texts.
+    pub fn description(self) -> &'static str {
+        match self {
+            OffsetMode::Blue => "blue offsets (the paper's mask shifting a shared pattern)",
+            OffsetMode::White => "white offsets (independent random shifts)",
+            OffsetMode::None => "no offsets (one pattern for every pixel)",
+            OffsetMode::Optimised => "optimised Sobol keys (error-optimised for the target spp)",
+            OffsetMode::Heitz2019 => "Heitz et al. 2019's table for the target spp",
         }
     }
 
@@ -321,9 +352,14 @@ impl OffsetMode {
             OffsetMode::Blue => 0,
             OffsetMode::White => 1,
             OffsetMode::None => 2,
+            OffsetMode::Optimised => 3,
+            OffsetMode::Heitz2019 => 4,
         }
     }
 }
+
+/// Samples per pixel that optimised keys and Heitz's tables can be made for.
+pub const TARGET_SPP: [u32; 9] = [1, 2, 4, 8, 16, 32, 64, 128, 256];
 
 /// Preview renderer settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -333,8 +369,16 @@ pub struct PreviewSettings {
     pub scene: String,
     /// Which offsets are shown.
     pub mode: OffsetMode,
-    /// Show blue and white side by side.
+    /// Show the shown mode and [`PreviewSettings::compare`] side by side.
     pub split: bool,
+    /// The mode on the right of the split view.
+    pub compare: OffsetMode,
+    /// Samples per pixel the optimised keys and Heitz's table are made for.
+    pub target_spp: u32,
+    /// Side of the optimised key table, pixels.
+    pub key_size: usize,
+    /// Length of the key optimiser's schedule, swap attempts per pixel.
+    pub key_attempts: f64,
     /// Image side in pixels.
     pub resolution: usize,
     /// Stop adding passes at this many samples per pixel (`None`: run on).
@@ -360,6 +404,10 @@ impl Default for PreviewSettings {
             scene: String::new(),
             mode: OffsetMode::Blue,
             split: false,
+            compare: OffsetMode::White,
+            target_spp: 4,
+            key_size: 128,
+            key_attempts: 256.0,
             resolution: 256,
             max_spp: Some(256),
             paper_figure: false,

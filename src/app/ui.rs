@@ -6,7 +6,7 @@ use egui::{Color32, RichText, Ui};
 
 use super::explorer::Explorer;
 use super::panels::convergence_view::{self, format_count};
-use super::panels::{controls, mask_view, preview_view, spectrum_view};
+use super::panels::{controls, keys_view, mask_view, preview_view, spectrum_view};
 use super::settings::Tab;
 use super::stats::summary;
 
@@ -111,6 +111,7 @@ impl Explorer {
             Tab::Spectrum => spectrum_view::spectrum_tab(self, ui),
             Tab::Convergence => convergence_view::convergence_tab(self, ui),
             Tab::Preview => preview_view::preview_tab(self, ui),
+            Tab::Samplers => keys_view::samplers_tab(self, ui),
         }
     }
 

@@ -671,6 +671,22 @@ impl KeyOptimiser {
         self.step(u64::MAX)
     }
 
+    /// Number of test integrands T.
+    pub fn integrands(&self) -> usize {
+        self.spec.integrands
+    }
+
+    /// Each pixel's error on test integrand `t` (< T) with the keys as they stand, row-major
+    /// over the tile: the image whose spectrum the optimiser makes blue.
+    pub fn error_image(&self, t: usize) -> Vec<f32> {
+        let t = t.min(self.spec.integrands.saturating_sub(1));
+        self.keys()
+            .keys()
+            .iter()
+            .map(|&k| self.errors[k as usize * self.lanes + t])
+            .collect()
+    }
+
     /// The key table as it stands.
     pub fn keys(&self) -> SobolKeys {
         // Undo the frame's rotation: tile row y is row (y − shift) mod height of `perm`.
@@ -890,6 +906,25 @@ mod tests {
             (mean - 1.0).abs() < 4.0 * sd / n.sqrt(),
             "mean {mean}, sd {sd}"
         );
+    }
+
+    /// The error images are the keys' errors in tile order: a swap of two pixels' keys swaps
+    /// their values in every image, whatever the frame's rotation.
+    #[test]
+    fn error_images_follow_the_keys() {
+        let mut opt = KeyOptimiser::new(&banded()).unwrap();
+        opt.step(2 * PHASE_ATTEMPTS_PER_PIXEL * 24 * 128);
+        let keys = opt.keys();
+        for t in [0, 7, 15] {
+            let image = opt.error_image(t);
+            assert_eq!(image.len(), 24 * 128);
+            for p in [0usize, 100, 3000] {
+                let k = keys.keys()[p] as usize;
+                assert_eq!(image[p], opt.errors[k * opt.lanes + t]);
+            }
+            let mean = image.iter().map(|&v| v as f64).sum::<f64>() / image.len() as f64;
+            assert!(mean.abs() < 1e-5, "errors are centred: {mean}");
+        }
     }
 
     #[test]

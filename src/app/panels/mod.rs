@@ -3,6 +3,7 @@
 
 pub mod controls;
 pub mod convergence_view;
+pub mod keys_view;
 pub mod mask_view;
 pub mod plots;
 pub mod preview_view;

@@ -1,4 +1,4 @@
-//! The progressive preview: Blue / White / None toggle, split view, where to stop (spp) and
+//! The progressive preview: Blue / White / None / Optimised / Heitz 2019 toggle, split view, where to stop (spp) and
 //! one pass at a time, the paper's blue-vs-white figure at 1 and 9 spp, spp and pass time of
 //! each image, and error against time once a reference exists.
 
@@ -25,12 +25,17 @@ pub fn preview_controls(app: &mut Explorer, ui: &mut Ui) {
         let p = &mut app.settings.preview;
         for mode in OffsetMode::ALL {
             ui.selectable_value(&mut p.mode, mode, mode.label())
-                .on_hover_text(format!(
-                    "Show the {} offsets' accumulation",
-                    mode.label().to_lowercase()
-                ));
+                .on_hover_text(format!("Show the image made with {}", mode.description()));
         }
-        ui.checkbox(&mut p.split, "Split blue | white");
+        ui.checkbox(&mut p.split, "Split view")
+            .on_hover_text("The shown accumulation and another side by side, at the same spp");
+        ComboBox::from_label("against")
+            .selected_text(p.compare.label())
+            .show_ui(ui, |ui| {
+                for mode in OffsetMode::ALL {
+                    ui.selectable_value(&mut p.compare, mode, mode.label());
+                }
+            });
         ComboBox::from_label("Scene")
             .selected_text(p.scene.clone())
             .show_ui(ui, |ui| {
@@ -72,7 +77,7 @@ pub fn preview_controls(app: &mut Explorer, ui: &mut Ui) {
 }
 
 /// Where to stop, one pass at a time, and the paper's figure.
-fn stop_controls(app: &mut Explorer, ui: &mut Ui) {
+pub fn stop_controls(app: &mut Explorer, ui: &mut Ui) {
     let mut stop = app.settings.preview.max_spp;
     ui.horizontal_wrapped(|ui| {
         ui.label("Stop at");
@@ -116,30 +121,49 @@ fn stop_controls(app: &mut Explorer, ui: &mut Ui) {
 
 /// Words about one accumulation.
 fn caption(app: &Explorer, mode: OffsetMode) -> String {
-    match &app.preview_slots[mode.index()] {
-        Some(s) => format!(
-            "{} offsets · {} spp · pass {:.1} ms · {:.2} s",
-            mode.label(),
+    let name = match mode {
+        OffsetMode::Blue | OffsetMode::White | OffsetMode::None => {
+            format!("{} offsets", mode.label())
+        }
+        OffsetMode::Optimised => format!("Optimised keys ({} spp)", app.keys_target_spp()),
+        OffsetMode::Heitz2019 => {
+            format!("Heitz 2019 ({} spp table)", app.settings.preview.target_spp)
+        }
+    };
+    if let Some(s) = &app.preview_slots[mode.index()] {
+        return format!(
+            "{name} · {} spp · pass {:.1} ms · {:.2} s",
             s.spp,
             s.pass_seconds * 1e3,
             s.total_seconds
+        );
+    }
+    let d = super::super::render_worker::scene_dims(&app.settings.preview.scene).unwrap_or(0);
+    match mode {
+        OffsetMode::Blue => match app.selected_mask() {
+            Some(m) if m.dim() != d => format!(
+                "Blue needs a mask with d = {d}; this one has d = {}",
+                m.dim()
+            ),
+            _ => "Blue offsets · waiting for a mask".to_owned(),
+        },
+        OffsetMode::Optimised => match (&app.keys.keys, app.keys.running()) {
+            (_, true) => "Optimised keys · optimising (Samplers tab)".to_owned(),
+            (Some(k), false) if k.dim() != d => format!(
+                "Optimised keys have d = {}; the scene needs d = {d}: optimise again",
+                k.dim()
+            ),
+            _ => "Optimised keys · none yet: \"Optimise keys\" on the Samplers tab".to_owned(),
+        },
+        OffsetMode::Heitz2019 if d > crate::sampling::HEITZ_DIMS => format!(
+            "Heitz 2019's tables have {} dimensions; the scene needs {d}",
+            crate::sampling::HEITZ_DIMS
         ),
-        None if mode == OffsetMode::Blue => {
-            let d =
-                super::super::render_worker::scene_dims(&app.settings.preview.scene).unwrap_or(0);
-            match app.selected_mask() {
-                Some(m) if m.dim() != d => format!(
-                    "Blue needs a mask with d = {d}; this one has d = {}",
-                    m.dim()
-                ),
-                _ => "Blue offsets · waiting for a mask".to_owned(),
-            }
-        }
-        None => format!("{} offsets · starting", mode.label()),
+        _ => format!("{name} · starting"),
     }
 }
 
-fn image(app: &Explorer, ui: &mut Ui, mode: OffsetMode, side: f32) {
+pub fn image(app: &Explorer, ui: &mut Ui, mode: OffsetMode, side: f32) {
     ui.vertical(|ui| {
         if let Some(s) = &app.preview_slots[mode.index()] {
             ui.add(
@@ -196,8 +220,8 @@ pub fn preview_images(app: &Explorer, ui: &mut Ui, space: f32) {
     } else if app.settings.preview.split {
         let side = (space / 2.0 - 8.0).max(64.0);
         ui.horizontal_top(|ui| {
-            image(app, ui, OffsetMode::Blue, side);
-            image(app, ui, OffsetMode::White, side);
+            image(app, ui, app.settings.preview.mode, side);
+            image(app, ui, app.settings.preview.compare, side);
         });
     } else {
         image(app, ui, app.settings.preview.mode, space.max(64.0));
@@ -205,11 +229,13 @@ pub fn preview_images(app: &Explorer, ui: &mut Ui, space: f32) {
 }
 
 /// The colour of a mode's lines in the error plot.
-fn mode_colour(mode: OffsetMode) -> egui::Color32 {
+pub fn mode_colour(mode: OffsetMode) -> egui::Color32 {
     match mode {
         OffsetMode::Blue => egui::Color32::from_rgb(90, 150, 240),
         OffsetMode::White => egui::Color32::from_rgb(225, 225, 225),
         OffsetMode::None => egui::Color32::from_rgb(230, 160, 60),
+        OffsetMode::Optimised => egui::Color32::from_rgb(110, 200, 90),
+        OffsetMode::Heitz2019 => egui::Color32::from_rgb(200, 110, 220),
     }
 }
 

@@ -1,0 +1,188 @@
+//! The key optimiser on the `keys` thread: owns a [`KeyOptimiser`], steps it a phase at a time
+//! between commands, and sends its progress (energy, the spectrum of the pixels' errors, and
+//! the key table when the schedule ends) at a bounded rate.
+
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::worker::Worker;
+use crate::sampling::{KeyOptimiser, KeySpec, KeyStats, SobolKeys};
+use crate::spectrum::{low_frequency_power, power_spectrum, radial_profile, RadialProfile};
+
+/// Most progress messages per second.
+const PROGRESS_RATE_HZ: f64 = 10.0;
+/// Most error spectra per second (each is several FFTs of the tile).
+const SPECTRUM_RATE_HZ: f64 = 2.0;
+/// Test integrands whose error spectra are averaged.
+const SPECTRUM_INTEGRANDS: usize = 16;
+
+/// Commands to the key optimiser.
+#[derive(Debug)]
+pub enum KeyCommand {
+    /// Optimise a key table for `spec` (replaces any run in progress).
+    Start {
+        /// Tag of every message of this run.
+        generation: u64,
+        /// What to optimise.
+        spec: KeySpec,
+    },
+    /// Drop the run in progress.
+    Stop,
+}
+
+/// The mean power spectrum of the pixels' errors on the first test integrands.
+#[derive(Clone, Debug)]
+pub struct ErrorSpectrum {
+    /// Tile width.
+    pub width: usize,
+    /// Tile height.
+    pub height: usize,
+    /// DC-centred power, white noise = 1 on average.
+    pub power: Vec<f64>,
+    /// Its radial average.
+    pub profile: RadialProfile,
+    /// Its mean power below 1/8 cycle per pixel (white noise = 1).
+    pub low_frequency: f64,
+}
+
+/// Where a run stands.
+#[derive(Clone, Debug)]
+pub struct KeyProgress {
+    /// Run tag; the UI ignores other generations.
+    pub generation: u64,
+    /// The run's parameters.
+    pub spec: KeySpec,
+    /// The optimiser's figures.
+    pub stats: KeyStats,
+    /// The spectrum, when one was computed since the last message.
+    pub spectrum: Option<ErrorSpectrum>,
+    /// The key table, once the schedule has ended.
+    pub keys: Option<Arc<SobolKeys>>,
+}
+
+/// Messages from the key optimiser.
+#[derive(Debug)]
+pub enum KeyEvent {
+    /// Progress of the run.
+    Progress(Box<KeyProgress>),
+    /// The run could not start (a bad parameter, in one line).
+    Error {
+        /// Tag.
+        generation: u64,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// Handle of the key optimiser thread.
+pub type KeyWorker = Worker<KeyCommand, KeyEvent>;
+
+/// Starts the `keys` thread; `wake` is called after every message.
+pub fn spawn(wake: impl Fn() + Send + Sync + 'static) -> anyhow::Result<KeyWorker> {
+    let wake = Arc::new(wake);
+    let wake_exit = wake.clone();
+    Worker::spawn(
+        "keys",
+        8,
+        4,
+        move |rx, tx| run(rx, tx, wake),
+        move || wake_exit(),
+    )
+}
+
+/// The mean error spectrum of `opt`'s first test integrands.
+pub fn error_spectrum(opt: &KeyOptimiser) -> ErrorSpectrum {
+    let (w, h) = (opt.spec().width, opt.spec().height);
+    let count = opt.integrands().min(SPECTRUM_INTEGRANDS);
+    let mut mean = power_spectrum(&opt.error_image(0), w, h);
+    for t in 1..count {
+        let s = power_spectrum(&opt.error_image(t), w, h);
+        for (m, p) in mean.power.iter_mut().zip(&s.power) {
+            *m += p;
+        }
+    }
+    mean.power.iter_mut().for_each(|p| *p /= count as f64);
+    ErrorSpectrum {
+        width: w,
+        height: h,
+        profile: radial_profile(&mean),
+        low_frequency: low_frequency_power(&mean),
+        power: mean.power,
+    }
+}
+
+fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + Send + Sync>) {
+    let mut current: Option<(u64, KeyOptimiser)> = None;
+    let mut last_progress = Instant::now() - Duration::from_secs(1);
+    let mut last_spectrum = last_progress;
+    loop {
+        let command = if current.is_some() {
+            match rx.try_recv() {
+                Ok(c) => Some(c),
+                Err(TryRecvError::Empty) => None,
+                Err(TryRecvError::Disconnected) => return,
+            }
+        } else {
+            match rx.recv() {
+                Ok(c) => Some(c),
+                Err(_) => return,
+            }
+        };
+        match command {
+            Some(KeyCommand::Start { generation, spec }) => match KeyOptimiser::new(&spec) {
+                Ok(opt) => {
+                    current = Some((generation, opt));
+                    last_progress = Instant::now() - Duration::from_secs(1);
+                    last_spectrum = last_progress;
+                }
+                Err(e) => {
+                    current = None;
+                    let message = e.to_string();
+                    let _ = tx.send(KeyEvent::Error {
+                        generation,
+                        message,
+                    });
+                    wake();
+                }
+            },
+            Some(KeyCommand::Stop) => current = None,
+            None => {}
+        }
+        let Some((generation, opt)) = &mut current else {
+            continue;
+        };
+        // One phase (a few attempts per pixel: tens of milliseconds at 128×128).
+        let stats = opt.step(1);
+        let finished = opt.finished();
+        let now = Instant::now();
+        if !finished && now.duration_since(last_progress).as_secs_f64() < 1.0 / PROGRESS_RATE_HZ {
+            continue;
+        }
+        let spectrum = if finished
+            || now.duration_since(last_spectrum).as_secs_f64() >= 1.0 / SPECTRUM_RATE_HZ
+        {
+            last_spectrum = now;
+            Some(error_spectrum(opt))
+        } else {
+            None
+        };
+        let progress = KeyProgress {
+            generation: *generation,
+            spec: opt.spec().clone(),
+            stats,
+            spectrum,
+            keys: finished.then(|| Arc::new(opt.keys())),
+        };
+        last_progress = now;
+        if finished {
+            // The last message must arrive: a blocking send (fails only when the UI is gone).
+            let _ = tx.send(KeyEvent::Progress(Box::new(progress)));
+            current = None;
+        } else {
+            // Progress may be dropped when the UI is behind; the next one follows soon.
+            let _ = tx.try_send(KeyEvent::Progress(Box::new(progress)));
+        }
+        wake();
+    }
+}

@@ -1,0 +1,135 @@
+//! The explorer's optimised keys: the key optimiser's worker, its latest progress, the
+//! histories and the error-spectrum image the Samplers tab draws, and the finished table that
+//! the preview's "Optimised" accumulation renders with.
+
+use eframe::egui;
+use std::sync::Arc;
+
+use egui::{TextureHandle, TextureOptions};
+
+use super::explorer::Series;
+use super::images::spectrum_image;
+use super::key_worker::{self, KeyCommand, KeyEvent, KeyProgress, KeyWorker};
+use crate::sampling::{KeySpec, SobolKeys};
+
+/// State of the optimised keys.
+#[derive(Default)]
+pub struct KeyRun {
+    worker: Option<KeyWorker>,
+    generation: u64,
+    /// The spec of the run in progress or last finished.
+    pub spec: Option<KeySpec>,
+    /// The latest progress.
+    pub progress: Option<KeyProgress>,
+    /// E / E_random against optimisation seconds.
+    pub energy_history: Series,
+    /// Low-frequency power of the error spectrum against optimisation seconds.
+    pub lf_history: Series,
+    /// The mean error spectrum, as an image.
+    pub spectrum_texture: Option<TextureHandle>,
+    /// The finished table the preview renders with.
+    pub keys: Option<Arc<SobolKeys>>,
+    /// The last error (a bad parameter, a failed thread).
+    pub error: Option<String>,
+    failure_seen: bool,
+}
+
+impl KeyRun {
+    /// Whether a run is in progress.
+    pub fn running(&self) -> bool {
+        self.spec.is_some()
+            && self.progress.as_ref().is_none_or(|p| p.keys.is_none())
+            && self.error.is_none()
+    }
+
+    /// Starts optimising keys for `spec` (the thread starts on first use); the table in use
+    /// stays until the new one is finished.
+    pub fn start(&mut self, spec: KeySpec, wake: impl Fn() + Send + Sync + 'static) {
+        if self.worker.is_none() {
+            match key_worker::spawn(wake) {
+                Ok(w) => self.worker = Some(w),
+                Err(e) => {
+                    self.error = Some(format!("{e:#}"));
+                    return;
+                }
+            }
+        }
+        self.generation += 1;
+        self.spec = Some(spec.clone());
+        self.progress = None;
+        self.error = None;
+        self.energy_history = Series::default();
+        self.lf_history = Series::default();
+        if let Some(w) = &mut self.worker {
+            w.send(KeyCommand::Start {
+                generation: self.generation,
+                spec,
+            });
+        }
+    }
+
+    /// Drops the run in progress and the finished table.
+    pub fn clear(&mut self) {
+        self.generation += 1;
+        if let Some(w) = &mut self.worker {
+            w.send(KeyCommand::Stop);
+        }
+        self.spec = None;
+        self.progress = None;
+        self.keys = None;
+        self.energy_history = Series::default();
+        self.lf_history = Series::default();
+    }
+
+    /// Drains the worker (never blocks); returns a table that has just been finished.
+    pub fn poll(&mut self, ctx: &egui::Context) -> Option<Arc<SobolKeys>> {
+        let w = self.worker.as_mut()?;
+        w.flush();
+        let mut finished = None;
+        while let Some(event) = w.try_recv() {
+            match event {
+                KeyEvent::Progress(p) if p.generation == self.generation => {
+                    let seconds = p.stats.seconds;
+                    self.energy_history.push(seconds, p.stats.energy_ratio);
+                    if let Some(s) = &p.spectrum {
+                        self.lf_history.push(seconds, s.low_frequency);
+                        let image = spectrum_image(&s.power, s.width, s.height);
+                        match &mut self.spectrum_texture {
+                            Some(t) => t.set(image, TextureOptions::NEAREST),
+                            None => {
+                                self.spectrum_texture = Some(ctx.load_texture(
+                                    "key-error-spectrum",
+                                    image,
+                                    TextureOptions::NEAREST,
+                                ))
+                            }
+                        }
+                    }
+                    // Keep the last spectrum when a message comes without one.
+                    let spectrum = p
+                        .spectrum
+                        .clone()
+                        .or_else(|| self.progress.as_mut().and_then(|old| old.spectrum.take()));
+                    if let Some(keys) = &p.keys {
+                        self.keys = Some(keys.clone());
+                        finished = Some(keys.clone());
+                    }
+                    self.progress = Some(KeyProgress { spectrum, ..*p });
+                }
+                KeyEvent::Progress(_) => {}
+                KeyEvent::Error {
+                    generation,
+                    message,
+                } if generation == self.generation => self.error = Some(message),
+                KeyEvent::Error { .. } => {}
+            }
+        }
+        if let Some(message) = w.failure() {
+            if !self.failure_seen {
+                self.failure_seen = true;
+                self.error = Some(message.to_owned());
+            }
+        }
+        finished
+    }
+}
