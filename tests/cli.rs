@@ -393,6 +393,7 @@ fn samples_writes_every_sampler_in_the_stated_shape_with_values_in_the_unit_cube
     let dir = tempfile::tempdir().unwrap();
     for (sampler, size, dims, spp) in [
         ("optimised", "16", "2", "4"),
+        ("progressive", "16", "2", "4"),
         ("paper", "16", "3", "2"),
         ("white", "8", "1", "3"),
         ("heitz2019", "128", "4", "2"),
@@ -431,13 +432,28 @@ fn samples_writes_every_sampler_in_the_stated_shape_with_values_in_the_unit_cube
         assert_eq!(json["spp"].as_u64(), Some(spp.parse().unwrap()));
     }
     // The optimised keys give each pixel a stratified set: at 4 spp, one sample per quarter
-    // of the first dimension in every pixel.
-    let (_, values) = read_samples(&dir.path().join("optimised.npy"));
-    for pixel in values.chunks(4 * 2) {
-        let mut q: Vec<usize> = pixel.chunks(2).map(|s| (s[0] * 4.0) as usize).collect();
-        q.sort_unstable();
-        assert_eq!(q, [0, 1, 2, 3]);
+    // of the first dimension in every pixel; the progressive ones too, and their first two
+    // samples one per half.
+    for name in ["optimised", "progressive"] {
+        let (_, values) = read_samples(&dir.path().join(format!("{name}.npy")));
+        for pixel in values.chunks(4 * 2) {
+            let mut q: Vec<usize> = pixel.chunks(2).map(|s| (s[0] * 4.0) as usize).collect();
+            q.sort_unstable();
+            assert_eq!(q, [0, 1, 2, 3], "{name}");
+            let mut h: Vec<usize> = pixel[..4]
+                .chunks(2)
+                .map(|s| (s[0] * 2.0) as usize)
+                .collect();
+            h.sort_unstable();
+            assert_eq!(h, [0, 1], "{name}");
+        }
     }
+    let spec = read_json(dir.path(), "progressive.json");
+    assert_eq!(spec["key_spec"]["progressive"], true);
+    assert_eq!(
+        read_json(dir.path(), "optimised.json")["key_spec"]["progressive"],
+        false
+    );
 }
 
 #[test]

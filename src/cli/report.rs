@@ -132,10 +132,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let sampler = match &shared {
                 Some(s) => Clone::clone(s),
                 None => {
+                    // One sampler for every spp is made for the largest.
+                    let table_spp = if choice.per_spp() {
+                        spp
+                    } else {
+                        args.spp.iter().copied().max().unwrap_or(spp)
+                    };
                     let s = choice
                         .sampler(
                             scene.dim(),
-                            spp,
+                            table_spp,
                             args.mask_size,
                             args.seed,
                             &args.cache,

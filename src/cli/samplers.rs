@@ -39,6 +39,10 @@ pub struct KeyArgs {
     /// Optimised sampler: end temperature over the start's.
     #[arg(long)]
     pub key_end_ratio: Option<f64>,
+    /// Optimised sampler: optimise every power-of-two prefix up to the spp at once (one table
+    /// blue at every spp up to its own).
+    #[arg(long)]
+    pub key_progressive: bool,
 }
 
 impl KeyArgs {
@@ -59,6 +63,7 @@ impl KeyArgs {
             local_fraction: self.key_local_fraction.unwrap_or(d.local_fraction),
             start_acceptance: self.key_start_acceptance.unwrap_or(d.start_acceptance),
             end_ratio: self.key_end_ratio.unwrap_or(d.end_ratio),
+            progressive: self.key_progressive,
         }
     }
 }
@@ -71,6 +76,9 @@ pub(crate) enum SamplerChoice {
     Paper(&'static str),
     /// Sobol keys optimised for the spp.
     Optimised,
+    /// One table of Sobol keys optimised for every power-of-two prefix up to the largest spp
+    /// asked for, used at every spp.
+    Progressive,
     /// Heitz et al. 2019's table for the spp.
     Heitz2019,
     /// The optimised sampler's sequences with keys in random order (its own white noise).
@@ -90,6 +98,7 @@ impl SamplerChoice {
             "paper" => SamplerChoice::Paper("paper"),
             "blue" => SamplerChoice::Paper("blue"),
             "optimised" | "optimized" => SamplerChoice::Optimised,
+            "progressive" => SamplerChoice::Progressive,
             "heitz2019" | "heitz" => SamplerChoice::Heitz2019,
             "sobol-white" => SamplerChoice::SobolWhite,
             "white" => SamplerChoice::White,
@@ -103,6 +112,7 @@ impl SamplerChoice {
         match self {
             SamplerChoice::Paper(name) => (*name).into(),
             SamplerChoice::Optimised => "optimised".into(),
+            SamplerChoice::Progressive => "progressive".into(),
             SamplerChoice::Heitz2019 => "heitz2019".into(),
             SamplerChoice::SobolWhite => "sobol-white".into(),
             SamplerChoice::White => "white".into(),
@@ -122,7 +132,8 @@ impl SamplerChoice {
     }
 
     /// The sampler for `dim` dimensions at `spp` samples per pixel, with a `tile`-sided mask
-    /// or key table; generated ones are cached under `cache`.
+    /// or key table; generated ones are cached under `cache`. For a sampler that serves every
+    /// spp (not [`SamplerChoice::per_spp`]) pass the largest spp it will render.
     pub(crate) fn sampler(
         &self,
         dim: usize,
@@ -138,6 +149,13 @@ impl SamplerChoice {
             }
             SamplerChoice::Optimised => {
                 let spec = keys.spec(tile, dim, spp, seed);
+                Sampler::Sobol(optimised_keys(&spec, Some(&cache.join("keys")), false)?)
+            }
+            SamplerChoice::Progressive => {
+                let spec = KeySpec {
+                    progressive: true,
+                    ..keys.spec(tile, dim, spp, seed)
+                };
                 Sampler::Sobol(optimised_keys(&spec, Some(&cache.join("keys")), false)?)
             }
             SamplerChoice::SobolWhite => {

@@ -8,14 +8,15 @@ use anyhow::{bail, Context};
 
 use super::samplers::{optimised_keys, KeyArgs, SamplerChoice};
 use crate::io::arrays::encode_f32_array;
-use crate::sampling::{Heitz2019, PixelSamples, Sampler, HEITZ_TILE};
+use crate::sampling::{Heitz2019, KeySpec, PixelSamples, Sampler, HEITZ_TILE};
 
 /// Arguments of `bluenoise samples`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// paper (the paper's pattern shifted by a blue mask), optimised (per-pixel Sobol keys
-    /// optimised for the spp), heitz2019 (Heitz et al. 2019's table) or white (iid offsets of
-    /// the paper's pattern).
+    /// optimised for the spp), progressive (keys optimised for every power-of-two prefix up to
+    /// the spp), heitz2019 (Heitz et al. 2019's table) or white (iid offsets of the paper's
+    /// pattern).
     #[arg(long, default_value = "optimised")]
     pub sampler: String,
     /// Side of the tile in pixels (heitz2019: 128 only).
@@ -60,11 +61,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         choice,
         SamplerChoice::Paper(_)
             | SamplerChoice::Optimised
+            | SamplerChoice::Progressive
             | SamplerChoice::Heitz2019
             | SamplerChoice::White
     ) {
         bail!(
-            "--sampler {}: must be paper, optimised, heitz2019 or white",
+            "--sampler {}: must be paper, optimised, progressive, heitz2019 or white",
             args.sampler
         );
     }
@@ -107,16 +109,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             Heitz2019::check_dim(args.dims)?;
             Sampler::Heitz2019(Heitz2019::new(args.spp)?)
         }
-        SamplerChoice::Optimised => {
+        SamplerChoice::Optimised | SamplerChoice::Progressive => {
             let spp = args.optimise_for.unwrap_or(args.spp);
-            let spec = args.keys.spec(args.size, args.dims, spp, args.seed);
+            let spec = KeySpec {
+                progressive: choice == SamplerChoice::Progressive || args.keys.key_progressive,
+                ..args.keys.spec(args.size, args.dims, spp, args.seed)
+            };
             let keys = optimised_keys(&spec, None, args.quiet)?;
             details.insert("key_spec".into(), serde_json::to_value(&spec)?);
             Sampler::Sobol(keys)
         }
         other => {
             if args.optimise_for.is_some() {
-                bail!("--optimise-for applies to --sampler optimised only");
+                bail!("--optimise-for applies to --sampler optimised or progressive only");
             }
             other.sampler(
                 args.dims,

@@ -36,6 +36,10 @@ pub struct KeySpec {
     pub start_acceptance: f64,
     /// Temperature at the end, as a fraction of the start's.
     pub end_ratio: f64,
+    /// Optimise every power-of-two prefix of the pixels' blocks (1, 2, 4, …, `spp` samples)
+    /// at once, each weighing the same, so that one table serves every spp up to `spp`
+    /// (the error vectors get one set of T lanes per prefix).
+    pub progressive: bool,
 }
 
 impl Default for KeySpec {
@@ -54,6 +58,7 @@ impl Default for KeySpec {
             local_radius: 2,
             start_acceptance: 0.1,
             end_ratio: 1e-3,
+            progressive: false,
         }
     }
 }
@@ -120,6 +125,17 @@ impl KeySpec {
             ));
         }
         Ok(())
+    }
+
+    /// The prefixes (sample counts) whose errors the optimiser spreads: `spp` alone, or every
+    /// power of two up to the block size (`spp` rounded up to one) when progressive.
+    pub fn prefixes(&self) -> Vec<usize> {
+        if self.progressive {
+            let block = self.spp.max(1).next_power_of_two();
+            (0..=block.trailing_zeros()).map(|j| 1 << j).collect()
+        } else {
+            vec![self.spp]
+        }
     }
 
     /// Swap attempts of the whole schedule.

@@ -334,8 +334,9 @@ impl KeyOptimiser {
             derive_seed(spec.seed, INTEGRAND_STREAM),
             spec.edge_width,
         );
-        let lanes = spec.integrands.div_ceil(LANES) * LANES;
-        let errors = key_errors(&keys, &integrands, spec.spp, lanes);
+        let prefixes = spec.prefixes();
+        let lanes = (spec.integrands * prefixes.len()).div_ceil(LANES) * LANES;
+        let errors = key_errors(&keys, &integrands, &prefixes, lanes);
         let (w, h) = (spec.width, spec.height);
         let pixels = w * h;
         let kernel = TileKernel::new(w, h, spec.sigma_image);
@@ -676,10 +677,12 @@ impl KeyOptimiser {
         self.spec.integrands
     }
 
-    /// Each pixel's error on test integrand `t` (< T) with the keys as they stand, row-major
-    /// over the tile: the image whose spectrum the optimiser makes blue.
+    /// Each pixel's error on test integrand `t` (< T) at the full spp (the longest prefix of
+    /// a progressive table) with the keys as they stand, row-major over the tile: the image
+    /// whose spectrum the optimiser makes blue.
     pub fn error_image(&self, t: usize) -> Vec<f32> {
-        let t = t.min(self.spec.integrands.saturating_sub(1));
+        let count = self.spec.integrands;
+        let t = (self.spec.prefixes().len() - 1) * count + t.min(count.saturating_sub(1));
         self.keys()
             .keys()
             .iter()
@@ -701,34 +704,72 @@ impl KeyOptimiser {
     }
 }
 
-/// The error vector of every key: its N-sample estimate of each integrand minus the mean of
-/// all keys' estimates, padded with zeros to `lanes` values.
-fn key_errors(keys: &SobolKeys, integrands: &TestIntegrands, spp: usize, lanes: usize) -> Vec<f32> {
+/// The error vector of every key: for each prefix n of `prefixes` (ascending), its n-sample
+/// estimate of each integrand minus the mean of all keys' estimates, each prefix's lanes scaled
+/// to the same root-mean-square so that every prefix weighs the same; padded with zeros to
+/// `lanes` values.
+fn key_errors(
+    keys: &SobolKeys,
+    integrands: &TestIntegrands,
+    prefixes: &[usize],
+    lanes: usize,
+) -> Vec<f32> {
     let pixels = keys.width() * keys.height();
     let dim = keys.dim();
     let count = integrands.len();
+    let used = count * prefixes.len();
+    let last = prefixes.last().copied().unwrap_or(1);
     let mut errors = vec![0.0f32; pixels * lanes];
     errors
         .par_chunks_mut(lanes)
         .enumerate()
         .for_each(|(key, e)| {
             let mut x = [0.0f32; crate::mask::MAX_DIM];
-            for k in 0..spp as u64 {
+            let mut sums = vec![0.0f32; count];
+            let mut level = 0;
+            for k in 0..last as u64 {
                 keys.sample_of_key(key as u32, k, &mut x[..dim]);
-                integrands.accumulate(&x[..dim], &mut e[..count]);
+                integrands.accumulate(&x[..dim], &mut sums);
+                while level < prefixes.len() && prefixes[level] as u64 == k + 1 {
+                    let inv = 1.0 / prefixes[level] as f32;
+                    for (v, &s) in e[level * count..(level + 1) * count].iter_mut().zip(&sums) {
+                        *v = s * inv;
+                    }
+                    level += 1;
+                }
             }
-            let inv = 1.0 / spp as f32;
-            e[..count].iter_mut().for_each(|v| *v *= inv);
         });
-    let mut mean = vec![0.0f64; lanes];
+    let mut mean = vec![0.0f64; used];
     for e in errors.chunks(lanes) {
         for (m, &v) in mean.iter_mut().zip(e) {
             *m += v as f64;
         }
     }
+    mean.iter_mut().for_each(|m| *m /= pixels as f64);
+    let mut square = vec![0.0f64; prefixes.len()];
     for e in errors.chunks_mut(lanes) {
-        for (v, m) in e.iter_mut().zip(&mean).take(count) {
-            *v -= (*m / pixels as f64) as f32;
+        for (i, (v, m)) in e.iter_mut().zip(&mean).enumerate() {
+            *v -= *m as f32;
+            square[i / count] += *v as f64 * *v as f64;
+        }
+    }
+    if prefixes.len() > 1 {
+        // Equal weight per prefix: each block of lanes to unit mean square per value.
+        let scale: Vec<f32> = square
+            .iter()
+            .map(|&s| {
+                let ms = s / (pixels * count) as f64;
+                if ms > 0.0 {
+                    (1.0 / ms.sqrt()) as f32
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        for e in errors.chunks_mut(lanes) {
+            for (i, v) in e[..used].iter_mut().enumerate() {
+                *v *= scale[i / count];
+            }
         }
     }
     errors
@@ -925,6 +966,71 @@ mod tests {
             let mean = image.iter().map(|&v| v as f64).sum::<f64>() / image.len() as f64;
             assert!(mean.abs() < 1e-5, "errors are centred: {mean}");
         }
+    }
+
+    /// A progressive table optimises every prefix: its 1-spp and 4-spp errors both fall well
+    /// below white noise (ratio 1), while a table optimised for 4 spp alone leaves its pixels'
+    /// 1-spp errors about white.
+    #[test]
+    fn a_progressive_table_is_blue_at_every_prefix() {
+        let base = KeySpec {
+            width: 32,
+            height: 32,
+            integrands: 24,
+            attempts_per_pixel: 64.0,
+            ..small(4, 2)
+        };
+        let prefix_ratio = |opt: &KeyOptimiser, spec: &KeySpec, level: usize| {
+            // The energy of one prefix's lanes relative to a random arrangement's, computed
+            // from the keys' error vectors with the energy's own kernel.
+            let prog = KeySpec {
+                progressive: true,
+                ..spec.clone()
+            };
+            let mut probe = KeyOptimiser::new(&prog).unwrap();
+            probe.perm = opt.keys().keys().to_vec();
+            probe.shift = 0;
+            let count = prog.integrands;
+            let keep = |v: &mut Vec<f32>| {
+                for e in v.chunks_mut(probe.lanes) {
+                    for (i, x) in e.iter_mut().enumerate() {
+                        if i / count != level {
+                            *x = 0.0;
+                        }
+                    }
+                }
+            };
+            keep(&mut probe.errors);
+            let energy = probe.full_energy();
+            let norm2: f64 = probe.errors.iter().map(|&e| e as f64 * e as f64).sum();
+            let k = &probe.kernel;
+            let pixels = (spec.width * spec.height) as f64;
+            energy / (norm2 * (k.weights[0] as f64 - k.off_diagonal_sum() / (pixels - 1.0)))
+        };
+        let mut plain = KeyOptimiser::new(&base).unwrap();
+        plain.run();
+        let progressive_spec = KeySpec {
+            progressive: true,
+            ..base.clone()
+        };
+        assert_eq!(progressive_spec.prefixes(), vec![1, 2, 4]);
+        let mut progressive = KeyOptimiser::new(&progressive_spec).unwrap();
+        progressive.run();
+        let (p1, p4) = (
+            prefix_ratio(&progressive, &base, 0),
+            prefix_ratio(&progressive, &base, 2),
+        );
+        let (q1, q4) = (
+            prefix_ratio(&plain, &base, 0),
+            prefix_ratio(&plain, &base, 2),
+        );
+        // Measured: progressive 0.18 and 0.23, plain 0.99 at 1 spp and 0.12 at its 4.
+        assert!(p1 < 0.5 && p4 < 0.5, "progressive: 1 spp {p1}, 4 spp {p4}");
+        assert!(q4 < 0.5, "plain at its own spp: {q4}");
+        assert!(
+            q1 > 0.7 && p1 < 0.5 * q1,
+            "the 1-spp prefix: progressive {p1} vs plain {q1}"
+        );
     }
 
     #[test]
