@@ -496,6 +496,7 @@ impl Explorer {
             width: p.key_size,
             height: p.key_size,
             attempts_per_pixel: p.key_attempts,
+            progressive: p.key_progressive,
             ..crate::sampling::KeySpec::default()
         }
     }

@@ -29,6 +29,8 @@ pub struct KeyRun {
     pub spectrum_texture: Option<TextureHandle>,
     /// The finished table the preview renders with.
     pub keys: Option<Arc<SobolKeys>>,
+    /// Whether that table was optimised for every prefix (progressive).
+    pub keys_progressive: bool,
     /// The last error (a bad parameter, a failed thread).
     pub error: Option<String>,
     failure_seen: bool,
@@ -112,6 +114,7 @@ impl KeyRun {
                         .or_else(|| self.progress.as_mut().and_then(|old| old.spectrum.take()));
                     if let Some(keys) = &p.keys {
                         self.keys = Some(keys.clone());
+                        self.keys_progressive = p.spec.progressive;
                         finished = Some(keys.clone());
                     }
                     self.progress = Some(KeyProgress { spectrum, ..*p });

@@ -379,6 +379,8 @@ pub struct PreviewSettings {
     pub key_size: usize,
     /// Length of the key optimiser's schedule, swap attempts per pixel.
     pub key_attempts: f64,
+    /// Optimise the keys for every power-of-two spp up to the target at once.
+    pub key_progressive: bool,
     /// Image side in pixels.
     pub resolution: usize,
     /// Stop adding passes at this many samples per pixel (`None`: run on).
@@ -408,6 +410,7 @@ impl Default for PreviewSettings {
             target_spp: 4,
             key_size: 128,
             key_attempts: 256.0,
+            key_progressive: false,
             resolution: 256,
             max_spp: Some(256),
             paper_figure: false,

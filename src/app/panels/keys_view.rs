@@ -45,6 +45,11 @@ fn key_controls(app: &mut Explorer, ui: &mut Ui) {
                 .suffix(" attempts/px"),
         )
         .on_hover_text("Length of the schedule (the default 256 is what BENCHMARKS.md measured)");
+        ui.checkbox(&mut p.key_progressive, "Progressive")
+            .on_hover_text(
+                "Optimise every power-of-two spp up to the target at once: one table whose \
+                 errors stay blue at every spp on the way (a little less blue at each)",
+            );
         let running = app.keys.running();
         if ui
             .add_enabled(!running, egui::Button::new(OPTIMISE_KEYS))

@@ -125,6 +125,9 @@ fn caption(app: &Explorer, mode: OffsetMode) -> String {
         OffsetMode::Blue | OffsetMode::White | OffsetMode::None => {
             format!("{} offsets", mode.label())
         }
+        OffsetMode::Optimised if app.keys.keys.is_some() && app.keys.keys_progressive => {
+            format!("Progressive keys (≤ {} spp)", app.keys_target_spp())
+        }
         OffsetMode::Optimised => format!("Optimised keys ({} spp)", app.keys_target_spp()),
         OffsetMode::Heitz2019 => {
             format!("Heitz 2019 ({} spp table)", app.settings.preview.target_spp)
