@@ -485,3 +485,139 @@ fn samples_refuses_bad_values_by_name() {
         assert!(!dir.path().join("s.npy").exists());
     }
 }
+
+#[test]
+fn generate_from_a_sidecar_makes_the_same_mask_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs: [&[&str]; 3] = [
+        &[
+            "--size",
+            "24",
+            "--dim",
+            "2",
+            "--seed",
+            "3",
+            "--swaps-per-pixel",
+            "8",
+        ],
+        &[
+            "--size",
+            "16",
+            "--dim",
+            "3",
+            "--seed",
+            "4",
+            "--swaps",
+            "5000",
+            "--threads",
+            "1",
+            "--init",
+            "white",
+        ],
+        &[
+            "--size",
+            "16",
+            "--dim",
+            "1",
+            "--method",
+            "void-and-cluster",
+            "--seed",
+            "2",
+        ],
+    ];
+    for (i, flags) in runs.iter().enumerate() {
+        let first = format!("first{i}.npy");
+        let mut args = vec!["generate", "--quiet", "--out", &first];
+        args.extend_from_slice(flags);
+        let o = bluenoise(dir.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let again = format!("again{i}.npy");
+        let sidecar = format!("first{i}.json");
+        let o = bluenoise(
+            dir.path(),
+            &["generate", "--quiet", "--from", &sidecar, "--out", &again],
+        );
+        assert!(o.status.success(), "{flags:?}: {}", stderr(&o));
+        assert_eq!(
+            std::fs::read(dir.path().join(&first)).unwrap(),
+            std::fs::read(dir.path().join(&again)).unwrap(),
+            "{flags:?}"
+        );
+    }
+    // The mask file names its sidecar too.
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "generate",
+            "--quiet",
+            "--from",
+            "first0.npy",
+            "--out",
+            "third.png",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Flags that describe the run are refused beside --from, by name.
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "generate",
+            "--from",
+            "first0.json",
+            "--seed",
+            "9",
+            "--out",
+            "x.npy",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--seed"), "{}", stderr(&o));
+    // A time budget cannot be made again: refused with the reason, nothing written.
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "generate",
+            "--quiet",
+            "--size",
+            "16",
+            "--seconds",
+            "0.05",
+            "--out",
+            "timed.npy",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = bluenoise(
+        dir.path(),
+        &["generate", "--from", "timed.json", "--out", "timed2.npy"],
+    );
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("timed.json") && e.contains("time budget"), "{e}");
+    assert!(!dir.path().join("timed2.npy").exists());
+}
+
+#[test]
+fn the_shipped_example_masks_are_made_again_from_their_sidecars() {
+    let dir = tempfile::tempdir().unwrap();
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/masks");
+    for name in ["bluenoise_64_d1", "bluenoise_64_d2"] {
+        let sidecar = assets.join(format!("{name}.json"));
+        let out = format!("{name}.npy");
+        let o = bluenoise(
+            dir.path(),
+            &[
+                "generate",
+                "--quiet",
+                "--from",
+                sidecar.to_str().unwrap(),
+                "--out",
+                &out,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let shipped = bluenoise::io::read_mask(&assets.join(&out)).unwrap();
+        let made = bluenoise::io::read_mask(&dir.path().join(&out)).unwrap();
+        assert_eq!(shipped.values(), made.values(), "{name}");
+    }
+}

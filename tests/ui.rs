@@ -417,6 +417,73 @@ fn export_writes_valid_files_to_the_typed_path() {
     h.get_by_label_contains("wrote ");
 }
 
+/// Sets "Export path" to `base` and clicks "Export to path" (the .npy only).
+fn export_npy(h: &mut Harness<'_, Explorer>, base: &std::path::Path) {
+    h.state_mut().settings.export.png16 = false;
+    h.state_mut().settings.export.path = base.display().to_string();
+    h.step();
+    h.get_by_label("Export to path").click();
+    h.step();
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+}
+
+/// `bluenoise generate --from SIDECAR --out OUT --quiet`.
+fn generate_from(sidecar: &std::path::Path, out: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"))
+        .args(["generate", "--quiet", "--from"])
+        .arg(sidecar)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("the binary runs")
+}
+
+#[test]
+fn a_mask_exported_by_the_explorer_is_made_again_by_generate_from_its_sidecar() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut settings = small_settings();
+    settings.run.swaps_per_pixel = 8.0;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the schedule to end", this, |a| {
+        a.status().is_some_and(|s| s.state == RunState::Converged)
+    });
+    // The explorer runs the CLI's description: tiled on 2 threads.
+    assert_eq!(h.state().current_spec().map(|s| s.threads), Some(2));
+    export_npy(&mut h, &dir.path().join("explorer"));
+    let again = dir.path().join("cli.npy");
+    let o = generate_from(&dir.path().join("explorer.json"), &again);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(dir.path().join("explorer.npy")).unwrap(),
+        std::fs::read(&again).unwrap(),
+        "the CLI made another mask from the explorer's sidecar"
+    );
+
+    // σ changed after the end: the explorer goes on from its mask, which no description
+    // makes; the sidecar says so and --from refuses it by name.
+    h.get_by_role_and_label(Role::Slider, "σ_i")
+        .set_value_accesskit(3.0);
+    drive(&mut h, "the run under σ_i = 3 to end", this, |a| {
+        a.status().is_some_and(|s| {
+            s.params.sigma_image == 3.0 && s.state == RunState::Converged && !s.edits.is_empty()
+        })
+    });
+    h.state_mut().settings.export.overwrite = true;
+    export_npy(&mut h, &dir.path().join("edited"));
+    let sidecar = bluenoise::io::read_sidecar(&dir.path().join("edited.npy"))
+        .unwrap()
+        .unwrap();
+    assert!(sidecar.extra.contains_key("edits"), "{sidecar:?}");
+    let o = generate_from(&dir.path().join("edited.json"), &dir.path().join("no.npy"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "an edited run was made again");
+    assert!(
+        err.contains("edits") && err.contains("sigma_i = 3"),
+        "{err}"
+    );
+    assert!(!dir.path().join("no.npy").exists());
+}
+
 /// A file dropped on the window, as egui-winit hands it over.
 #[derive(Debug)]
 struct DroppedPath(std::path::PathBuf);
@@ -570,25 +637,6 @@ fn a_bad_dropped_file_shows_the_clis_error_and_leaves_the_annealed_mask_alone() 
         "the annealed mask was replaced"
     );
     assert_eq!(a.status().unwrap().mask.values(), annealed.values());
-}
-
-#[test]
-fn a_failing_worker_shows_an_error_and_the_app_keeps_running() {
-    let mut h = app_harness(small_settings());
-    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
-    h.state_mut()
-        .inject_annealer_panic("injected failure for the test");
-    drive(&mut h, "the failure to be reported", this, |a| {
-        a.errors()
-            .iter()
-            .any(|e| e.contains("injected failure for the test"))
-    });
-    h.step();
-    h.get_by_label_contains("the annealer worker failed");
-    // The rest of the app still works: switch tabs and keep rendering frames.
-    h.get_by_label("Spectrum").click();
-    h.run_steps(3);
-    assert_eq!(h.state().settings.view.tab, Tab::Spectrum);
 }
 
 #[test]

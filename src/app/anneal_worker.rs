@@ -5,49 +5,13 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
 use super::worker::Worker;
-use crate::mask::{
-    energy_fast, void_and_cluster, AnnealConfig, Annealer, Budget, EnergyParams, Init, Mask,
-    Proposal, Schedule, ValueMoves,
-};
-use crate::rng::derive_seed;
+use crate::mask::{energy_fast, Budget, EnergyParams, GenerateSpec, Generation, Mask};
 
 /// Most snapshots per second sent to the UI.
 pub const SNAPSHOT_RATE_HZ: f64 = 20.0;
 /// Target duration of one annealing chunk between command checks.
 const CHUNK_SECONDS: f64 = 0.004;
-
-/// Everything that defines one generation run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RunConfig {
-    /// Mask width.
-    pub width: usize,
-    /// Mask height.
-    pub height: usize,
-    /// Sample dimension d.
-    pub dim: usize,
-    /// Seed of the start mask and the annealer.
-    pub seed: u64,
-    /// Energy parameters.
-    pub params: EnergyParams,
-    /// How the mask is made.
-    pub method: MethodChoice,
-    /// Pair proposals.
-    pub proposal: ProposalChoice,
-    /// Radius of local proposals.
-    pub local_radius: usize,
-    /// Share of attempts that are value moves.
-    pub value_fraction: f64,
-    /// Cooling schedule.
-    pub schedule: ScheduleChoice,
-    /// Schedule length in swap attempts per pixel.
-    pub swaps_per_pixel: f64,
-    /// The starting mask.
-    pub init: Init,
-    /// Void-and-cluster filter σ.
-    pub vac_sigma: f64,
-}
 
 /// Commands to the annealer.
 #[derive(Debug)]
@@ -56,8 +20,8 @@ pub enum AnnealCommand {
     Start {
         /// Tag of every snapshot of this run.
         generation: u64,
-        /// What to build.
-        config: RunConfig,
+        /// What to build: the library's run description, as the CLI runs it.
+        spec: GenerateSpec,
         /// Begin paused.
         paused: bool,
     },
@@ -67,8 +31,9 @@ pub enum AnnealCommand {
     Pause,
     /// Continue stepping.
     Resume,
-    /// Makes the worker panic with this message. It exists so that the UI's handling of a
-    /// failed worker can be exercised; nothing in the UI sends it.
+    /// Makes the worker panic with this message, so that the tests can exercise the UI's
+    /// handling of a failed worker.
+    #[cfg(test)]
     Fail(String),
 }
 
@@ -126,6 +91,12 @@ pub struct AnnealSnapshot {
     pub drift: f64,
     /// Temperature now.
     pub temperature: f64,
+    /// The last periodic recompute's drift, convergence and running energy, as the library's
+    /// statistics (for the sidecar).
+    pub stats: crate::mask::StepStats,
+    /// Changes made while it ran (σ changes, running on past the schedule's end), in words:
+    /// the mask is then not the run description's.
+    pub edits: Vec<String>,
 }
 
 /// Messages from the annealer.
@@ -161,8 +132,8 @@ pub fn spawn(wake: impl Fn() + Send + Sync + 'static) -> anyhow::Result<AnnealWo
 /// A run in progress.
 struct Run {
     generation: u64,
-    config: RunConfig,
-    annealer: Option<Annealer>,
+    /// The library's stepwise run of the description.
+    work: Generation,
     mask: Arc<Mask>,
     state: RunState,
     params: EnergyParams,
@@ -173,6 +144,8 @@ struct Run {
     anneal_seconds: f64,
     drift: f64,
     temperature: f64,
+    stats: crate::mask::StepStats,
+    edits: Vec<String>,
     chunk: u64,
     /// Stop when the schedule ends (false after a Resume past the end: then greedy swaps go on
     /// until paused).
@@ -189,30 +162,6 @@ struct Annealing {
     run: Option<Run>,
     unsent: bool,
     last_sent: Instant,
-}
-
-fn anneal_config(c: &RunConfig) -> AnnealConfig {
-    let swaps_per_pixel = c.swaps_per_pixel;
-    AnnealConfig {
-        params: c.params,
-        proposal: match c.proposal {
-            ProposalChoice::Global => Proposal::Global,
-            ProposalChoice::Local => Proposal::Local {
-                radius: c.local_radius,
-            },
-        },
-        schedule: match c.schedule {
-            // The library's default cooling, with the chosen length.
-            ScheduleChoice::Geometric => Schedule::default().with_swaps_per_pixel(swaps_per_pixel),
-            ScheduleChoice::Greedy => Schedule::Greedy { swaps_per_pixel },
-        },
-        value_moves: ValueMoves {
-            fraction: c.value_fraction,
-            ..ValueMoves::default()
-        },
-        seed: c.seed,
-        ..AnnealConfig::default()
-    }
 }
 
 impl Annealing {
@@ -286,9 +235,9 @@ impl Annealing {
         match command {
             AnnealCommand::Start {
                 generation,
-                config,
+                spec,
                 paused,
-            } => match start_run(generation, config, paused) {
+            } => match start_run(generation, spec, paused) {
                 Ok(run) => {
                     self.run = Some(run);
                     self.unsent = true;
@@ -301,14 +250,13 @@ impl Annealing {
             },
             AnnealCommand::SetParams(params) => {
                 let Some(run) = &mut self.run else { return };
-                let result = match &mut run.annealer {
+                let length = run.work.spec().schedule.swaps_per_pixel();
+                let result = match run.work.annealer_mut() {
                     Some(a) => a.set_params(params).map(|()| {
                         if a.converged() {
                             // Anneal again under the new energy: extend the schedule from here.
                             let n = a.mask().pixel_count() as f64;
-                            a.set_schedule_attempts(
-                                a.attempts() + (run.config.swaps_per_pixel * n) as u64,
-                            );
+                            a.set_schedule_attempts(a.attempts() + (length * n) as u64);
                         }
                         a.energy()
                     }),
@@ -316,9 +264,15 @@ impl Annealing {
                 };
                 match result {
                     Ok(energy) => {
+                        if run.work.annealer().is_some() {
+                            run.edits.push(format!(
+                                "sigma_i = {}, sigma_s = {} from attempt {}",
+                                params.sigma_image, params.sigma_sample, run.swaps_tried
+                            ));
+                        }
                         run.params = params;
                         run.energy = energy;
-                        if run.annealer.is_some() && run.state == RunState::Converged {
+                        if run.work.annealer().is_some() && run.state == RunState::Converged {
                             run.state = RunState::Running;
                             run.stop_at_end = true;
                         }
@@ -337,36 +291,42 @@ impl Annealing {
                 }
             }
             AnnealCommand::Resume => {
-                if let Some(run) = self.run.as_mut().filter(|r| r.annealer.is_some()) {
+                if let Some(run) = self.run.as_mut().filter(|r| r.work.annealer().is_some()) {
                     if run.state == RunState::Converged {
                         run.stop_at_end = false;
+                        run.edits.push(format!(
+                            "greedy swaps past the schedule's end from attempt {}",
+                            run.swaps_tried
+                        ));
                     }
                     run.state = RunState::Running;
                     self.unsent = true;
                 }
             }
+            #[cfg(test)]
             AnnealCommand::Fail(message) => panic!("{message}"),
         }
     }
 
     fn step(&mut self) {
         let Some(run) = &mut self.run else { return };
-        let Some(annealer) = &mut run.annealer else {
-            return;
+        let chunk = run.chunk;
+        let stats = if run.stop_at_end {
+            // Ends exactly at the schedule's end, as the library's generate does.
+            run.work.step(chunk)
+        } else {
+            let Some(annealer) = run.work.annealer_mut() else {
+                return;
+            };
+            annealer.step(Budget::Swaps(chunk))
         };
-        let mut chunk = run.chunk;
-        if run.stop_at_end && !annealer.converged() {
-            // End exactly at the schedule's end, so that the result does not depend on how
-            // the work was cut into chunks.
-            chunk = chunk.min(annealer.schedule_attempts() - annealer.attempts());
-        }
-        let stats = annealer.step(Budget::Swaps(chunk));
         run.swaps_tried += stats.swaps_tried;
         run.swaps_accepted += stats.swaps_accepted;
         run.energy = stats.energy;
         run.anneal_seconds += stats.elapsed_seconds;
         run.drift = stats.drift;
         run.temperature = stats.temperature;
+        run.stats = stats;
         if stats.elapsed_seconds > 0.0 {
             let rate = stats.swaps_tried as f64 / stats.elapsed_seconds;
             run.chunk = ((rate * CHUNK_SECONDS) as u64).clamp(16, 1 << 22);
@@ -396,7 +356,7 @@ impl Annealing {
         if run.state == RunState::Running && !due {
             return;
         }
-        if let Some(a) = &run.annealer {
+        if let Some(a) = run.work.annealer() {
             run.mask = Arc::new(a.mask().clone());
         }
         let dt = run.anneal_seconds - run.sent_seconds;
@@ -420,6 +380,8 @@ impl Annealing {
             },
             drift: run.drift,
             temperature: run.temperature,
+            stats: run.stats,
+            edits: run.edits.clone(),
         };
         // Dropped when the UI has not drained the previous ones; `unsent` stays set and the
         // next attempt carries newer data.
@@ -434,64 +396,24 @@ impl Annealing {
     }
 }
 
-/// Void-and-cluster: d = 1 directly, d > 1 as independent channels (seeds derived per channel).
-fn void_and_cluster_channels(c: &RunConfig) -> crate::Result<Mask> {
-    let channels = (0..c.dim)
-        .map(|k| {
-            void_and_cluster(
-                c.width,
-                c.height,
-                c.vac_sigma,
-                derive_seed(c.seed, k as u64),
-            )
-        })
-        .collect::<crate::Result<Vec<Mask>>>()?;
-    let n = c.width * c.height;
-    let mut values = vec![0.0f32; n * c.dim];
-    for (k, ch) in channels.iter().enumerate() {
-        for (i, v) in ch.values().iter().enumerate() {
-            values[i * c.dim + k] = *v;
-        }
-    }
-    Mask::new(c.width, c.height, c.dim, values)
-}
-
-/// Builds the start mask (or the finished mask of a one-shot method).
-fn start_run(generation: u64, config: RunConfig, paused: bool) -> Result<Run, String> {
-    let (w, h, d) = (config.width, config.height, config.dim);
-    let text = |e: crate::Error| e.to_string();
-    let (mask, annealer, state) = match config.method {
-        MethodChoice::Anneal => {
-            let start = Mask::from_init(config.init, w, h, d, config.seed).map_err(text)?;
-            let annealer = Annealer::new(start.clone(), anneal_config(&config)).map_err(text)?;
-            let state = if paused {
-                RunState::Paused
-            } else {
-                RunState::Running
-            };
-            (start, Some(annealer), state)
-        }
-        MethodChoice::White => (
-            Mask::white(w, h, d, config.seed).map_err(text)?,
-            None,
+/// Begins the run `spec` describes (the finished mask of a one-shot method).
+fn start_run(generation: u64, spec: GenerateSpec, paused: bool) -> Result<Run, String> {
+    let work = spec.begin().map_err(|e| e.to_string())?;
+    let (energy, state) = match work.annealer() {
+        Some(a) if paused => (a.energy(), RunState::Paused),
+        Some(a) => (a.energy(), RunState::Running),
+        None => (
+            energy_fast(work.mask(), &spec.params)
+                .map_err(|e| e.to_string())?
+                .value,
             RunState::Done,
         ),
-        MethodChoice::VoidAndCluster => (
-            void_and_cluster_channels(&config).map_err(text)?,
-            None,
-            RunState::Done,
-        ),
-    };
-    let energy = match &annealer {
-        Some(a) => a.energy(),
-        None => energy_fast(&mask, &config.params).map_err(text)?.value,
     };
     Ok(Run {
         generation,
-        params: config.params,
-        config,
-        annealer,
-        mask: Arc::new(mask),
+        params: spec.params,
+        mask: Arc::new(work.mask().clone()),
+        work,
         state,
         swaps_tried: 0,
         swaps_accepted: 0,
@@ -500,6 +422,8 @@ fn start_run(generation: u64, config: RunConfig, paused: bool) -> Result<Run, St
         anneal_seconds: 0.0,
         drift: 0.0,
         temperature: 0.0,
+        stats: crate::mask::StepStats::default(),
+        edits: Vec::new(),
         chunk: 256,
         stop_at_end: true,
         sent_tried: 0,
@@ -512,21 +436,18 @@ fn start_run(generation: u64, config: RunConfig, paused: bool) -> Result<Run, St
 mod tests {
     use super::*;
 
-    fn config() -> RunConfig {
-        RunConfig {
+    fn config() -> GenerateSpec {
+        GenerateSpec {
             width: 16,
             height: 16,
             dim: 2,
             seed: 3,
-            params: EnergyParams::default(),
-            method: MethodChoice::Anneal,
-            proposal: ProposalChoice::Local,
-            local_radius: 3,
-            value_fraction: 0.7,
-            schedule: ScheduleChoice::Greedy,
-            swaps_per_pixel: 8.0,
-            init: Init::Stratified,
-            vac_sigma: 1.5,
+            proposal: crate::mask::Proposal::Local { radius: 3 },
+            schedule: crate::mask::Schedule::Greedy {
+                swaps_per_pixel: 8.0,
+            },
+            threads: 1,
+            ..GenerateSpec::default()
         }
     }
 
@@ -553,7 +474,7 @@ mod tests {
         let mut w = spawn(|| {}).unwrap();
         w.send(AnnealCommand::Start {
             generation: 1,
-            config: config(),
+            spec: config(),
             paused: false,
         });
         let s = wait_for(&mut w, 1, |s| s.state == RunState::Converged);
@@ -585,17 +506,46 @@ mod tests {
     }
 
     #[test]
+    fn a_run_makes_the_mask_the_librarys_generate_makes_and_records_edits() {
+        for threads in [1, 2] {
+            let spec = GenerateSpec {
+                width: 32,
+                height: 32,
+                threads,
+                schedule: crate::mask::Schedule::default().with_swaps_per_pixel(8.0),
+                ..GenerateSpec::default()
+            };
+            let mut w = spawn(|| {}).unwrap();
+            w.send(AnnealCommand::Start {
+                generation: 1,
+                spec,
+                paused: false,
+            });
+            let s = wait_for(&mut w, 1, |s| s.state == RunState::Converged);
+            let cli = crate::mask::generate(&spec).unwrap();
+            assert_eq!(s.mask.values(), cli.values(), "{threads} threads");
+            assert!(s.edits.is_empty() && s.stats.converged);
+            w.send(AnnealCommand::SetParams(EnergyParams {
+                sigma_image: 3.0,
+                ..EnergyParams::default()
+            }));
+            let s = wait_for(&mut w, 1, |s| !s.edits.is_empty());
+            assert!(s.edits[0].contains("sigma_i = 3"), "{:?}", s.edits);
+        }
+    }
+
+    #[test]
     fn restart_with_same_seed_gives_the_same_mask_and_stale_runs_are_tagged() {
         let mut w = spawn(|| {}).unwrap();
         w.send(AnnealCommand::Start {
             generation: 1,
-            config: config(),
+            spec: config(),
             paused: false,
         });
         let first = wait_for(&mut w, 1, |s| s.state == RunState::Converged);
         w.send(AnnealCommand::Start {
             generation: 2,
-            config: config(),
+            spec: config(),
             paused: false,
         });
         let second = wait_for(&mut w, 2, |s| s.state == RunState::Converged);
@@ -609,7 +559,7 @@ mod tests {
         bad.params.sigma_image = -1.0;
         w.send(AnnealCommand::Start {
             generation: 5,
-            config: bad,
+            spec: bad,
             paused: false,
         });
         for _ in 0..1000 {

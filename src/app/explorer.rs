@@ -10,14 +10,14 @@ use egui::{ColorImage, TextureHandle, TextureOptions};
 
 use super::analysis_worker::{self, Analysis, AnalysisRequest, AnalysisWorker};
 use super::anneal_worker::{
-    self, AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunConfig, RunState,
+    self, AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunState,
 };
 use super::render_worker::{
     self, ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewRound, PreviewWorker,
 };
 use super::settings::{MaskSource, OffsetMode, Settings};
 use super::stats::FrameStats;
-use crate::mask::{EnergyParams, Mask, SampleDistance};
+use crate::mask::{EnergyParams, GenerateSpec, Mask};
 
 /// Most points kept per history line; older points are thinned by half when it is reached.
 const MAX_HISTORY: usize = 4000;
@@ -116,7 +116,7 @@ pub struct Explorer {
     pub(super) generation: u64,
     pub(super) preview_generation: u64,
     /// The run config of the current generation.
-    pub(super) run_config: Option<RunConfig>,
+    pub(super) run_config: Option<GenerateSpec>,
     pub(super) status: Option<AnnealSnapshot>,
     /// Energy / start energy against annealing seconds.
     pub energy_history: Series,
@@ -313,48 +313,32 @@ impl Explorer {
 
     /// The energy parameters the settings describe.
     pub fn energy_params(&self) -> EnergyParams {
-        EnergyParams {
-            sigma_image: self.settings.run.sigma_image,
-            sigma_sample: self.settings.run.sigma_sample,
-            sample_distance: if self.settings.run.toroidal_samples {
-                SampleDistance::Toroidal
-            } else {
-                SampleDistance::Plain
-            },
-        }
+        self.settings.run.energy_params()
     }
 
-    fn run_config(&self) -> RunConfig {
-        let r = &self.settings.run;
-        RunConfig {
-            width: r.width,
-            height: r.height,
-            dim: self.run_dim(),
-            seed: r.seed,
-            params: self.energy_params(),
-            method: r.method,
-            proposal: r.proposal,
-            local_radius: r.local_radius,
-            value_fraction: r.value_fraction,
-            schedule: r.schedule,
-            swaps_per_pixel: r.swaps_per_pixel,
-            init: r.init,
-            vac_sigma: r.vac_sigma,
-        }
+    /// The library's run description the settings make: what `bluenoise generate` runs for
+    /// the same choices, and what the next Start or Restart runs.
+    pub fn run_spec(&self) -> GenerateSpec {
+        self.settings.run.spec(self.run_dim())
+    }
+
+    /// The description of the current run (with the σ's in use now), if one was started.
+    pub fn current_spec(&self) -> Option<&GenerateSpec> {
+        self.run_config.as_ref()
     }
 
     /// Starts a new run from the starting mask with the current settings (Start / Restart).
     pub fn restart(&mut self) {
         self.generation += 1;
-        let config = self.run_config();
-        self.run_config = Some(config.clone());
+        let spec = self.run_spec();
+        self.run_config = Some(spec);
         self.status = None;
         self.energy_history = Series::default();
         self.lf_history = Series::default();
         if let Some(w) = &mut self.anneal {
             w.send(AnnealCommand::Start {
                 generation: self.generation,
-                config,
+                spec,
                 paused: false,
             });
         }
@@ -363,14 +347,14 @@ impl Explorer {
     /// Restarts if a setting that defines the run (size, d, seed, method...) changed;
     /// hands new σ's to the running annealer, which continues from its current mask.
     pub fn apply_settings(&mut self) {
-        let wanted = self.run_config();
+        let wanted = self.run_spec();
         let Some(current) = &self.run_config else {
             self.restart();
             return;
         };
-        let same_run = RunConfig {
+        let same_run = GenerateSpec {
             params: current.params,
-            ..wanted.clone()
+            ..wanted
         } == *current;
         if !same_run {
             self.restart();
@@ -396,9 +380,9 @@ impl Explorer {
         }
     }
 
-    /// Makes the annealer thread panic, to show how a failed worker is reported.
-    #[doc(hidden)]
-    pub fn inject_annealer_panic(&mut self, message: &str) {
+    /// Makes the annealer thread panic, so that the tests see how a failed worker is reported.
+    #[cfg(test)]
+    pub(crate) fn inject_annealer_panic(&mut self, message: &str) {
         if let Some(w) = &mut self.anneal {
             w.send(AnnealCommand::Fail(message.to_owned()));
         }

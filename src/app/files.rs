@@ -7,11 +7,12 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 
+use super::anneal_worker::RunState;
 use super::dialog::{self, DialogKind, DialogOutcome, NO_DIALOG};
 use super::explorer::{Explorer, Imported, MaskViews};
 use super::settings::MaskSource;
-use super::settings::MethodChoice;
-use crate::io::{read_mask, write_mask, Format, Sidecar};
+use crate::io::{read_mask, write_mask, Format, RunRecord, Sidecar};
+use crate::mask::{GenerateSpec, Mask};
 
 /// The formats chosen in the settings, with the file name suffix of each. Every file gets its
 /// own name (and so its own `.json` sidecar): `name.npy`, `name_16bit.png`, `name_8bit.png`,
@@ -44,7 +45,7 @@ impl Explorer {
         let formats = chosen_formats(self);
         anyhow::ensure!(!formats.is_empty(), "choose at least one export format");
         let stem = base.with_extension("");
-        let sidecar = self.sidecar(&mask);
+        let sidecar = self.sidecar(&mask)?;
         let mut written = Vec::new();
         for (format, suffix) in formats {
             if format != Format::Npy && mask.dim() > 4 {
@@ -107,59 +108,54 @@ impl Explorer {
         }
     }
 
-    /// What the sidecar records: the run's parameters and results (for an imported mask, only
-    /// where it came from).
-    fn sidecar(&self, mask: &crate::mask::Mask) -> Sidecar {
-        let mut sidecar = Sidecar::for_mask(mask);
+    /// What the sidecar records. For the annealed mask: the library's sidecar of the run
+    /// ([`Sidecar::for_run`], the CLI's too) from its description and statistics, with what
+    /// was changed while it ran; for an imported mask, only where it came from.
+    fn sidecar(&self, mask: &Mask) -> anyhow::Result<Sidecar> {
         let imported = self.settings.view.source == MaskSource::Imported;
-        let analysis = if imported {
-            self.imported
-                .as_ref()
-                .and_then(|i| i.views.analysis.as_ref())
-        } else {
-            self.annealed.analysis.as_ref()
-        };
-        if let Some(a) = analysis.filter(|a| std::ptr::eq(a.mask.as_ref(), mask)) {
-            sidecar.low_frequency_power = a.dims.iter().map(|d| d.low_frequency_power).collect();
-        }
         if let (Some(imported), true) = (&self.imported, imported) {
+            let mut sidecar = Sidecar::for_mask(mask);
+            if let Some(a) = imported
+                .views
+                .analysis
+                .as_ref()
+                .filter(|a| std::ptr::eq(a.mask.as_ref(), mask))
+            {
+                sidecar.low_frequency_power =
+                    a.dims.iter().map(|d| d.low_frequency_power).collect();
+            }
             sidecar.extra.insert(
                 "imported_from".into(),
                 imported.path.display().to_string().into(),
             );
-            return sidecar;
+            sidecar
+                .extra
+                .insert("tool".into(), "bluenoise explorer".into());
+            return Ok(sidecar);
         }
-        let Some(config) = &self.run_config else {
-            return sidecar;
+        let (Some(spec), Some(status)) = (&self.run_config, &self.status) else {
+            anyhow::bail!("there is no mask to export yet");
         };
-        sidecar.method = Some(config.method.label().to_owned());
-        sidecar.seed = Some(config.seed);
-        if let Some(s) = &self.status {
-            sidecar.params = Some(s.params);
-            if s.energy.is_finite() {
-                sidecar.energy = Some(s.energy);
-            }
-            if config.method == MethodChoice::Anneal {
-                sidecar.init = Some(config.init);
-                sidecar.swaps = Some(s.swaps_tried);
-                sidecar.swaps_accepted = Some(s.swaps_accepted);
-                sidecar.seconds = Some(s.anneal_seconds);
-                sidecar.extra.insert("state".into(), s.state.label().into());
-                sidecar
-                    .extra
-                    .insert("proposal".into(), config.proposal.label().into());
-                sidecar
-                    .extra
-                    .insert("schedule".into(), config.schedule.label().into());
-                sidecar
-                    .extra
-                    .insert("swaps_per_pixel".into(), config.swaps_per_pixel.into());
-            }
+        let mut edits = status.edits.clone();
+        match status.state {
+            RunState::Converged | RunState::Done => {}
+            RunState::Running | RunState::Paused => edits.push(format!(
+                "exported after {} swap attempts, before the schedule's end",
+                status.swaps_tried
+            )),
         }
-        sidecar
-            .extra
-            .insert("tool".into(), "bluenoise explorer".into());
-        sidecar
+        let run = RunRecord {
+            stats: status.stats,
+            accepted: status.swaps_accepted,
+            seconds: status.anneal_seconds,
+            tool: "bluenoise explorer".into(),
+            edits,
+        };
+        let spec = GenerateSpec {
+            params: status.params,
+            ..*spec
+        };
+        Ok(Sidecar::for_run(mask, &spec, &run)?)
     }
 
     /// Opens a file dialog on the `file-dialog` thread; the answer arrives in

@@ -18,6 +18,8 @@ mod render_worker;
 mod settings;
 mod stats;
 mod ui;
+#[cfg(test)]
+mod ui_tests;
 mod worker;
 
 pub use anneal_worker::{AnnealSnapshot, RunState};

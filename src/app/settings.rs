@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::mask::{
-    Init, ValueMoves, DEFAULT_LOCAL_RADIUS, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE,
-    DEFAULT_VAC_SIGMA,
+    EnergyParams, GenerateSpec, Init, Method, Proposal, SampleDistance, Schedule, ValueMoves,
+    DEFAULT_LOCAL_RADIUS, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_VAC_SIGMA,
 };
 
 /// The revision of the settings this version writes (see [`Settings::migrated`]).
@@ -65,7 +65,7 @@ pub enum MethodChoice {
     /// Simulated annealing of the paper's energy.
     #[default]
     Anneal,
-    /// Ulichney's void-and-cluster (d = 1; for d > 1 each dimension is an independent channel).
+    /// Ulichney's void-and-cluster (d = 1 only, as in the library).
     VoidAndCluster,
     /// Independent uniform values: the baseline blue noise is compared with.
     White,
@@ -85,6 +85,15 @@ impl MethodChoice {
             MethodChoice::Anneal => "anneal",
             MethodChoice::VoidAndCluster => "void-and-cluster",
             MethodChoice::White => "white",
+        }
+    }
+
+    /// The library's method.
+    pub fn method(self) -> Method {
+        match self {
+            MethodChoice::Anneal => Method::Anneal,
+            MethodChoice::VoidAndCluster => Method::VoidAndCluster,
+            MethodChoice::White => Method::White,
         }
     }
 }
@@ -173,6 +182,60 @@ pub struct RunSettings {
     pub init: Init,
     /// σ of void-and-cluster's Gaussian filter.
     pub vac_sigma: f64,
+    /// Annealing threads: 2 (the CLI's default) tiles the local swaps and runs value moves in
+    /// strips; any count ≥ 2 gives the same mask, 1 the sequential annealer's.
+    pub threads: usize,
+}
+
+impl RunSettings {
+    /// The energy these settings describe.
+    pub fn energy_params(&self) -> EnergyParams {
+        EnergyParams {
+            sigma_image: self.sigma_image,
+            sigma_sample: self.sigma_sample,
+            sample_distance: if self.toroidal_samples {
+                SampleDistance::Toroidal
+            } else {
+                SampleDistance::Plain
+            },
+        }
+    }
+
+    /// The library's run description for a mask of sample dimension `dim`: what `bluenoise
+    /// generate` runs for the same choices (validated by the library when the run begins).
+    pub fn spec(&self, dim: usize) -> GenerateSpec {
+        let swaps_per_pixel = self.swaps_per_pixel;
+        GenerateSpec {
+            width: self.width,
+            height: self.height,
+            dim,
+            method: self.method.method(),
+            params: self.energy_params(),
+            seed: self.seed,
+            init: self.init,
+            proposal: match self.proposal {
+                ProposalChoice::Global => Proposal::Global,
+                ProposalChoice::Local => Proposal::Local {
+                    radius: self.local_radius,
+                },
+            },
+            value_moves: ValueMoves {
+                fraction: self.value_fraction,
+                ..ValueMoves::default()
+            },
+            schedule: match self.schedule {
+                // The library's default cooling, with the chosen length.
+                ScheduleChoice::Geometric => {
+                    Schedule::default().with_swaps_per_pixel(swaps_per_pixel)
+                }
+                ScheduleChoice::Greedy => Schedule::Greedy { swaps_per_pixel },
+            },
+            budget: None,
+            vac_sigma: self.vac_sigma,
+            threads: self.threads,
+            ..GenerateSpec::default()
+        }
+    }
 }
 
 impl Default for RunSettings {
@@ -194,6 +257,7 @@ impl Default for RunSettings {
             swaps_per_pixel: 64.0,
             init: Init::Stratified,
             vac_sigma: DEFAULT_VAC_SIGMA,
+            threads: 2,
         }
     }
 }
@@ -414,6 +478,18 @@ pub struct ImportSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_default_run_is_the_clis_default_description_at_128() {
+        let spec = RunSettings::default().spec(2);
+        let cli = GenerateSpec {
+            width: 128,
+            height: 128,
+            threads: 2,
+            ..GenerateSpec::default()
+        };
+        assert_eq!(spec, cli);
+    }
 
     #[test]
     fn settings_round_trip_and_missing_fields_default() {

@@ -6,16 +6,44 @@ use std::path::PathBuf;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::io::{write_mask, Format, Sidecar};
+use crate::io::{read_sidecar, write_mask, Format, RunRecord, Sidecar};
 use crate::mask::{
-    energy_fast, generate_with_progress, Budget, GenerateSpec, Init, Method, Proposal, Schedule,
-    StepStats, ValueMoves, DEFAULT_LOCAL_RADIUS,
+    generate_with_progress, Budget, GenerateSpec, Init, Method, Proposal, Schedule, StepStats,
+    ValueMoves, DEFAULT_LOCAL_RADIUS,
 };
-use crate::spectrum::SpectrumAnalyzer;
+
+/// The flags that describe a run, refused beside `--from` (the sidecar describes the run).
+const RUN_FLAGS: [&str; 19] = [
+    "size",
+    "width",
+    "height",
+    "dim",
+    "sigma_i",
+    "sigma_s",
+    "toroidal",
+    "seed",
+    "method",
+    "init",
+    "radius",
+    "swaps",
+    "seconds",
+    "swaps_per_pixel",
+    "threads",
+    "greedy",
+    "value_fraction",
+    "value_neighbours",
+    "value_candidates",
+];
 
 /// Arguments of `bluenoise generate`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Make the mask a sidecar describes again, bit for bit: a `.json` sidecar written by
+    /// `generate` or the explorer (or the mask file beside it). Only --out, --overwrite and
+    /// --quiet may go with it; a sidecar of an imported mask, of a run changed while it ran
+    /// or of a --seconds run is refused with the reason.
+    #[arg(long, value_name = "SIDECAR", conflicts_with_all = RUN_FLAGS)]
+    pub from: Option<PathBuf>,
     /// Width and height in pixels (overridden by --width / --height).
     #[arg(long, default_value_t = 64)]
     pub size: usize,
@@ -143,8 +171,12 @@ impl From<InitArg> for Init {
 }
 
 impl Args {
-    /// The generation the flags ask for (validated by the library when it runs).
+    /// The generation the flags ask for (validated by the library when it runs), or the one
+    /// the `--from` sidecar records.
     pub fn spec(&self) -> anyhow::Result<GenerateSpec> {
+        if let Some(from) = &self.from {
+            return spec_from(from);
+        }
         let method = match self.method {
             MethodArg::Anneal => Method::Anneal,
             MethodArg::VoidAndCluster => Method::VoidAndCluster,
@@ -198,6 +230,25 @@ impl Args {
     }
 }
 
+/// The run description recorded by the sidecar `path` (or by the sidecar beside the mask file
+/// `path`).
+pub fn spec_from(path: &std::path::Path) -> anyhow::Result<GenerateSpec> {
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let sidecar = if is_json {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("could not read {}", path.display()))?;
+        Sidecar::from_json(&text, path)?
+    } else {
+        read_sidecar(path)?
+            .with_context(|| format!("{} has no sidecar beside it", path.display()))?
+    };
+    sidecar
+        .spec()
+        .with_context(|| format!("{} cannot be made again", path.display()))
+}
+
 /// Runs `bluenoise generate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let spec = args.spec()?;
@@ -208,48 +259,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_message(format!("E = {:.6e}  T = {:.2e}", s.energy, s.temperature));
     })?;
     bar.finish_and_clear();
+    let run = RunRecord {
+        stats: generated.stats,
+        accepted: generated.accepted,
+        seconds: generated.seconds,
+        tool: "bluenoise generate".into(),
+        edits: Vec::new(),
+    };
     let mask = generated.mask;
-    let energy = energy_fast(&mask, &spec.params)?;
-    let spectra = SpectrumAnalyzer::new().analyze(&mask);
-    let mut sidecar = Sidecar::for_mask(&mask);
-    sidecar.method = Some(spec.method.to_string());
-    sidecar.seed = Some(spec.seed);
-    sidecar.params = Some(spec.params);
-    sidecar.seconds = Some(generated.seconds);
-    sidecar.energy = Some(energy.value);
-    sidecar.low_frequency_power = spectra
-        .dims
-        .iter()
-        .map(|d| d.values.low_frequency_power)
-        .collect();
-    if spec.method == Method::Anneal {
-        let s = &generated.stats;
-        sidecar.init = Some(spec.init);
-        sidecar.swaps = Some(s.total_swaps);
-        sidecar.swaps_accepted = Some(generated.accepted);
-        let extra = serde_json::json!({
-            "proposal": spec.proposal,
-            "value_moves": spec.value_moves,
-            "schedule": spec.schedule,
-            "tolerance": spec.tolerance,
-            "threads": spec.threads,
-            "budget": budget_json(spec.budget),
-            "converged": s.converged,
-            "drift": s.drift,
-            "annealed_energy": s.energy,
-        });
-        if let serde_json::Value::Object(map) = extra {
-            sidecar.extra.extend(map);
-        }
-    } else if spec.method == Method::VoidAndCluster {
-        sidecar
-            .extra
-            .insert("vac_sigma".into(), serde_json::json!(spec.vac_sigma));
-    }
-    sidecar.extra.insert(
-        "energy_bound".into(),
-        serde_json::json!(energy.neglected_bound + energy.rounding_bound),
-    );
+    let sidecar = Sidecar::for_run(&mask, &spec, &run)?;
     write_mask(&args.out, &mask, format, &sidecar, args.overwrite)
         .with_context(|| format!("writing {}", args.out.display()))?;
     if !args.quiet {
@@ -259,19 +277,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             mask.width(),
             mask.height(),
             mask.dim(),
-            energy.value,
+            sidecar.energy.unwrap_or(f64::NAN),
             generated.seconds
         );
     }
     Ok(())
-}
-
-fn budget_json(budget: Option<Budget>) -> serde_json::Value {
-    match budget {
-        None => serde_json::json!("schedule"),
-        Some(Budget::Swaps(n)) => serde_json::json!({ "swaps": n }),
-        Some(Budget::Seconds(s)) => serde_json::json!({ "seconds": s }),
-    }
 }
 
 /// A bar on a terminal, nothing otherwise (or with --quiet).

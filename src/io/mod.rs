@@ -20,6 +20,7 @@ mod atomic;
 mod exr;
 mod npy;
 mod png;
+mod run_sidecar;
 mod sidecar;
 pub mod values;
 
@@ -27,6 +28,7 @@ use std::path::Path;
 
 pub use atomic::write_atomic;
 pub use npy::{encode_npy, read_npy, write_npy};
+pub use run_sidecar::RunRecord;
 pub use sidecar::{read_sidecar, sidecar_path, Sidecar, VERSION};
 
 use crate::error::{Error, Result};

@@ -130,6 +130,126 @@ pub struct Generated {
     pub seconds: f64,
 }
 
+/// A generation driven step by step: what [`generate`] runs for a spec without a budget, one
+/// chunk at a time, so that the explorer and the CLI make the same mask from the same spec.
+///
+/// [`GenerateSpec::begin`] validates the spec and builds the start (the same seed derivation
+/// as [`generate`]); baselines (white, void-and-cluster) are finished at once. Steps never run
+/// past the schedule's end, and the annealer's result depends on the attempts made, not on how
+/// they were cut into steps, so any chunk sizes give the mask [`generate`] gives.
+#[derive(Clone, Debug)]
+pub struct Generation {
+    spec: GenerateSpec,
+    body: Body,
+}
+
+#[derive(Clone, Debug)]
+enum Body {
+    Annealing(Box<Annealer>),
+    Finished(Mask),
+}
+
+impl GenerateSpec {
+    /// Validates the spec and builds its start: an annealer on the start mask, or the finished
+    /// mask of a baseline method.
+    pub fn begin(&self) -> Result<Generation> {
+        crate::mask::sample_mask::check_shape(self.width, self.height, self.dim)?;
+        self.params.validate()?;
+        let body = match self.method {
+            Method::White => {
+                Body::Finished(Mask::white(self.width, self.height, self.dim, self.seed)?)
+            }
+            Method::VoidAndCluster => {
+                if self.dim != 1 {
+                    return Err(Error::invalid(
+                        "dim",
+                        self.dim,
+                        "void-and-cluster makes d = 1 masks",
+                    ));
+                }
+                Body::Finished(void_and_cluster(
+                    self.width,
+                    self.height,
+                    self.vac_sigma,
+                    self.seed,
+                )?)
+            }
+            Method::Anneal => {
+                let init_seed = derive_seed(self.seed, INIT_STREAM);
+                let mask =
+                    Mask::from_init(self.init, self.width, self.height, self.dim, init_seed)?;
+                Body::Annealing(Box::new(Annealer::new(mask, self.anneal_config())?))
+            }
+        };
+        Ok(Generation { spec: *self, body })
+    }
+}
+
+impl Generation {
+    /// The spec it was begun from.
+    pub fn spec(&self) -> &GenerateSpec {
+        &self.spec
+    }
+
+    /// The mask now.
+    pub fn mask(&self) -> &Mask {
+        match &self.body {
+            Body::Annealing(a) => a.mask(),
+            Body::Finished(m) => m,
+        }
+    }
+
+    /// The annealer (`None` for baselines).
+    pub fn annealer(&self) -> Option<&Annealer> {
+        match &self.body {
+            Body::Annealing(a) => Some(a),
+            Body::Finished(_) => None,
+        }
+    }
+
+    /// The annealer, to change its energy or schedule (such a run is no longer the spec's).
+    pub fn annealer_mut(&mut self) -> Option<&mut Annealer> {
+        match &mut self.body {
+            Body::Annealing(a) => Some(a),
+            Body::Finished(_) => None,
+        }
+    }
+
+    /// Whether the schedule has ended (always, for baselines).
+    pub fn is_finished(&self) -> bool {
+        self.annealer().is_none_or(Annealer::converged)
+    }
+
+    /// Runs up to `chunk` swap attempts (at least 1), never past the schedule's end; returns
+    /// at once, with zero attempts, when finished.
+    pub fn step(&mut self, chunk: u64) -> StepStats {
+        match &mut self.body {
+            Body::Annealing(a) => {
+                let left = a.schedule_attempts().saturating_sub(a.attempts());
+                let n = if a.converged() {
+                    0
+                } else {
+                    chunk.clamp(1, left.max(1))
+                };
+                a.step(Budget::Swaps(n))
+            }
+            Body::Finished(_) => StepStats {
+                converged: true,
+                progress: 1.0,
+                ..StepStats::default()
+            },
+        }
+    }
+
+    /// Consumes the generation, returning its mask.
+    pub fn into_mask(self) -> Mask {
+        match self.body {
+            Body::Annealing(a) => a.into_mask(),
+            Body::Finished(m) => m,
+        }
+    }
+}
+
 /// Makes the mask `spec` describes (see the module's stopping rule).
 pub fn generate(spec: &GenerateSpec) -> Result<Mask> {
     generate_with_progress(spec, |_| {}).map(|g| g.mask)
@@ -141,55 +261,24 @@ pub fn generate_with_progress(
     mut progress: impl FnMut(&StepStats),
 ) -> Result<Generated> {
     let start = Instant::now();
-    crate::mask::sample_mask::check_shape(spec.width, spec.height, spec.dim)?;
-    spec.params.validate()?;
-    let baseline = |mask: Mask| Generated {
-        mask,
-        stats: StepStats::default(),
-        accepted: 0,
-        seconds: start.elapsed().as_secs_f64(),
-    };
-    match spec.method {
-        Method::White => {
-            return Ok(baseline(Mask::white(
-                spec.width,
-                spec.height,
-                spec.dim,
-                spec.seed,
-            )?))
-        }
-        Method::VoidAndCluster => {
-            if spec.dim != 1 {
-                return Err(Error::invalid(
-                    "dim",
-                    spec.dim,
-                    "void-and-cluster makes d = 1 masks",
-                ));
-            }
-            return Ok(baseline(void_and_cluster(
-                spec.width,
-                spec.height,
-                spec.vac_sigma,
-                spec.seed,
-            )?));
-        }
-        Method::Anneal => {}
-    }
-    let init_seed = derive_seed(spec.seed, INIT_STREAM);
-    let mask = Mask::from_init(spec.init, spec.width, spec.height, spec.dim, init_seed)?;
-    let mut annealer = Annealer::new(mask, spec.anneal_config())?;
+    let mut generation = spec.begin()?;
     let n = spec.width * spec.height;
     let chunk = (4 * n as u64).max(1 << 15);
+    let Some(annealer) = generation.annealer_mut() else {
+        return Ok(Generated {
+            mask: generation.into_mask(),
+            stats: StepStats::default(),
+            accepted: 0,
+            seconds: start.elapsed().as_secs_f64(),
+        });
+    };
     let mut stats = annealer.step(Budget::Swaps(0));
     match spec.budget {
         None => {
             // Chunks end at the schedule's end (a whole chunk past it would be spent greedy:
             // 128 attempts per pixel instead of 8 for a 16×16 mask).
             while !stats.converged {
-                let left = annealer
-                    .schedule_attempts()
-                    .saturating_sub(annealer.attempts());
-                stats = annealer.step(Budget::Swaps(chunk.min(left.max(1))));
+                stats = generation.step(chunk);
                 progress(&stats);
             }
         }
@@ -222,12 +311,25 @@ pub fn generate_with_progress(
             }
         }
     }
+    let accepted = generation.annealer().map_or(0, Annealer::accepted);
+    let mut annealer = match generation.body {
+        Body::Annealing(a) => a,
+        // Invariant: `annealer_mut` above returned Some.
+        Body::Finished(mask) => {
+            return Ok(Generated {
+                mask,
+                stats: StepStats::default(),
+                accepted: 0,
+                seconds: start.elapsed().as_secs_f64(),
+            })
+        }
+    };
     annealer.recompute();
     let mut stats = annealer.step(Budget::Swaps(0));
     stats.elapsed_seconds = start.elapsed().as_secs_f64();
     Ok(Generated {
         seconds: stats.elapsed_seconds,
-        accepted: annealer.accepted(),
+        accepted,
         stats,
         mask: annealer.into_mask(),
     })

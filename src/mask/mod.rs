@@ -28,7 +28,7 @@ pub use energy::params::{
     EnergyParams, SampleDistance, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, MAX_SIGMA, MIN_SIGMA,
 };
 pub use energy::total::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};
-pub use generate::{generate, generate_with_progress, GenerateSpec, Generated, Method};
+pub use generate::{generate, generate_with_progress, GenerateSpec, Generated, Generation, Method};
 pub(crate) use sample_mask::{check_shape, unit_f32};
 pub use sample_mask::{Mask, BELOW_ONE, MAX_DIM, MAX_SIDE};
 pub use starts::{grid_shape, void_and_cluster, Init, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};

@@ -7,7 +7,9 @@ use super::super::anneal_worker::RunState;
 use super::super::dialog::DialogKind;
 use super::super::explorer::Explorer;
 use super::super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
-use crate::mask::{Init, ValueMoves, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA, MAX_VAC_PIXELS};
+use crate::mask::{
+    Init, ValueMoves, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA, MAX_THREADS, MAX_VAC_PIXELS,
+};
 
 /// Schedule lengths offered, in swap attempts per pixel.
 const SCHEDULE_LENGTHS: [f64; 8] = [8.0, 16.0, 32.0, 64.0, 128.0, 256.0, 512.0, 1024.0];
@@ -118,7 +120,12 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
         .selected_text(r.method.label())
         .show_ui(ui, |ui| {
             for m in MethodChoice::ALL {
-                ui.selectable_value(&mut r.method, m, m.label());
+                // The library's void-and-cluster makes d = 1 masks only.
+                let offered = m != MethodChoice::VoidAndCluster || dim == 1;
+                ui.add_enabled_ui(offered, |ui| {
+                    ui.selectable_value(&mut r.method, m, m.label())
+                        .on_disabled_hover_text("void-and-cluster makes d = 1 masks");
+                });
             }
         });
     if r.method == MethodChoice::Anneal {
@@ -143,6 +150,15 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
                 "Share of swap attempts whose partner holds one of the nearest values, anywhere \
                  in the mask (0 = local partners only). Far faster convergence (BENCHMARKS.md).",
             );
+        labelled(
+            ui,
+            "Threads",
+            DragValue::new(&mut r.threads).range(1..=MAX_THREADS),
+        )
+        .on_hover_text(
+            "2 (as the CLI) tiles the local swaps; any count ≥ 2 gives the same mask, 1 the \
+                 sequential annealer's",
+        );
         ComboBox::from_label("Schedule")
             .selected_text(r.schedule.label())
             .show_ui(ui, |ui| {
