@@ -60,12 +60,7 @@ pub(crate) fn load_scene(text: &str) -> anyhow::Result<Scene> {
     }
     let json =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let scene: Scene =
-        serde_json::from_str(&json).with_context(|| format!("{}: not a scene", path.display()))?;
-    scene
-        .validate()
-        .with_context(|| format!("{}", path.display()))?;
-    Ok(scene)
+    Ok(Scene::from_json(&json, &path.display().to_string())?)
 }
 
 /// Runs `bluenoise render`.

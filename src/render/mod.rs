@@ -19,6 +19,7 @@ mod metrics;
 mod reference;
 mod renderer;
 mod scene;
+mod scene_json;
 mod scenes;
 
 pub use geometry::{concentric_disk, cosine_hemisphere, tangent_basis, Ray, Shape};
