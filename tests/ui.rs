@@ -113,6 +113,11 @@ fn the_value_moves_slider_restarts_the_run_with_the_new_share() {
     assert_eq!(h.state().settings.run.value_fraction, 0.0);
 }
 
+fn run_pixels(h: &Harness<'_, Explorer>) -> usize {
+    let run = &h.state().settings.run;
+    run.width * run.height
+}
+
 /// Clicks the method button `button`, checks the settings it set with `check`, waits for the
 /// run it restarts to reach the end of its schedule and checks that run: every scheduled
 /// attempt made, the energy lowered, the button no longer offered. Returns its last snapshot.
@@ -133,7 +138,14 @@ fn run_method_button(
             .is_some_and(|s| s.generation > first && s.state == RunState::Converged)
     });
     let s = h.state().status().unwrap().clone();
-    assert_eq!(s.swaps_tried, attempts);
+    // Tiled on 2 threads (the CLI's default) a run ends with its last parallel phase: under
+    // one attempt per pixel past the schedule's length.
+    let pixels = (run_pixels(h)) as u64;
+    assert!(
+        (attempts..attempts + pixels).contains(&s.swaps_tried),
+        "{} attempts for a schedule of {attempts}",
+        s.swaps_tried
+    );
     assert!(
         s.energy < s.start_energy,
         "{} vs {}",
@@ -412,7 +424,9 @@ fn export_writes_valid_files_to_the_typed_path() {
         .unwrap()
         .expect("a sidecar beside the .npy");
     assert_eq!(sidecar.seed, Some(1));
-    assert_eq!(sidecar.swaps, Some(8 * 32 * 32));
+    // The last parallel phase ends under one attempt per pixel past the schedule.
+    let swaps = sidecar.swaps.unwrap();
+    assert!((8 * 32 * 32..9 * 32 * 32).contains(&swaps), "{swaps}");
     assert!(sidecar.energy.is_some_and(f64::is_finite));
     h.get_by_label_contains("wrote ");
 }
