@@ -23,8 +23,12 @@ use crate::mask::{EnergyParams, GenerateSpec, Mask};
 const MAX_HISTORY: usize = 4000;
 /// Seconds between automatic preview mask refreshes while annealing runs.
 const AUTO_REFRESH_SECONDS: f64 = 3.0;
-/// Seconds between analysis requests of the annealed mask.
-const ANALYSIS_PERIOD: f64 = 0.1;
+/// Seconds between analysis requests of the annealed mask while the annealer runs (the
+/// analysis yields to it); when it stops, the last mask is analysed at once.
+const ANALYSIS_PERIOD: f64 = 0.5;
+/// Shortest time between repaints that workers ask for (user input repaints at once): the
+/// window's drawing, on a software renderer as costly as the work, yields to the annealer.
+const WORKER_REPAINT_PERIOD: std::time::Duration = std::time::Duration::from_millis(100);
 
 /// A (time, value) series, thinned to stay under [`MAX_HISTORY`] points.
 #[derive(Clone, Debug, Default)]
@@ -139,10 +143,6 @@ pub struct Explorer {
     pub(super) last_analysis: Instant,
     pub(super) frames: FrameStats,
     pub(super) dialog: Option<super::dialog::DialogWorker>,
-    /// Measurement mode: repaint continuously and close after this many seconds.
-    pub measure_seconds: Option<f64>,
-    pub(super) started: Instant,
-    pub(super) frame_report: Arc<std::sync::Mutex<Option<String>>>,
     wake_rx: std::sync::mpsc::Receiver<()>,
 }
 
@@ -188,9 +188,6 @@ impl Explorer {
             last_analysis: Instant::now(),
             frames: FrameStats::default(),
             dialog: None,
-            measure_seconds: None,
-            started: Instant::now(),
-            frame_report: Arc::default(),
             wake_rx,
         };
         if render_worker::scene_dims(&app.settings.preview.scene).is_none() {
@@ -203,7 +200,7 @@ impl Explorer {
             let ctx = ctx.clone();
             let wake_tx = wake_tx.clone();
             move || {
-                ctx.request_repaint();
+                ctx.request_repaint_after(WORKER_REPAINT_PERIOD);
                 let _ = wake_tx.try_send(());
             }
         };
@@ -222,11 +219,6 @@ impl Explorer {
         app.restart();
         app.configure_preview();
         app
-    }
-
-    /// Where the measurement mode leaves its frame-time summary when the window closes.
-    pub fn frame_report_slot(&self) -> Arc<std::sync::Mutex<Option<String>>> {
-        self.frame_report.clone()
     }
 
     /// Blocks up to `timeout` until a worker has sent something; true if one did. For tests
@@ -560,6 +552,12 @@ impl Explorer {
             .as_ref()
             .is_some_and(|p| p.state == RunState::Running);
         let stopped = s.state != RunState::Running;
+        if was_running == stopped {
+            // The preview yields to the annealer while it runs.
+            if let Some(p) = &mut self.preview {
+                p.send(PreviewCommand::Yield(!stopped));
+            }
+        }
         self.annealed.mask = Some(s.mask.clone());
         self.annealed.analysis_stale = true;
         self.annealed.images_stale = true;
@@ -602,7 +600,11 @@ impl Explorer {
     }
 
     fn poll_analysis(&mut self) {
-        if self.last_analysis.elapsed().as_secs_f64() >= ANALYSIS_PERIOD {
+        let running = self
+            .status
+            .as_ref()
+            .is_some_and(|s| s.state == RunState::Running);
+        if !running || self.last_analysis.elapsed().as_secs_f64() >= ANALYSIS_PERIOD {
             self.request_analysis(MaskSource::Annealed);
             self.last_analysis = Instant::now();
         }

@@ -13,6 +13,7 @@ mod dialog;
 mod explorer;
 mod files;
 mod images;
+mod measure;
 mod panels;
 mod render_worker;
 mod settings;
@@ -38,9 +39,9 @@ fn window_icon() -> Result<egui::IconData, image::ImageError> {
 
 /// Opens the explorer window (blocks until it is closed).
 ///
-/// Environment: `BLUENOISE_MEASURE_SECONDS=N` repaints continuously for N seconds while
-/// annealing, then closes the window and prints frame-time statistics (used for
-/// BENCHMARKS.md).
+/// Environment: `BLUENOISE_MEASURE_SECONDS=N` opens it with the default settings, closes it
+/// when the run converges (or after N seconds), then times the library's `generate` on the
+/// same description and prints both times and their ratio (BENCHMARKS.md, "Explorer speed").
 pub fn run() -> anyhow::Result<()> {
     let mut viewport = egui::ViewportBuilder::default()
         .with_title("bluenoise explorer")
@@ -55,32 +56,38 @@ pub fn run() -> anyhow::Result<()> {
         viewport,
         ..Default::default()
     };
-    let mut measured = None;
+    let measure_seconds: Option<f64> = std::env::var("BLUENOISE_MEASURE_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(measure::Seen::default()));
+    let seen_by_app = seen.clone();
     let result = eframe::run_native(
         "bluenoise",
         options,
-        Box::new(|cc| {
-            let mut app = Explorer::new(cc);
-            app.measure_seconds = std::env::var("BLUENOISE_MEASURE_SECONDS")
-                .ok()
-                .and_then(|s| s.parse().ok());
-            measured = Some(app.frame_report_slot());
-            Ok(Box::new(app))
+        Box::new(move |cc| -> Result<Box<dyn eframe::App>, _> {
+            Ok(match measure_seconds {
+                Some(limit) => {
+                    let app = Explorer::with_settings(&cc.egui_ctx, Settings::default());
+                    Box::new(measure::Measured::new(app, limit, seen_by_app))
+                }
+                None => Box::new(Explorer::new(cc)),
+            })
         }),
     );
-    if let Some(slot) = measured {
-        if let Ok(report) = slot.lock() {
-            if let Some(text) = report.as_ref() {
-                println!("{text}");
-            }
-        }
-    }
     result.map_err(|e| {
         anyhow::anyhow!(
             "could not open the explorer window: {e}. It needs a display (X11 or Wayland) \
              and a GPU or software Vulkan/GL driver; the subcommands (`bluenoise --help`) work without one"
         )
-    })
+    })?;
+    if let Some(limit) = measure_seconds {
+        let seen = seen
+            .lock()
+            .map(|s| s.clone())
+            .map_err(|_| anyhow::anyhow!("the measurement was lost"))?;
+        println!("{}", measure::report(&seen, limit)?);
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -16,13 +16,21 @@ use super::settings::OffsetMode;
 use super::worker::Worker;
 use crate::mask::Mask;
 use crate::render::{
-    measure, scenes, LinearImage, ReferenceCache, Renderer, Scene, DEFAULT_LOWPASS_SIGMA,
+    measure, reference_renderer, scenes, LinearImage, ReferenceCache, Renderer, Scene,
+    DEFAULT_LOWPASS_SIGMA,
 };
 use crate::rng::derive_seed;
 use crate::sampling::Offsets;
 
 /// Most image updates per second.
 pub const FRAME_RATE_HZ: f64 = 15.0;
+
+/// While the annealer runs, the preview rests this many times as long as each pass took
+/// (and renders on one thread), so that it takes at most a fifth of one core from it.
+const YIELD_REST_FACTOR: f64 = 4.0;
+
+/// Reference passes between checks for cancellation.
+const REFERENCE_CHUNK: u64 = 16;
 
 /// The samples per pixel whose images are kept (the paper compares blue and white at 1 and 9).
 pub const KEPT_SPP: [u32; 2] = [1, 9];
@@ -67,6 +75,8 @@ pub enum PreviewCommand {
     StopAt(Option<u32>),
     /// Add one pass to every accumulation, paused or not and past the stop too.
     Step,
+    /// Yield to the annealer (true while it runs): one thread, and a rest after each pass.
+    Yield(bool),
 }
 
 /// Error of one pass against the reference.
@@ -177,6 +187,10 @@ struct Accumulation {
 /// The answer of the `reference` thread: the image and whether it came from the cache.
 type ReferenceResult = Result<(LinearImage, bool), String>;
 
+/// The `reference` thread: renders (or loads) one reference; dropping it cancels the render
+/// within [`REFERENCE_CHUNK`] passes and joins the thread.
+type ReferenceWorker = Worker<(), ReferenceResult>;
+
 struct Preview {
     tx: SyncSender<PreviewEvent>,
     wake: Arc<dyn Fn() + Send + Sync>,
@@ -194,7 +208,11 @@ struct Preview {
     stop_at: Option<u32>,
     paused: bool,
     reference: Option<LinearImage>,
-    reference_rx: Option<Receiver<ReferenceResult>>,
+    reference_rx: Option<ReferenceWorker>,
+    /// Yielding to the annealer: passes on this one-thread pool, then a rest.
+    single: Option<rayon::ThreadPool>,
+    yielding: bool,
+    rest_until: Option<Instant>,
 }
 
 impl Preview {
@@ -215,7 +233,16 @@ impl Preview {
             paused: false,
             reference: None,
             reference_rx: None,
+            single: None,
+            yielding: false,
+            rest_until: None,
         }
+    }
+
+    /// How long the preview still rests after its last pass (yielding to the annealer).
+    fn rest_left(&self) -> Option<Duration> {
+        let until = self.rest_until.filter(|_| self.yielding)?;
+        until.checked_duration_since(Instant::now())
     }
 
     fn busy(&self) -> bool {
@@ -231,7 +258,14 @@ impl Preview {
 
     fn run(mut self, rx: Receiver<PreviewCommand>) {
         loop {
-            let command = if self.busy() || self.unsent() {
+            let command = if let Some(rest) = self.rest_left().filter(|_| self.busy()) {
+                // Yielding: the rest is a wait for the next command.
+                match rx.recv_timeout(rest) {
+                    Ok(c) => Some(c),
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => None,
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => return,
+                }
+            } else if self.busy() || self.unsent() {
                 match rx.try_recv() {
                     Ok(c) => Some(c),
                     Err(TryRecvError::Empty) => None,
@@ -255,9 +289,9 @@ impl Preview {
                 continue;
             }
             self.poll_reference();
-            if self.busy() {
+            if self.busy() && self.rest_left().is_none() {
                 self.pass();
-            } else if self.unsent() {
+            } else if self.unsent() && !self.busy() {
                 // Finished: wait for the rate limit to let the last images out.
                 std::thread::sleep(Duration::from_millis(10));
             }
@@ -308,6 +342,17 @@ impl Preview {
                 }
             }
             PreviewCommand::Step => self.pass(),
+            PreviewCommand::Yield(yielding) => {
+                self.yielding = yielding;
+                if yielding && self.single.is_none() {
+                    // Without the pool the passes run on the global pool (both cores).
+                    self.single = rayon::ThreadPoolBuilder::new()
+                        .num_threads(1)
+                        .thread_name(|_| "preview-pass".into())
+                        .build()
+                        .ok();
+                }
+            }
         }
     }
 
@@ -318,36 +363,38 @@ impl Preview {
         (side, spp): (usize, usize),
         seed: u64,
         dir: std::path::PathBuf,
-    ) -> Option<Receiver<ReferenceResult>> {
-        let (tx, rx) = std::sync::mpsc::sync_channel(1);
+    ) -> Option<ReferenceWorker> {
         let wake = self.wake.clone();
-        let spawned = std::thread::Builder::new()
-            .name("reference".into())
-            .spawn(move || {
-                let cache = ReferenceCache::new(dir);
-                let result = cache
-                    .get_or_render(&scene, side, side, spp, seed)
-                    .map_err(|e| format!("no reference image: {e}"));
-                let _ = tx.send(result);
-                wake();
-            });
+        let spawned = Worker::spawn(
+            "reference",
+            1,
+            1,
+            move |cancel: Receiver<()>, result| {
+                if let Some(answer) = reference(&scene, (side, spp), seed, dir, &cancel) {
+                    let _ = result.send(answer);
+                }
+            },
+            move || wake(),
+        );
         match spawned {
-            Ok(_) => Some(rx),
+            Ok(worker) => Some(worker),
             Err(e) => {
-                self.error(format!("could not start the reference thread: {e}"));
+                self.error(format!("{e:#}"));
                 None
             }
         }
     }
 
     fn poll_reference(&mut self) {
-        let Some(rx) = &self.reference_rx else { return };
-        let result = match rx.try_recv() {
-            Ok(result) => result,
-            Err(TryRecvError::Empty) => return,
-            Err(TryRecvError::Disconnected) => {
-                Err("the reference thread ended without an image".into())
-            }
+        let Some(worker) = &mut self.reference_rx else {
+            return;
+        };
+        let result = match worker.try_recv() {
+            Some(result) => result,
+            None => match worker.failure() {
+                Some(why) => Err(format!("no reference image: {why}")),
+                None => return,
+            },
         };
         self.reference_rx = None;
         match result {
@@ -410,8 +457,21 @@ impl Preview {
         }
     }
 
-    /// One pass of every accumulation (lock-step: they all reach the same spp).
+    /// One pass of every accumulation (lock-step: they all reach the same spp); while yielding
+    /// to the annealer, on one thread and followed by a rest.
     fn pass(&mut self) {
+        let start = Instant::now();
+        match self.single.take().filter(|_| self.yielding) {
+            Some(pool) => {
+                pool.install(|| self.pass_all());
+                self.single = Some(pool);
+                self.rest_until = Some(Instant::now() + start.elapsed().mul_f64(YIELD_REST_FACTOR));
+            }
+            None => self.pass_all(),
+        }
+    }
+
+    fn pass_all(&mut self) {
         if self.modes.iter().all(Option::is_none) {
             return;
         }
@@ -478,6 +538,39 @@ impl Preview {
             (self.wake)();
         }
     }
+}
+
+/// The reference from the cache, or rendered (and stored) step by step; `None` when `cancel`
+/// disconnects (the preview dropped the worker) before it is done.
+fn reference(
+    scene: &Scene,
+    (side, spp): (usize, usize),
+    seed: u64,
+    dir: std::path::PathBuf,
+    cancel: &Receiver<()>,
+) -> Option<ReferenceResult> {
+    let cache = ReferenceCache::new(dir);
+    if let Ok(Some(image)) = cache.load(scene, side, side, spp, seed) {
+        return Some(Ok((image, true)));
+    }
+    let mut renderer = match reference_renderer(scene, side, side, spp, seed) {
+        Ok(r) => r,
+        Err(e) => return Some(Err(format!("no reference image: {e}"))),
+    };
+    let mut done = 0;
+    while done < spp as u64 {
+        if let Err(TryRecvError::Disconnected) = cancel.try_recv() {
+            return None;
+        }
+        let n = REFERENCE_CHUNK.min(spp as u64 - done);
+        renderer.add_passes(n);
+        done += n;
+    }
+    let image = renderer.image();
+    Some(match cache.store(scene, spp, seed, &image) {
+        Ok(()) => Ok((image, false)),
+        Err(e) => Err(format!("no reference image: {e}")),
+    })
 }
 
 /// The accumulation's current image, tonemapped for the screen.

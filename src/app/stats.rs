@@ -1,6 +1,6 @@
 //! Frame-time bookkeeping: how long the UI's own work takes each frame and how far apart
-//! frames are, over a sliding window. Shown in the status bar and printed by the measurement
-//! mode (`BLUENOISE_MEASURE_SECONDS`, see `app::run`).
+//! frames are, over a sliding window (shown in the status bar), and the summary the
+//! measurement mode prints (`BLUENOISE_MEASURE_SECONDS`, see `app::measure`).
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -15,10 +15,6 @@ pub struct FrameStats {
     intervals: VecDeque<f64>,
     last_start: Option<Instant>,
     current: Option<Instant>,
-    /// Every frame's UI work (seconds) since the start, for the measurement summary.
-    pub all_work: Vec<f64>,
-    /// Every frame interval (seconds) since the start.
-    pub all_intervals: Vec<f64>,
 }
 
 impl Default for FrameStats {
@@ -28,8 +24,6 @@ impl Default for FrameStats {
             intervals: VecDeque::with_capacity(WINDOW),
             last_start: None,
             current: None,
-            all_work: Vec::new(),
-            all_intervals: Vec::new(),
         }
     }
 }
@@ -60,7 +54,6 @@ impl FrameStats {
         if let Some(prev) = self.last_start {
             let dt = (now - prev).as_secs_f64();
             push(&mut self.intervals, dt);
-            self.all_intervals.push(dt);
         }
         self.last_start = Some(now);
         self.current = Some(now);
@@ -71,7 +64,6 @@ impl FrameStats {
         if let Some(start) = self.current.take() {
             let dt = start.elapsed().as_secs_f64();
             push(&mut self.work, dt);
-            self.all_work.push(dt);
         }
     }
 

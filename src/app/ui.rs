@@ -8,7 +8,6 @@ use super::explorer::Explorer;
 use super::panels::convergence_view::{self, format_count};
 use super::panels::{controls, mask_view, preview_view, spectrum_view};
 use super::settings::Tab;
-use super::stats::summary;
 
 impl Explorer {
     /// The top bar: run buttons and the figures that change while annealing.
@@ -118,27 +117,6 @@ impl Explorer {
     pub fn show_controls(&mut self, ui: &mut Ui) {
         controls::side_panel(self, ui);
     }
-
-    fn frame_summary(&self) -> String {
-        let fmt = |v: Option<(f64, f64, f64)>| {
-            v.map_or("no frames".to_owned(), |(m, p, x)| {
-                format!(
-                    "mean {:.2} ms, p95 {:.2} ms, max {:.2} ms",
-                    m * 1e3,
-                    p * 1e3,
-                    x * 1e3
-                )
-            })
-        };
-        let swaps = self.status().map_or(0.0, |s| s.swaps_per_second);
-        format!(
-            "frames: {}\nUI work per frame: {}\nframe interval: {}\nannealer while measuring: {} swaps/s",
-            self.frames.all_work.len(),
-            fmt(summary(&self.frames.all_work)),
-            fmt(summary(&self.frames.all_intervals)),
-            format_count(swaps)
-        )
-    }
 }
 
 /// While files are dragged over the window: a dimmed window and what dropping will do.
@@ -196,16 +174,6 @@ impl eframe::App for Explorer {
                 .collect()
         });
         self.import_dropped(&dropped);
-        if let Some(limit) = self.measure_seconds {
-            // Measurement mode: repaint continuously, then close and report.
-            if self.started.elapsed().as_secs_f64() >= limit {
-                if let Ok(mut slot) = self.frame_report.lock() {
-                    *slot = Some(self.frame_summary());
-                }
-                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-            }
-            ctx.request_repaint();
-        }
     }
 
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {

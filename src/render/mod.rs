@@ -30,8 +30,8 @@ pub use metrics::{
     DEFAULT_LOWPASS_SIGMA, MAX_LOWPASS_SIGMA,
 };
 pub use reference::{
-    reference_key, render_reference, ReferenceCache, ReferenceHeader, DEFAULT_REFERENCE_SPP,
-    REFERENCE_FORMAT,
+    reference_key, reference_renderer, render_reference, ReferenceCache, ReferenceHeader,
+    DEFAULT_REFERENCE_SPP, REFERENCE_FORMAT,
 };
 pub use renderer::{PassStats, Renderer, DEFAULT_PATTERN_SIZE};
 pub use scene::{

@@ -36,13 +36,24 @@ pub fn render_reference(
     spp: usize,
     seed: u64,
 ) -> Result<LinearImage> {
+    let mut r = reference_renderer(scene, width, height, spp, seed)?;
+    r.add_passes(spp as u64);
+    Ok(r.image())
+}
+
+/// The renderer of [`render_reference`], to run its `spp` passes step by step (its image
+/// after them is the reference, whatever the steps).
+pub fn reference_renderer(
+    scene: &Scene,
+    width: usize,
+    height: usize,
+    spp: usize,
+    seed: u64,
+) -> Result<Renderer> {
     let offsets = Offsets::White {
         seed: derive_seed(seed, 0x5EF0),
     };
-    let mut r = Renderer::new(scene, width, height, offsets, derive_seed(seed, 0x5EF1))?
-        .with_pattern_size(spp)?;
-    r.add_passes(spp as u64);
-    Ok(r.image())
+    Renderer::new(scene, width, height, offsets, derive_seed(seed, 0x5EF1))?.with_pattern_size(spp)
 }
 
 /// The header stored beside a cached reference.
