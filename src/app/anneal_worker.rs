@@ -1,6 +1,7 @@
 //! The background annealer: owns the mask being built on the `annealer` thread, steps it in
 //! short chunks between commands, and sends snapshots at a bounded rate.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -117,14 +118,19 @@ pub enum AnnealEvent {
 pub type AnnealWorker = Worker<AnnealCommand, AnnealEvent>;
 
 /// Starts the `annealer` thread; `wake` is called whenever something is sent to the UI.
-pub fn spawn(wake: impl Fn() + Send + Sync + 'static) -> anyhow::Result<AnnealWorker> {
+/// `running` is kept true while a run is stepping (set before each snapshot is sent), so that
+/// the UI can ask for fewer repaints meanwhile and sees the end at once.
+pub fn spawn(
+    wake: impl Fn() + Send + Sync + 'static,
+    running: Arc<AtomicBool>,
+) -> anyhow::Result<AnnealWorker> {
     let wake = Arc::new(wake);
     let wake_exit = wake.clone();
     Worker::spawn(
         "annealer",
         16,
         4,
-        move |rx, tx| Annealing::new(tx, wake).run(rx),
+        move |rx, tx| Annealing::new(tx, wake, running).run(rx),
         move || wake_exit(),
     )
 }
@@ -159,16 +165,22 @@ struct Run {
 struct Annealing {
     tx: SyncSender<AnnealEvent>,
     wake: Arc<dyn Fn() + Send + Sync>,
+    running: Arc<AtomicBool>,
     run: Option<Run>,
     unsent: bool,
     last_sent: Instant,
 }
 
 impl Annealing {
-    fn new(tx: SyncSender<AnnealEvent>, wake: Arc<dyn Fn() + Send + Sync>) -> Self {
+    fn new(
+        tx: SyncSender<AnnealEvent>,
+        wake: Arc<dyn Fn() + Send + Sync>,
+        running: Arc<AtomicBool>,
+    ) -> Self {
         Annealing {
             tx,
             wake,
+            running,
             run: None,
             unsent: false,
             last_sent: Instant::now(),
@@ -385,6 +397,8 @@ impl Annealing {
         };
         // Dropped when the UI has not drained the previous ones; `unsent` stays set and the
         // next attempt carries newer data.
+        self.running
+            .store(run.state == RunState::Running, Ordering::Relaxed);
         if self.tx.try_send(AnnealEvent::Snapshot(snapshot)).is_ok() {
             run.sent_tried = run.swaps_tried;
             run.sent_accepted = run.swaps_accepted;
@@ -471,7 +485,7 @@ mod tests {
 
     #[test]
     fn runs_to_convergence_and_takes_new_params() {
-        let mut w = spawn(|| {}).unwrap();
+        let mut w = spawn(|| {}, Arc::default()).unwrap();
         w.send(AnnealCommand::Start {
             generation: 1,
             spec: config(),
@@ -515,7 +529,7 @@ mod tests {
                 schedule: crate::mask::Schedule::default().with_swaps_per_pixel(8.0),
                 ..GenerateSpec::default()
             };
-            let mut w = spawn(|| {}).unwrap();
+            let mut w = spawn(|| {}, Arc::default()).unwrap();
             w.send(AnnealCommand::Start {
                 generation: 1,
                 spec,
@@ -536,7 +550,7 @@ mod tests {
 
     #[test]
     fn restart_with_same_seed_gives_the_same_mask_and_stale_runs_are_tagged() {
-        let mut w = spawn(|| {}).unwrap();
+        let mut w = spawn(|| {}, Arc::default()).unwrap();
         w.send(AnnealCommand::Start {
             generation: 1,
             spec: config(),
@@ -554,7 +568,7 @@ mod tests {
 
     #[test]
     fn invalid_parameters_are_reported() {
-        let mut w = spawn(|| {}).unwrap();
+        let mut w = spawn(|| {}, Arc::default()).unwrap();
         let mut bad = config();
         bad.params.sigma_image = -1.0;
         w.send(AnnealCommand::Start {

@@ -25,10 +25,12 @@ const MAX_HISTORY: usize = 4000;
 const AUTO_REFRESH_SECONDS: f64 = 3.0;
 /// Seconds between analysis requests of the annealed mask while the annealer runs (the
 /// analysis yields to it); when it stops, the last mask is analysed at once.
-const ANALYSIS_PERIOD: f64 = 0.5;
-/// Shortest time between repaints that workers ask for (user input repaints at once): the
-/// window's drawing, on a software renderer as costly as the work, yields to the annealer.
+const ANALYSIS_PERIOD: f64 = 1.0;
+/// Shortest time between repaints that workers ask for (user input repaints at once).
 const WORKER_REPAINT_PERIOD: std::time::Duration = std::time::Duration::from_millis(100);
+/// The same while the annealer runs: the window's drawing (on a software renderer a core's
+/// worth at 10 frames a second) yields to the annealer.
+const ANNEALING_REPAINT_PERIOD: std::time::Duration = std::time::Duration::from_millis(400);
 
 /// A (time, value) series, thinned to stay under [`MAX_HISTORY`] points.
 #[derive(Clone, Debug, Default)]
@@ -144,6 +146,8 @@ pub struct Explorer {
     pub(super) frames: FrameStats,
     pub(super) dialog: Option<super::dialog::DialogWorker>,
     wake_rx: std::sync::mpsc::Receiver<()>,
+    /// The annealer is running (set by its thread; the workers then ask for fewer repaints).
+    annealing: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl Explorer {
@@ -189,6 +193,7 @@ impl Explorer {
             frames: FrameStats::default(),
             dialog: None,
             wake_rx,
+            annealing: Arc::default(),
         };
         if render_worker::scene_dims(&app.settings.preview.scene).is_none() {
             app.settings.preview.scene = render_worker::scene_list()
@@ -196,15 +201,22 @@ impl Explorer {
                 .map(|s| s.0.clone())
                 .unwrap_or_default();
         }
+        let annealing_flag = app.annealing.clone();
         let wake = |ctx: &egui::Context| {
             let ctx = ctx.clone();
             let wake_tx = wake_tx.clone();
+            let annealing = annealing_flag.clone();
             move || {
-                ctx.request_repaint_after(WORKER_REPAINT_PERIOD);
+                let period = if annealing.load(std::sync::atomic::Ordering::Relaxed) {
+                    ANNEALING_REPAINT_PERIOD
+                } else {
+                    WORKER_REPAINT_PERIOD
+                };
+                ctx.request_repaint_after(period);
                 let _ = wake_tx.try_send(());
             }
         };
-        match anneal_worker::spawn(wake(ctx)) {
+        match anneal_worker::spawn(wake(ctx), app.annealing.clone()) {
             Ok(w) => app.anneal = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
@@ -553,7 +565,8 @@ impl Explorer {
             .is_some_and(|p| p.state == RunState::Running);
         let stopped = s.state != RunState::Running;
         if was_running == stopped {
-            // The preview yields to the annealer while it runs.
+            // The preview yields to the annealer while it runs (and the window's drawing:
+            // the annealer sets `annealing`).
             if let Some(p) = &mut self.preview {
                 p.send(PreviewCommand::Yield(!stopped));
             }

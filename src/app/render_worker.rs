@@ -24,6 +24,8 @@ use crate::sampling::Offsets;
 
 /// Most image updates per second.
 pub const FRAME_RATE_HZ: f64 = 15.0;
+/// The same while yielding to the annealer.
+const YIELDING_FRAME_RATE_HZ: f64 = 2.5;
 
 /// While the annealer runs, the preview rests this many times as long as each pass took
 /// (and renders on one thread), so that it takes at most a fifth of one core from it.
@@ -187,9 +189,10 @@ struct Accumulation {
 /// The answer of the `reference` thread: the image and whether it came from the cache.
 type ReferenceResult = Result<(LinearImage, bool), String>;
 
-/// The `reference` thread: renders (or loads) one reference; dropping it cancels the render
-/// within [`REFERENCE_CHUNK`] passes and joins the thread.
-type ReferenceWorker = Worker<(), ReferenceResult>;
+/// The `reference` thread: renders (or loads) one reference, paused while told to yield
+/// (`true`: the annealer runs); dropping it cancels the render within [`REFERENCE_CHUNK`]
+/// passes and joins the thread.
+type ReferenceWorker = Worker<bool, ReferenceResult>;
 
 struct Preview {
     tx: SyncSender<PreviewEvent>,
@@ -344,6 +347,9 @@ impl Preview {
             PreviewCommand::Step => self.pass(),
             PreviewCommand::Yield(yielding) => {
                 self.yielding = yielding;
+                if let Some(reference) = &mut self.reference_rx {
+                    reference.send(yielding);
+                }
                 if yielding && self.single.is_none() {
                     // Without the pool the passes run on the global pool (both cores).
                     self.single = rayon::ThreadPoolBuilder::new()
@@ -369,15 +375,18 @@ impl Preview {
             "reference",
             1,
             1,
-            move |cancel: Receiver<()>, result| {
-                if let Some(answer) = reference(&scene, (side, spp), seed, dir, &cancel) {
+            move |commands: Receiver<bool>, result| {
+                if let Some(answer) = reference(&scene, (side, spp), seed, dir, &commands) {
                     let _ = result.send(answer);
                 }
             },
             move || wake(),
         );
         match spawned {
-            Ok(worker) => Some(worker),
+            Ok(mut worker) => {
+                worker.send(self.yielding);
+                Some(worker)
+            }
             Err(e) => {
                 self.error(format!("{e:#}"));
                 None
@@ -504,10 +513,26 @@ impl Preview {
 
     /// Sends the images of every accumulation, at most [`FRAME_RATE_HZ`] times a second.
     fn send_due(&mut self) {
-        let period = Duration::from_secs_f64(1.0 / FRAME_RATE_HZ);
+        let rate = if self.yielding {
+            YIELDING_FRAME_RATE_HZ
+        } else {
+            FRAME_RATE_HZ
+        };
+        let period = Duration::from_secs_f64(1.0 / rate);
         if !self.unsent() || self.last_sent.is_some_and(|t| t.elapsed() < period) {
             return;
         }
+        // Tonemapping runs on rayon: while yielding, on the one-thread pool.
+        match self.single.take().filter(|_| self.yielding) {
+            Some(pool) => {
+                pool.install(|| self.send_round());
+                self.single = Some(pool);
+            }
+            None => self.send_round(),
+        }
+    }
+
+    fn send_round(&mut self) {
         let images = OffsetMode::ALL
             .into_iter()
             .zip(&self.modes)
@@ -540,14 +565,15 @@ impl Preview {
     }
 }
 
-/// The reference from the cache, or rendered (and stored) step by step; `None` when `cancel`
-/// disconnects (the preview dropped the worker) before it is done.
+/// The reference from the cache, or rendered (and stored) step by step, paused while the
+/// last of `commands` is `true` (yield to the annealer); `None` when `commands` disconnects
+/// (the preview dropped the worker) before it is done.
 fn reference(
     scene: &Scene,
     (side, spp): (usize, usize),
     seed: u64,
     dir: std::path::PathBuf,
-    cancel: &Receiver<()>,
+    commands: &Receiver<bool>,
 ) -> Option<ReferenceResult> {
     let cache = ReferenceCache::new(dir);
     if let Ok(Some(image)) = cache.load(scene, side, side, spp, seed) {
@@ -558,9 +584,19 @@ fn reference(
         Err(e) => return Some(Err(format!("no reference image: {e}"))),
     };
     let mut done = 0;
+    let mut paused = false;
     while done < spp as u64 {
-        if let Err(TryRecvError::Disconnected) = cancel.try_recv() {
-            return None;
+        loop {
+            let next = if paused {
+                commands.recv().map_err(|_| TryRecvError::Disconnected)
+            } else {
+                commands.try_recv()
+            };
+            match next {
+                Ok(yielding) => paused = yielding,
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => return None,
+            }
         }
         let n = REFERENCE_CHUNK.min(spp as u64 - done);
         renderer.add_passes(n);
