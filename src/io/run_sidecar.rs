@@ -17,8 +17,7 @@ use serde::de::DeserializeOwned;
 use crate::error::{Error, Result};
 use crate::io::Sidecar;
 use crate::mask::{
-    energy_fast, Budget, GenerateSpec, Init, Mask, Method, Proposal, Schedule, StepStats,
-    ValueMoves,
+    energy_fast, Budget, GenerateSpec, Mask, Method, Proposal, Schedule, StepStats, ValueMoves,
 };
 use crate::spectrum::SpectrumAnalyzer;
 
@@ -156,7 +155,7 @@ impl Sidecar {
         }
         match method {
             Method::Anneal => {
-                spec.init = self.init.unwrap_or(Init::default());
+                spec.init = self.init.unwrap_or_default();
                 spec.proposal = self.field::<Proposal>("proposal")?.unwrap_or(spec.proposal);
                 spec.value_moves = self
                     .field::<ValueMoves>("value_moves")?
@@ -221,7 +220,7 @@ impl Sidecar {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mask::generate_with_progress;
+    use crate::mask::{generate_with_progress, Init};
 
     fn round_trip(spec: GenerateSpec) -> GenerateSpec {
         let g = generate_with_progress(&spec, |_| {}).unwrap();
