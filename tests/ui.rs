@@ -355,8 +355,8 @@ fn at_1400x900_the_preview_tab_shows_the_images_and_the_error_plot_without_scrol
         .with_size([1400.0, 900.0])
         .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings));
     drive(&mut h, "error curves of blue and white", this, |a| {
-        !a.preview_errors[OffsetMode::Blue.index()].is_empty()
-            && !a.preview_errors[OffsetMode::White.index()].is_empty()
+        !a.preview_errors()[OffsetMode::Blue.index()].is_empty()
+            && !a.preview_errors()[OffsetMode::White.index()].is_empty()
     });
     for (split, paper, caption) in [
         (false, false, "Blue offsets ·"),
@@ -796,7 +796,7 @@ fn screenshots() {
                 && a.analysis_is_current()
                 && done(OffsetMode::Blue)
                 && done(OffsetMode::White)
-                && !a.preview_errors[OffsetMode::Blue.index()].is_empty()
+                && !a.preview_errors()[OffsetMode::Blue.index()].is_empty()
         },
     );
     std::fs::create_dir_all("screenshots").unwrap();

@@ -48,6 +48,40 @@ pub struct DialogResult {
 /// Handle of the `file-dialog` thread (it takes no commands and sends one result).
 pub type DialogWorker = Worker<(), DialogResult>;
 
+/// The file dialog as the UI sees it: at most one open at a time, with its own poll.
+#[derive(Default)]
+pub struct FileDialog {
+    worker: Option<DialogWorker>,
+}
+
+impl FileDialog {
+    /// Opens a dialog on the `file-dialog` thread (nothing if one is open); `wake` runs when
+    /// it has answered.
+    pub fn open(
+        &mut self,
+        kind: DialogKind,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> anyhow::Result<()> {
+        if self.worker.is_none() {
+            self.worker = Some(spawn(kind, wake)?);
+        }
+        Ok(())
+    }
+
+    /// The answer once it has come (the thread is then joined), or why the dialog closed
+    /// without one (a panic in the dialog library); `None` while it is open or none is.
+    pub fn poll(&mut self) -> Option<Result<DialogResult, String>> {
+        let worker = self.worker.as_mut()?;
+        let answer = match worker.try_recv() {
+            Some(answer) => Ok(answer),
+            None => Err(worker.failure()?.to_owned()),
+        };
+        // Dropping the handle joins the thread, which has answered or ended.
+        self.worker = None;
+        Some(answer)
+    }
+}
+
 /// What can show a file dialog here.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DialogBackend {

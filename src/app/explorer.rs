@@ -1,6 +1,7 @@
-//! The explorer's state and logic: owns the three workers, drains their messages every frame
-//! (never blocking), keeps the textures and histories the panels draw, and implements the
-//! actions (restart, parameter changes, import, export) that the panels and tests call.
+//! The explorer's state and logic: a few state groups ([`AnnealView`], [`PreviewState`], the
+//! imported mask, the file dialog), each owning its worker and polled every frame (never
+//! blocking), and the actions (restart, parameter changes, import, export) that the panels
+//! and tests call.
 
 use eframe::egui;
 use std::sync::Arc;
@@ -9,12 +10,10 @@ use std::time::Instant;
 use egui::{ColorImage, TextureHandle, TextureOptions};
 
 use super::analysis_worker::{self, Analysis, AnalysisRequest, AnalysisWorker};
-use super::anneal_worker::{
-    self, AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunState,
-};
-use super::render_worker::{
-    self, ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewRound, PreviewWorker,
-};
+use super::anneal_view::AnnealView;
+use super::anneal_worker::{self, AnnealCommand, AnnealSnapshot, RunState};
+use super::preview_state::{PreviewNote, PreviewState};
+use super::render_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
 use super::settings::{MaskSource, OffsetMode, Settings};
 use super::stats::FrameStats;
 use crate::mask::{EnergyParams, GenerateSpec, Mask};
@@ -89,65 +88,31 @@ pub struct Imported {
     pub views: MaskViews,
 }
 
-/// The latest image of one preview accumulation.
-pub struct PreviewSlot {
-    /// Samples per pixel.
-    pub spp: u32,
-    /// Seconds of the last pass.
-    pub pass_seconds: f64,
-    /// Seconds of all passes.
-    pub total_seconds: f64,
-    /// The image.
-    pub texture: TextureHandle,
-}
-
-/// An image kept at one spp (for the paper's figure).
-pub struct KeptImage {
-    /// Which accumulation.
-    pub mode: OffsetMode,
-    /// Its samples per pixel.
-    pub spp: u32,
-    /// The image.
-    pub texture: TextureHandle,
-}
-
-/// The explorer application.
+/// The explorer application: the settings, one state group per part of the work (each with
+/// its own poll, called every frame from [`Explorer::poll_workers`]) and the status bar's
+/// messages.
 pub struct Explorer {
     /// Persisted settings.
     pub settings: Settings,
     pub(super) ctx: egui::Context,
-    pub(super) anneal: Option<AnnealWorker>,
-    pub(super) analysis: Option<AnalysisWorker>,
-    pub(super) preview: Option<PreviewWorker>,
-    pub(super) generation: u64,
-    pub(super) preview_generation: u64,
-    /// The run config of the current generation.
-    pub(super) run_config: Option<GenerateSpec>,
-    pub(super) status: Option<AnnealSnapshot>,
-    /// Energy / start energy against annealing seconds.
-    pub energy_history: Series,
-    /// Low-frequency power (mean over dimensions) against annealing seconds.
-    pub lf_history: Series,
-    pub(super) annealed: MaskViews,
+    /// The run being annealed: worker, description, snapshot, histories, views.
+    pub(super) anneal: AnnealView,
+    /// The preview: its worker, images and error curves.
+    pub(super) preview: PreviewState,
+    /// The imported mask and its views.
     pub(super) imported: Option<Imported>,
-    pub(super) preview_slots: [Option<PreviewSlot>; 3],
-    /// Images kept at [`render_worker::KEPT_SPP`] since the accumulations last started.
-    pub(super) preview_kept: Vec<KeptImage>,
-    /// Error against time per offset mode.
-    pub preview_errors: [Vec<ErrorSample>; 3],
-    pub(super) preview_config: Option<PreviewConfig>,
-    pub(super) preview_mask_sent: Option<Instant>,
-    /// The mask the blue accumulation uses (the one last handed to the preview).
-    pub(super) preview_mask: Option<Arc<Mask>>,
+    /// The file dialog, if one is open.
+    pub(super) dialog: super::dialog::FileDialog,
+    /// The `analysis` worker, shared by the annealed and the imported mask's views.
+    pub(super) analysis: Option<AnalysisWorker>,
+    /// When the annealed mask was last sent for analysis.
+    pub(super) last_analysis: Instant,
     pub(super) errors: Vec<String>,
     pub(super) notices: Vec<String>,
+    /// Worker failures already reported (annealer, analysis, preview).
     pub(super) failures_seen: [bool; 3],
-    pub(super) last_analysis: Instant,
     pub(super) frames: FrameStats,
-    pub(super) dialog: Option<super::dialog::DialogWorker>,
     wake_rx: std::sync::mpsc::Receiver<()>,
-    /// The annealer is running (set by its thread; the workers then ask for fewer repaints).
-    annealing: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl Explorer {
@@ -169,31 +134,17 @@ impl Explorer {
         let mut app = Explorer {
             settings,
             ctx: ctx.clone(),
-            anneal: None,
-            analysis: None,
-            preview: None,
-            generation: 0,
-            preview_generation: 0,
-            run_config: None,
-            status: None,
-            energy_history: Series::default(),
-            lf_history: Series::default(),
-            annealed: MaskViews::default(),
+            anneal: AnnealView::default(),
+            preview: PreviewState::default(),
             imported: None,
-            preview_slots: [None, None, None],
-            preview_kept: Vec::new(),
-            preview_errors: [Vec::new(), Vec::new(), Vec::new()],
-            preview_config: None,
-            preview_mask_sent: None,
-            preview_mask: None,
+            dialog: super::dialog::FileDialog::default(),
+            analysis: None,
+            last_analysis: Instant::now(),
             errors: Vec::new(),
             notices: Vec::new(),
             failures_seen: [false; 3],
-            last_analysis: Instant::now(),
             frames: FrameStats::default(),
-            dialog: None,
             wake_rx,
-            annealing: Arc::default(),
         };
         if render_worker::scene_dims(&app.settings.preview.scene).is_none() {
             app.settings.preview.scene = render_worker::scene_list()
@@ -201,7 +152,7 @@ impl Explorer {
                 .map(|s| s.0.clone())
                 .unwrap_or_default();
         }
-        let annealing_flag = app.annealing.clone();
+        let annealing_flag = app.anneal.running.clone();
         let wake = |ctx: &egui::Context| {
             let ctx = ctx.clone();
             let wake_tx = wake_tx.clone();
@@ -216,8 +167,8 @@ impl Explorer {
                 let _ = wake_tx.try_send(());
             }
         };
-        match anneal_worker::spawn(wake(ctx), app.annealing.clone()) {
-            Ok(w) => app.anneal = Some(w),
+        match anneal_worker::spawn(wake(ctx), app.anneal.running.clone()) {
+            Ok(w) => app.anneal.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
         match analysis_worker::spawn(wake(ctx)) {
@@ -225,7 +176,7 @@ impl Explorer {
             Err(e) => app.report(format!("{e:#}")),
         }
         match render_worker::spawn(wake(ctx)) {
-            Ok(w) => app.preview = Some(w),
+            Ok(w) => app.preview.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
         app.restart();
@@ -255,8 +206,8 @@ impl Explorer {
     /// True when the annealed mask's spectra and layers are those of the latest snapshot
     /// (nothing is on its way), so the views show a settled state.
     pub fn analysis_is_current(&self) -> bool {
-        let v = &self.annealed;
-        match (&self.status, &v.analysis) {
+        let v = &self.anneal.views;
+        match (&self.anneal.status, &v.analysis) {
             (Some(s), Some(a)) => {
                 !v.analysis_in_flight && !v.analysis_stale && Arc::ptr_eq(&s.mask, &a.mask)
             }
@@ -276,14 +227,20 @@ impl Explorer {
 
     /// The mask the blue preview accumulates with (`None`: blue is not rendered).
     pub fn preview_mask(&self) -> Option<Arc<Mask>> {
-        self.preview_mask.clone()
+        self.preview.mask.clone()
+    }
+
+    /// Error against time of each offset mode's accumulation (indexed by
+    /// [`OffsetMode::index`]).
+    pub fn preview_errors(&self) -> &[Vec<ErrorSample>; 3] {
+        &self.preview.errors
     }
 
     /// True when every view of `source`'s mask shows that mask: its image is drawn, and its
     /// spectra and layers are its own.
     pub fn views_show(&self, source: MaskSource) -> bool {
         let views = match source {
-            MaskSource::Annealed => &self.annealed,
+            MaskSource::Annealed => &self.anneal.views,
             MaskSource::Imported => match &self.imported {
                 Some(i) => &i.views,
                 None => return false,
@@ -301,9 +258,20 @@ impl Explorer {
         }
     }
 
+    /// Energy / start energy of the current run against annealing seconds.
+    pub fn energy_history(&self) -> &Series {
+        &self.anneal.energy_history
+    }
+
+    /// Low-frequency power (mean over dimensions) of the current run against annealing
+    /// seconds.
+    pub fn lf_history(&self) -> &Series {
+        &self.anneal.lf_history
+    }
+
     /// The latest snapshot of the current run.
     pub fn status(&self) -> Option<&AnnealSnapshot> {
-        self.status.as_ref()
+        self.anneal.status.as_ref()
     }
 
     /// The sample dimension d of the next run: the scene's unless set explicitly.
@@ -328,31 +296,25 @@ impl Explorer {
 
     /// The description of the current run (with the σ's in use now), if one was started.
     pub fn current_spec(&self) -> Option<&GenerateSpec> {
-        self.run_config.as_ref()
+        self.anneal.spec.as_ref()
     }
 
     /// Starts a new run from the starting mask with the current settings (Start / Restart).
     pub fn restart(&mut self) {
-        self.generation += 1;
         let spec = self.run_spec();
-        self.run_config = Some(spec);
-        self.status = None;
-        self.energy_history = Series::default();
-        self.lf_history = Series::default();
-        if let Some(w) = &mut self.anneal {
-            w.send(AnnealCommand::Start {
-                generation: self.generation,
-                spec,
-                paused: false,
-            });
+        // The preview yields from the start (not only once the first snapshot says the
+        // annealer runs); the poll ends the yield when the run stops or fails to start.
+        if spec.method == crate::mask::Method::Anneal {
+            self.preview.send(PreviewCommand::Yield(true));
         }
+        self.anneal.start(spec);
     }
 
     /// Restarts if a setting that defines the run (size, d, seed, method...) changed;
     /// hands new σ's to the running annealer, which continues from its current mask.
     pub fn apply_settings(&mut self) {
         let wanted = self.run_spec();
-        let Some(current) = &self.run_config else {
+        let Some(current) = &self.anneal.spec else {
             self.restart();
             return;
         };
@@ -363,33 +325,25 @@ impl Explorer {
         if !same_run {
             self.restart();
         } else if wanted.params != current.params {
-            if let Some(w) = &mut self.anneal {
-                w.send(AnnealCommand::SetParams(wanted.params));
-            }
-            self.run_config = Some(wanted);
+            self.anneal.send(AnnealCommand::SetParams(wanted.params));
+            self.anneal.spec = Some(wanted);
         }
     }
 
     /// Pauses the annealer.
     pub fn pause(&mut self) {
-        if let Some(w) = &mut self.anneal {
-            w.send(AnnealCommand::Pause);
-        }
+        self.anneal.send(AnnealCommand::Pause);
     }
 
     /// Resumes the annealer.
     pub fn resume(&mut self) {
-        if let Some(w) = &mut self.anneal {
-            w.send(AnnealCommand::Resume);
-        }
+        self.anneal.send(AnnealCommand::Resume);
     }
 
     /// Makes the annealer thread panic, so that the tests see how a failed worker is reported.
     #[cfg(test)]
     pub(crate) fn inject_annealer_panic(&mut self, message: &str) {
-        if let Some(w) = &mut self.anneal {
-            w.send(AnnealCommand::Fail(message.to_owned()));
-        }
+        self.anneal.send(AnnealCommand::Fail(message.to_owned()));
     }
 
     /// (Re)starts the preview for the chosen scene and resolution.
@@ -406,31 +360,17 @@ impl Explorer {
                 (None, true) => eframe::storage_dir("bluenoise").map(|d| d.join("references")),
             },
         };
-        if self.preview_config.as_ref() == Some(&config) {
-            return;
-        }
-        self.preview_generation += 1;
-        self.preview_config = Some(config.clone());
-        self.preview_slots = [None, None, None];
-        self.preview_kept.clear();
-        self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
-        let paused = !self.settings.preview.render;
         let stop = self.settings.preview.max_spp;
-        if let Some(w) = &mut self.preview {
-            w.send(PreviewCommand::StopAt(stop));
-            w.send(PreviewCommand::Configure {
-                generation: self.preview_generation,
-                config,
-            });
-            w.send(PreviewCommand::Pause(paused));
+        let paused = !self.settings.preview.render;
+        if self.preview.configure(config, stop, paused) {
+            self.refresh_preview_mask();
         }
-        self.refresh_preview_mask();
     }
 
     /// The mask the views and the blue preview use now.
     pub fn selected_mask(&self) -> Option<Arc<Mask>> {
         match self.settings.view.source {
-            MaskSource::Annealed => self.annealed.mask.clone(),
+            MaskSource::Annealed => self.anneal.views.mask.clone(),
             MaskSource::Imported => self.imported.as_ref().and_then(|i| i.views.mask.clone()),
         }
     }
@@ -441,67 +381,42 @@ impl Explorer {
     pub fn refresh_preview_mask(&mut self) {
         let dims = render_worker::scene_dims(&self.settings.preview.scene);
         let mask = self.selected_mask().filter(|m| Some(m.dim()) == dims);
-        self.preview_generation += 1;
-        if mask.is_none() {
-            self.preview_slots[OffsetMode::Blue.index()] = None;
-        }
-        self.preview_kept.clear();
-        self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
-        self.preview_mask_sent = Some(Instant::now());
-        self.preview_mask = mask.clone();
-        if let Some(w) = &mut self.preview {
-            w.send(PreviewCommand::SetMask {
-                generation: self.preview_generation,
-                mask,
-            });
-        }
+        self.preview.set_mask(mask);
     }
 
     /// Starts or stops adding preview passes (the accumulations are kept).
     pub fn set_preview_rendering(&mut self, render: bool) {
         self.settings.preview.render = render;
-        if let Some(w) = &mut self.preview {
-            w.send(PreviewCommand::Pause(!render));
-        }
+        self.preview.send(PreviewCommand::Pause(!render));
     }
 
     /// Stops adding passes at `stop` spp (`None`: run on); below the current spp the
     /// accumulations start again to stop there.
     pub fn set_preview_stop(&mut self, stop: Option<u32>) {
         self.settings.preview.max_spp = stop;
-        if let Some(w) = &mut self.preview {
-            w.send(PreviewCommand::StopAt(stop));
-        }
+        self.preview.send(PreviewCommand::StopAt(stop));
     }
 
     /// Pauses the passes and adds one to every accumulation.
     pub fn step_preview(&mut self) {
         self.set_preview_rendering(false);
-        if let Some(w) = &mut self.preview {
-            w.send(PreviewCommand::Step);
-        }
+        self.preview.send(PreviewCommand::Step);
     }
 
     /// The image of `mode` kept at `spp` (one of [`render_worker::KEPT_SPP`]), if reached.
     pub fn preview_kept(&self, mode: OffsetMode, spp: u32) -> Option<&TextureHandle> {
-        self.preview_kept
-            .iter()
-            .find(|k| k.mode == mode && k.spp == spp)
-            .map(|k| &k.texture)
+        self.preview.kept(mode, spp)
     }
 
     /// Samples per pixel of a mode's latest image, if it has one.
     pub fn preview_spp(&self, mode: OffsetMode) -> Option<u32> {
-        self.preview_slots[mode.index()].as_ref().map(|s| s.spp)
+        self.preview.spp(mode)
     }
 
     /// The preview mode shown (the toggle), with its spp if an image exists.
     pub fn preview_shown(&self) -> (OffsetMode, Option<u32>) {
         let mode = self.settings.preview.mode;
-        (
-            mode,
-            self.preview_slots[mode.index()].as_ref().map(|s| s.spp),
-        )
+        (mode, self.preview.spp(mode))
     }
 
     /// Drains every worker (never blocks) and updates textures; called once per frame.
@@ -512,12 +427,14 @@ impl Explorer {
         self.poll_dialog();
         let failures = [
             self.anneal
+                .worker
                 .as_mut()
                 .and_then(|w| w.failure().map(str::to_owned)),
             self.analysis
                 .as_mut()
                 .and_then(|w| w.failure().map(str::to_owned)),
             self.preview
+                .worker
                 .as_mut()
                 .and_then(|w| w.failure().map(str::to_owned)),
         ];
@@ -532,55 +449,30 @@ impl Explorer {
     }
 
     fn poll_annealer(&mut self) {
-        let Some(w) = &mut self.anneal else { return };
-        w.flush();
-        let mut latest = None;
-        let mut errors = Vec::new();
-        while let Some(event) = w.try_recv() {
-            match event {
-                AnnealEvent::Snapshot(s) if s.generation == self.generation => {
-                    let ratio = if s.start_energy > 0.0 {
-                        s.energy / s.start_energy
-                    } else {
-                        f64::NAN
-                    };
-                    self.energy_history.push(s.anneal_seconds, ratio);
-                    latest = Some(s);
-                }
-                AnnealEvent::Snapshot(_) => {} // a run that was replaced
-                AnnealEvent::Error {
-                    generation,
-                    message,
-                } if generation == self.generation => errors.push(message),
-                AnnealEvent::Error { .. } => {}
-            }
+        let poll = self.anneal.poll();
+        if !poll.errors.is_empty() && self.anneal.status.is_none() {
+            // The run did not start: nothing to yield to.
+            self.preview.send(PreviewCommand::Yield(false));
         }
-        for e in errors {
+        for e in poll.errors {
             self.report(e);
         }
-        let Some(s) = latest else { return };
-        let was_running = self
-            .status
-            .as_ref()
-            .is_some_and(|p| p.state == RunState::Running);
-        let stopped = s.state != RunState::Running;
+        if !poll.updated {
+            return;
+        }
+        let (was_running, stopped) = (poll.was_running, !poll.running);
         if was_running == stopped {
             // The preview yields to the annealer while it runs (and the window's drawing:
-            // the annealer sets `annealing`).
-            if let Some(p) = &mut self.preview {
-                p.send(PreviewCommand::Yield(!stopped));
-            }
+            // the annealer sets `anneal.running`).
+            self.preview.send(PreviewCommand::Yield(!stopped));
         }
-        self.annealed.mask = Some(s.mask.clone());
-        self.annealed.analysis_stale = true;
-        self.annealed.images_stale = true;
-        self.status = Some(s);
         let source_is_annealed = self.settings.view.source == MaskSource::Annealed;
         if self.settings.preview.auto_refresh && source_is_annealed {
             let due = self
-                .preview_mask_sent
+                .preview
+                .mask_sent
                 .is_none_or(|t| t.elapsed().as_secs_f64() > AUTO_REFRESH_SECONDS);
-            if (stopped && (was_running || self.preview_slots[0].is_none())) || (!stopped && due) {
+            if (stopped && (was_running || self.preview.slots[0].is_none())) || (!stopped && due) {
                 self.refresh_preview_mask();
             }
         }
@@ -588,9 +480,9 @@ impl Explorer {
 
     fn request_analysis(&mut self, source: MaskSource) {
         let layer_dim = self.settings.view.spectrum_dim;
-        let generation = self.generation;
+        let generation = self.anneal.generation;
         let views = match source {
-            MaskSource::Annealed => &mut self.annealed,
+            MaskSource::Annealed => &mut self.anneal.views,
             MaskSource::Imported => match &mut self.imported {
                 Some(i) => &mut i.views,
                 None => return,
@@ -614,6 +506,7 @@ impl Explorer {
 
     fn poll_analysis(&mut self) {
         let running = self
+            .anneal
             .status
             .as_ref()
             .is_some_and(|s| s.state == RunState::Running);
@@ -629,18 +522,18 @@ impl Explorer {
             results.push(a);
         }
         for a in results {
-            if a.source == MaskSource::Annealed && a.generation == self.generation {
+            if a.source == MaskSource::Annealed && a.generation == self.anneal.generation {
                 let lf = a.dims.iter().map(|d| d.low_frequency_power).sum::<f64>()
                     / a.dims.len().max(1) as f64;
-                if let Some(s) = &self.status {
+                if let Some(s) = &self.anneal.status {
                     if Arc::ptr_eq(&s.mask, &a.mask) || s.state == RunState::Running {
-                        self.lf_history.push(s.anneal_seconds, lf);
+                        self.anneal.lf_history.push(s.anneal_seconds, lf);
                     }
                 }
             }
             let ctx = self.ctx.clone();
             let views = match a.source {
-                MaskSource::Annealed => &mut self.annealed,
+                MaskSource::Annealed => &mut self.anneal.views,
                 MaskSource::Imported => match &mut self.imported {
                     Some(i) => &mut i.views,
                     None => continue,
@@ -664,86 +557,10 @@ impl Explorer {
     }
 
     fn poll_preview(&mut self) {
-        let Some(w) = &mut self.preview else { return };
-        w.flush();
-        let mut events = Vec::new();
-        while let Some(e) = w.try_recv() {
-            events.push(e);
-        }
-        for event in events {
-            match event {
-                PreviewEvent::Frame(round) if round.generation == self.preview_generation => {
-                    self.take_round(round);
-                }
-                PreviewEvent::Frame(_) => {}
-                PreviewEvent::Reference { generation, cached }
-                    if generation == self.preview_generation =>
-                {
-                    let how = if cached {
-                        "loaded from the cache"
-                    } else {
-                        "rendered and cached"
-                    };
-                    self.notices.push(format!("reference image {how}"));
-                }
-                PreviewEvent::Reference { .. } => {}
-                PreviewEvent::Error {
-                    generation,
-                    message,
-                } if generation == self.preview_generation => self.report(message),
-                PreviewEvent::Error { .. } => {}
-            }
-        }
-    }
-}
-
-impl Explorer {
-    /// Shows the images of one round: every accumulation at the same spp.
-    fn take_round(&mut self, round: PreviewRound) {
-        if round.restarted {
-            self.preview_errors = [Vec::new(), Vec::new(), Vec::new()];
-            self.preview_kept.clear();
-        }
-        for (mode, spp, image) in round.kept {
-            self.preview_kept.retain(|k| (k.mode, k.spp) != (mode, spp));
-            let texture = self.ctx.load_texture(
-                format!("kept-{}-{spp}", mode.index()),
-                image,
-                TextureOptions::NEAREST,
-            );
-            self.preview_kept.push(KeptImage { mode, spp, texture });
-        }
-        let mut shown = [false; 3];
-        for m in round.images {
-            let i = m.mode.index();
-            shown[i] = true;
-            self.preview_errors[i].extend(m.errors.iter().copied());
-            match &mut self.preview_slots[i] {
-                Some(slot) => {
-                    slot.texture.set(m.image, TextureOptions::NEAREST);
-                    slot.spp = round.spp;
-                    slot.pass_seconds = m.pass_seconds;
-                    slot.total_seconds = m.total_seconds;
-                }
-                None => {
-                    let texture = self.ctx.load_texture(
-                        format!("preview-{i}"),
-                        m.image,
-                        TextureOptions::NEAREST,
-                    );
-                    self.preview_slots[i] = Some(PreviewSlot {
-                        spp: round.spp,
-                        pass_seconds: m.pass_seconds,
-                        total_seconds: m.total_seconds,
-                        texture,
-                    });
-                }
-            }
-        }
-        // An accumulation missing from the round (blue without a mask) shows nothing.
-        for (slot, shown) in self.preview_slots.iter_mut().zip(shown) {
-            if !shown {
-                *slot = None;
+        for note in self.preview.poll(&self.ctx) {
+            match note {
+                PreviewNote::Error(message) => self.report(message),
+                PreviewNote::Notice(notice) => self.notices.push(notice),
             }
         }
     }

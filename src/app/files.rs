@@ -8,7 +8,7 @@ use std::sync::Arc;
 use anyhow::Context as _;
 
 use super::anneal_worker::RunState;
-use super::dialog::{self, DialogKind, DialogOutcome, NO_DIALOG};
+use super::dialog::{DialogKind, DialogOutcome, NO_DIALOG};
 use super::explorer::{Explorer, Imported, MaskViews};
 use super::settings::MaskSource;
 use crate::io::{read_mask, write_mask, Format, RunRecord, Sidecar};
@@ -133,7 +133,7 @@ impl Explorer {
                 .insert("tool".into(), "bluenoise explorer".into());
             return Ok(sidecar);
         }
-        let (Some(spec), Some(status)) = (&self.run_config, &self.status) else {
+        let (Some(spec), Some(status)) = (&self.anneal.spec, &self.anneal.status) else {
             anyhow::bail!("there is no mask to export yet");
         };
         let mut edits = status.edits.clone();
@@ -161,35 +161,22 @@ impl Explorer {
     /// Opens a file dialog on the `file-dialog` thread; the answer arrives in
     /// [`Self::poll_dialog`]. Does nothing while one is open.
     pub fn open_dialog(&mut self, kind: DialogKind) {
-        if self.dialog.is_some() {
-            return;
-        }
         let ctx = self.ctx.clone();
-        match dialog::spawn(kind, move || ctx.request_repaint()) {
-            Ok(worker) => self.dialog = Some(worker),
-            Err(e) => self.report(format!("could not open a file dialog: {e:#}")),
+        if let Err(e) = self.dialog.open(kind, move || ctx.request_repaint()) {
+            self.report(format!("could not open a file dialog: {e:#}"));
         }
     }
 
     /// Takes a dialog's answer if it has come.
     pub(super) fn poll_dialog(&mut self) {
-        let Some(worker) = &mut self.dialog else {
-            return;
+        let answer = match self.dialog.poll() {
+            None => return,
+            Some(Ok(answer)) => answer,
+            Some(Err(why)) => {
+                self.report(format!("the file dialog closed without an answer: {why}"));
+                return;
+            }
         };
-        let answer = match worker.try_recv() {
-            Some(answer) => answer,
-            None => match worker.failure() {
-                // Ended without an answer (a panic in the dialog library).
-                Some(why) => {
-                    let message = format!("the file dialog closed without an answer: {why}");
-                    self.dialog = None;
-                    self.report(message);
-                    return;
-                }
-                None => return,
-            },
-        };
-        self.dialog = None;
         match (answer.kind, answer.outcome) {
             (_, DialogOutcome::Cancelled) => {}
             (_, DialogOutcome::Unavailable) => self.report(NO_DIALOG.to_owned()),

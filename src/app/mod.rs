@@ -8,6 +8,7 @@
 use eframe::egui;
 
 mod analysis_worker;
+mod anneal_view;
 mod anneal_worker;
 mod dialog;
 mod explorer;
@@ -15,6 +16,7 @@ mod files;
 mod images;
 mod measure;
 mod panels;
+mod preview_state;
 mod render_worker;
 mod settings;
 mod stats;

@@ -28,8 +28,8 @@ pub const FRAME_RATE_HZ: f64 = 15.0;
 const YIELDING_FRAME_RATE_HZ: f64 = 2.5;
 
 /// While the annealer runs, the preview rests this many times as long as each pass took
-/// (and renders on one thread), so that it takes at most a fifth of one core from it.
-const YIELD_REST_FACTOR: f64 = 4.0;
+/// (and renders on one thread), so that it takes at most a tenth of one core from it.
+const YIELD_REST_FACTOR: f64 = 9.0;
 
 /// Reference passes between checks for cancellation.
 const REFERENCE_CHUNK: u64 = 16;

@@ -56,7 +56,7 @@ impl Explorer {
                 ui.label(RichText::new(n).color(Color32::from_rgb(120, 190, 120)));
                 ui.separator();
             }
-            if let Some(a) = &self.annealed.analysis {
+            if let Some(a) = &self.anneal.views.analysis {
                 ui.label(format!("analysis {:.1} ms", a.seconds * 1e3));
                 ui.separator();
             }

@@ -67,14 +67,14 @@ pub fn plots(app: &Explorer, ui: &mut Ui, height: f32) {
     plot("energy", height, true, true)
         .x_axis_label("seconds")
         .show(ui, |p| {
-            p.line(energy.line(log_points(&app.energy_history.points, true, true)));
+            p.line(energy.line(log_points(&app.energy_history().points, true, true)));
         });
     let lf = Entry::solid("low-frequency power", dim_colour(3));
     ui.label("Low-frequency power against annealing time (white noise = 1; log-log)");
     plot("lf-power", height, true, true)
         .x_axis_label("seconds")
         .show(ui, |p| {
-            p.line(lf.line(log_points(&app.lf_history.points, true, true)));
+            p.line(lf.line(log_points(&app.lf_history().points, true, true)));
         });
 }
 

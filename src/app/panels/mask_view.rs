@@ -38,7 +38,7 @@ pub fn source_selector(app: &mut Explorer, ui: &mut Ui) {
 pub fn selected_views(app: &mut Explorer) -> &mut MaskViews {
     match (app.settings.view.source, &mut app.imported) {
         (MaskSource::Imported, Some(i)) => &mut i.views,
-        _ => &mut app.annealed,
+        _ => &mut app.anneal.views,
     }
 }
 

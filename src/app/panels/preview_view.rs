@@ -116,7 +116,7 @@ fn stop_controls(app: &mut Explorer, ui: &mut Ui) {
 
 /// Words about one accumulation.
 fn caption(app: &Explorer, mode: OffsetMode) -> String {
-    match &app.preview_slots[mode.index()] {
+    match &app.preview.slots[mode.index()] {
         Some(s) => format!(
             "{} offsets · {} spp · pass {:.1} ms · {:.2} s",
             mode.label(),
@@ -141,7 +141,7 @@ fn caption(app: &Explorer, mode: OffsetMode) -> String {
 
 fn image(app: &Explorer, ui: &mut Ui, mode: OffsetMode, side: f32) {
     ui.vertical(|ui| {
-        if let Some(s) = &app.preview_slots[mode.index()] {
+        if let Some(s) = &app.preview.slots[mode.index()] {
             ui.add(
                 egui::Image::new((s.texture.id(), egui::vec2(side, side)))
                     .fit_to_exact_size(egui::vec2(side, side)),
@@ -216,14 +216,14 @@ fn mode_colour(mode: OffsetMode) -> egui::Color32 {
 /// RMSE (solid) and low-pass RMSE (dashed) against render time, per offset mode; the legend
 /// below the plot.
 pub fn error_plot(app: &Explorer, ui: &mut Ui, height: f32) {
-    if app.preview_errors.iter().all(Vec::is_empty) {
+    if app.preview_errors().iter().all(Vec::is_empty) {
         ui.small("Error against time appears once the scene's reference image exists.");
         return;
     }
     ui.label("Error against render time (log-log)");
     let modes: Vec<OffsetMode> = OffsetMode::ALL
         .into_iter()
-        .filter(|m| !app.preview_errors[m.index()].is_empty())
+        .filter(|m| !app.preview_errors()[m.index()].is_empty())
         .collect();
     let entries: Vec<(OffsetMode, Entry, Entry)> = modes
         .iter()
@@ -240,7 +240,7 @@ pub fn error_plot(app: &Explorer, ui: &mut Ui, height: f32) {
         .x_axis_label("seconds")
         .show(ui, |p| {
             for (mode, rmse_entry, low_entry) in &entries {
-                let errors = &app.preview_errors[mode.index()];
+                let errors = &app.preview_errors()[mode.index()];
                 let rmse: Vec<[f64; 2]> = errors.iter().map(|e| [e.seconds, e.rmse]).collect();
                 let low: Vec<[f64; 2]> =
                     errors.iter().map(|e| [e.seconds, e.lowpass_rmse]).collect();

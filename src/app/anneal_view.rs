@@ -1,0 +1,110 @@
+//! The annealed mask's state in the UI: the `annealer` worker, the run's description and
+//! latest snapshot, the convergence histories and the mask's views, with its own poll.
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use super::anneal_worker::{AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunState};
+use super::explorer::{MaskViews, Series};
+use crate::mask::GenerateSpec;
+
+/// The run being annealed, as the UI sees it.
+#[derive(Default)]
+pub struct AnnealView {
+    /// The `annealer` worker (`None` if it could not start).
+    pub(super) worker: Option<AnnealWorker>,
+    /// Tag of the current run; snapshots of replaced runs are ignored.
+    pub(super) generation: u64,
+    /// The current run's description (with the σ's in use now).
+    pub(super) spec: Option<GenerateSpec>,
+    /// Its latest snapshot.
+    pub(super) status: Option<AnnealSnapshot>,
+    /// Energy / start energy against annealing seconds.
+    pub energy_history: Series,
+    /// Low-frequency power (mean over dimensions) against annealing seconds.
+    pub lf_history: Series,
+    /// The annealed mask's textures and analysis.
+    pub(super) views: MaskViews,
+    /// Set by the annealer's thread while a run steps (the workers then ask for fewer
+    /// repaints).
+    pub(super) running: Arc<AtomicBool>,
+}
+
+/// What a poll found.
+#[derive(Default)]
+pub struct AnnealPoll {
+    /// Errors of the current run, to show.
+    pub errors: Vec<String>,
+    /// A new snapshot arrived.
+    pub updated: bool,
+    /// The run was stepping before this poll.
+    pub was_running: bool,
+    /// The run is stepping now.
+    pub running: bool,
+}
+
+impl AnnealView {
+    /// Sends a command to the worker (queued if its channel is full).
+    pub fn send(&mut self, command: AnnealCommand) {
+        if let Some(w) = &mut self.worker {
+            w.send(command);
+        }
+    }
+
+    /// Begins a new run of `spec` (Start / Restart): a new tag, fresh histories.
+    pub fn start(&mut self, spec: GenerateSpec) {
+        self.generation += 1;
+        self.spec = Some(spec);
+        self.status = None;
+        self.energy_history = Series::default();
+        self.lf_history = Series::default();
+        let generation = self.generation;
+        self.send(AnnealCommand::Start {
+            generation,
+            spec,
+            paused: false,
+        });
+    }
+
+    /// Drains the worker (never blocks): the latest snapshot becomes the status and the
+    /// annealed mask, the energy history grows.
+    pub fn poll(&mut self) -> AnnealPoll {
+        let Some(w) = &mut self.worker else {
+            return AnnealPoll::default();
+        };
+        w.flush();
+        let mut latest = None;
+        let mut poll = AnnealPoll::default();
+        while let Some(event) = w.try_recv() {
+            match event {
+                AnnealEvent::Snapshot(s) if s.generation == self.generation => {
+                    let ratio = if s.start_energy > 0.0 {
+                        s.energy / s.start_energy
+                    } else {
+                        f64::NAN
+                    };
+                    self.energy_history.push(s.anneal_seconds, ratio);
+                    latest = Some(s);
+                }
+                AnnealEvent::Snapshot(_) => {} // a run that was replaced
+                AnnealEvent::Error {
+                    generation,
+                    message,
+                } if generation == self.generation => poll.errors.push(message),
+                AnnealEvent::Error { .. } => {}
+            }
+        }
+        let Some(s) = latest else { return poll };
+        poll.updated = true;
+        poll.was_running = self
+            .status
+            .as_ref()
+            .is_some_and(|p| p.state == RunState::Running);
+        poll.running = s.state == RunState::Running;
+        self.views.mask = Some(s.mask.clone());
+        self.views.analysis_stale = true;
+        self.views.images_stale = true;
+        self.status = Some(s);
+        poll
+    }
+}

@@ -1,0 +1,206 @@
+//! The preview's state in the UI: the `preview` worker, the latest image of each accumulation,
+//! the images kept for the paper's figure and the error curves, with its own poll.
+
+use eframe::egui;
+use std::sync::Arc;
+use std::time::Instant;
+
+use egui::{TextureHandle, TextureOptions};
+
+use super::render_worker::{
+    ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewRound, PreviewWorker,
+};
+use super::settings::OffsetMode;
+use crate::mask::Mask;
+
+/// The latest image of one preview accumulation.
+pub struct PreviewSlot {
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Seconds of the last pass.
+    pub pass_seconds: f64,
+    /// Seconds of all passes.
+    pub total_seconds: f64,
+    /// The image.
+    pub texture: TextureHandle,
+}
+
+/// An image kept at one spp (for the paper's figure).
+pub struct KeptImage {
+    /// Which accumulation.
+    pub mode: OffsetMode,
+    /// Its samples per pixel.
+    pub spp: u32,
+    /// The image.
+    pub texture: TextureHandle,
+}
+
+/// What a poll of the preview has for the status bar.
+pub enum PreviewNote {
+    /// An error to show.
+    Error(String),
+    /// A notice to show.
+    Notice(String),
+}
+
+/// The preview as the UI sees it.
+#[derive(Default)]
+pub struct PreviewState {
+    /// The `preview` worker (`None` if it could not start).
+    pub(super) worker: Option<PreviewWorker>,
+    /// Tag of the accumulations shown; older frames are ignored.
+    generation: u64,
+    /// The latest image per offset mode.
+    pub(super) slots: [Option<PreviewSlot>; 3],
+    /// Images kept at `render_worker::KEPT_SPP` since the accumulations last started.
+    kept: Vec<KeptImage>,
+    /// Error against time per offset mode.
+    pub errors: [Vec<ErrorSample>; 3],
+    /// The scene and size rendered.
+    config: Option<PreviewConfig>,
+    /// When the mask was last handed over.
+    pub(super) mask_sent: Option<Instant>,
+    /// The mask the blue accumulation uses (the one last handed to the preview).
+    pub(super) mask: Option<Arc<Mask>>,
+}
+
+impl PreviewState {
+    /// Sends a command to the worker (queued if its channel is full).
+    pub fn send(&mut self, command: PreviewCommand) {
+        if let Some(w) = &mut self.worker {
+            w.send(command);
+        }
+    }
+
+    /// (Re)starts the accumulations for `config` unless it is already rendered; returns
+    /// whether it did (the mask must then be handed over again).
+    pub fn configure(&mut self, config: PreviewConfig, stop: Option<u32>, paused: bool) -> bool {
+        if self.config.as_ref() == Some(&config) {
+            return false;
+        }
+        self.generation += 1;
+        self.config = Some(config.clone());
+        self.slots = [None, None, None];
+        self.clear_curves();
+        let generation = self.generation;
+        self.send(PreviewCommand::StopAt(stop));
+        self.send(PreviewCommand::Configure { generation, config });
+        self.send(PreviewCommand::Pause(paused));
+        true
+    }
+
+    /// Hands `mask` to the blue accumulation; every accumulation starts again, white and none
+    /// too, so that they are compared at the same spp; the images shown stay until new ones
+    /// come (blue's goes at once when there is no mask).
+    pub fn set_mask(&mut self, mask: Option<Arc<Mask>>) {
+        self.generation += 1;
+        if mask.is_none() {
+            self.slots[OffsetMode::Blue.index()] = None;
+        }
+        self.clear_curves();
+        self.mask_sent = Some(Instant::now());
+        self.mask = mask.clone();
+        let generation = self.generation;
+        self.send(PreviewCommand::SetMask { generation, mask });
+    }
+
+    fn clear_curves(&mut self) {
+        self.kept.clear();
+        self.errors = [Vec::new(), Vec::new(), Vec::new()];
+    }
+
+    /// The image of `mode` kept at `spp`, if reached.
+    pub fn kept(&self, mode: OffsetMode, spp: u32) -> Option<&TextureHandle> {
+        self.kept
+            .iter()
+            .find(|k| k.mode == mode && k.spp == spp)
+            .map(|k| &k.texture)
+    }
+
+    /// Samples per pixel of a mode's latest image, if it has one.
+    pub fn spp(&self, mode: OffsetMode) -> Option<u32> {
+        self.slots[mode.index()].as_ref().map(|s| s.spp)
+    }
+
+    /// Drains the worker (never blocks), updating the images; returns what to show.
+    pub fn poll(&mut self, ctx: &egui::Context) -> Vec<PreviewNote> {
+        let Some(w) = &mut self.worker else {
+            return Vec::new();
+        };
+        w.flush();
+        let mut events = Vec::new();
+        while let Some(e) = w.try_recv() {
+            events.push(e);
+        }
+        let mut notes = Vec::new();
+        for event in events {
+            match event {
+                PreviewEvent::Frame(round) if round.generation == self.generation => {
+                    self.take_round(ctx, round);
+                }
+                PreviewEvent::Frame(_) => {}
+                PreviewEvent::Reference { generation, cached } if generation == self.generation => {
+                    let how = if cached {
+                        "loaded from the cache"
+                    } else {
+                        "rendered and cached"
+                    };
+                    notes.push(PreviewNote::Notice(format!("reference image {how}")));
+                }
+                PreviewEvent::Reference { .. } => {}
+                PreviewEvent::Error {
+                    generation,
+                    message,
+                } if generation == self.generation => notes.push(PreviewNote::Error(message)),
+                PreviewEvent::Error { .. } => {}
+            }
+        }
+        notes
+    }
+
+    /// Shows the images of one round: every accumulation at the same spp.
+    fn take_round(&mut self, ctx: &egui::Context, round: PreviewRound) {
+        if round.restarted {
+            self.clear_curves();
+        }
+        for (mode, spp, image) in round.kept {
+            self.kept.retain(|k| (k.mode, k.spp) != (mode, spp));
+            let texture = ctx.load_texture(
+                format!("kept-{}-{spp}", mode.index()),
+                image,
+                TextureOptions::NEAREST,
+            );
+            self.kept.push(KeptImage { mode, spp, texture });
+        }
+        let mut shown = [false; 3];
+        for m in round.images {
+            let i = m.mode.index();
+            shown[i] = true;
+            self.errors[i].extend(m.errors.iter().copied());
+            match &mut self.slots[i] {
+                Some(slot) => {
+                    slot.texture.set(m.image, TextureOptions::NEAREST);
+                    slot.spp = round.spp;
+                    slot.pass_seconds = m.pass_seconds;
+                    slot.total_seconds = m.total_seconds;
+                }
+                None => {
+                    let texture =
+                        ctx.load_texture(format!("preview-{i}"), m.image, TextureOptions::NEAREST);
+                    self.slots[i] = Some(PreviewSlot {
+                        spp: round.spp,
+                        pass_seconds: m.pass_seconds,
+                        total_seconds: m.total_seconds,
+                        texture,
+                    });
+                }
+            }
+        }
+        // An accumulation missing from the round (blue without a mask) shows nothing.
+        for (slot, shown) in self.slots.iter_mut().zip(shown) {
+            if !shown {
+                *slot = None;
+            }
+        }
+    }
+}
