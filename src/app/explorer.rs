@@ -22,9 +22,10 @@ use crate::mask::{EnergyParams, GenerateSpec, Mask};
 const MAX_HISTORY: usize = 4000;
 /// Seconds between automatic preview mask refreshes while annealing runs.
 const AUTO_REFRESH_SECONDS: f64 = 3.0;
-/// Seconds between analysis requests of the annealed mask while the annealer runs (the
-/// analysis yields to it); when it stops, the last mask is analysed at once.
-const ANALYSIS_PERIOD: f64 = 1.0;
+/// Seconds between analysis requests of the annealed mask while the annealer runs (each takes
+/// about 5 ms at 128², so the low-frequency curve of a sub-second run gets a few points and
+/// the analysis takes under 3 % of a core); when it stops, the last mask is analysed at once.
+const ANALYSIS_PERIOD: f64 = 0.2;
 /// Shortest time between repaints that workers ask for (user input repaints at once).
 const WORKER_REPAINT_PERIOD: std::time::Duration = std::time::Duration::from_millis(100);
 /// The same while the annealer runs: the window's drawing (on a software renderer a core's
@@ -510,7 +511,10 @@ impl Explorer {
             .status
             .as_ref()
             .is_some_and(|s| s.state == RunState::Running);
-        if !running || self.last_analysis.elapsed().as_secs_f64() >= ANALYSIS_PERIOD {
+        // The first snapshot of a run is analysed at once, so the low-frequency curve starts
+        // where the run does.
+        let first = self.anneal.lf_history.points.is_empty();
+        if !running || first || self.last_analysis.elapsed().as_secs_f64() >= ANALYSIS_PERIOD {
             self.request_analysis(MaskSource::Annealed);
             self.last_analysis = Instant::now();
         }
