@@ -1,9 +1,11 @@
 //! The egui explorer: the only place with threads and egui.
 //!
-//! Three named worker threads do the work, each driving the synchronous core step by step:
-//! `annealer` (the mask being built), `analysis` (spectra and layers) and `preview` (the
-//! progressive renderer). The UI talks to them over bounded channels, never blocks, and
-//! repaints only when one of them sends something.
+//! Named worker threads do the work, each a `Worker` (joined when dropped) driving
+//! the synchronous core step by step: `annealer` (the library's run description, stepped),
+//! `analysis` (spectra and layers), `preview` (the progressive renderer) with its `reference`
+//! (the converged image for the error plot), and `file-dialog` while a dialog is open. The UI
+//! talks to them over bounded channels, never blocks, and repaints when one of them sends
+//! something (a few times a second while the annealer runs, so that the drawing yields to it).
 
 use eframe::egui;
 
