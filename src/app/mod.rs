@@ -1,13 +1,16 @@
 //! The egui explorer: the only place with threads and egui.
 //!
-//! Three named worker threads do the work, each driving the synchronous core step by step:
-//! `annealer` (the mask being built), `analysis` (spectra and layers) and `preview` (the
-//! progressive renderer). The UI talks to them over bounded channels, never blocks, and
-//! repaints only when one of them sends something.
+//! Named worker threads do the work, each a `Worker` (joined when dropped) driving
+//! the synchronous core step by step: `annealer` (the library's run description, stepped),
+//! `analysis` (spectra and layers), `preview` (the progressive renderer) with its `reference`
+//! (the converged image for the error plot), and `file-dialog` while a dialog is open. The UI
+//! talks to them over bounded channels, never blocks, and repaints when one of them sends
+//! something (a few times a second while the annealer runs, so that the drawing yields to it).
 
 use eframe::egui;
 
 mod analysis_worker;
+mod anneal_view;
 mod anneal_worker;
 mod dialog;
 mod explorer;
@@ -15,11 +18,15 @@ mod files;
 mod images;
 mod key_worker;
 mod keys;
+mod measure;
 mod panels;
+mod preview_state;
 mod render_worker;
 mod settings;
 mod stats;
 mod ui;
+#[cfg(test)]
+mod ui_tests;
 mod worker;
 
 pub use anneal_worker::{AnnealSnapshot, RunState};
@@ -40,9 +47,9 @@ fn window_icon() -> Result<egui::IconData, image::ImageError> {
 
 /// Opens the explorer window (blocks until it is closed).
 ///
-/// Environment: `BLUENOISE_MEASURE_SECONDS=N` repaints continuously for N seconds while
-/// annealing, then closes the window and prints frame-time statistics (used for
-/// BENCHMARKS.md).
+/// Environment: `BLUENOISE_MEASURE_SECONDS=N` opens it with the default settings, closes it
+/// when the run converges (or after N seconds), then times the library's `generate` on the
+/// same description and prints both times and their ratio (BENCHMARKS.md, "Explorer speed").
 pub fn run() -> anyhow::Result<()> {
     let mut viewport = egui::ViewportBuilder::default()
         .with_title("bluenoise explorer")
@@ -57,32 +64,38 @@ pub fn run() -> anyhow::Result<()> {
         viewport,
         ..Default::default()
     };
-    let mut measured = None;
+    let measure_seconds: Option<f64> = std::env::var("BLUENOISE_MEASURE_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(measure::Seen::default()));
+    let seen_by_app = seen.clone();
     let result = eframe::run_native(
         "bluenoise",
         options,
-        Box::new(|cc| {
-            let mut app = Explorer::new(cc);
-            app.measure_seconds = std::env::var("BLUENOISE_MEASURE_SECONDS")
-                .ok()
-                .and_then(|s| s.parse().ok());
-            measured = Some(app.frame_report_slot());
-            Ok(Box::new(app))
+        Box::new(move |cc| -> Result<Box<dyn eframe::App>, _> {
+            Ok(match measure_seconds {
+                Some(limit) => {
+                    let app = Explorer::with_settings(&cc.egui_ctx, Settings::default());
+                    Box::new(measure::Measured::new(app, limit, seen_by_app))
+                }
+                None => Box::new(Explorer::new(cc)),
+            })
         }),
     );
-    if let Some(slot) = measured {
-        if let Ok(report) = slot.lock() {
-            if let Some(text) = report.as_ref() {
-                println!("{text}");
-            }
-        }
-    }
     result.map_err(|e| {
         anyhow::anyhow!(
             "could not open the explorer window: {e}. It needs a display (X11 or Wayland) \
              and a GPU or software Vulkan/GL driver; the subcommands (`bluenoise --help`) work without one"
         )
-    })
+    })?;
+    if let Some(limit) = measure_seconds {
+        let seen = seen
+            .lock()
+            .map(|s| s.clone())
+            .map_err(|_| anyhow::anyhow!("the measurement was lost"))?;
+        println!("{}", measure::report(&seen, limit)?);
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@ mod metrics;
 mod reference;
 mod renderer;
 mod scene;
+mod scene_json;
 mod scenes;
 
 pub use geometry::{concentric_disk, cosine_hemisphere, tangent_basis, Ray, Shape};
@@ -29,8 +30,8 @@ pub use metrics::{
     DEFAULT_LOWPASS_SIGMA, MAX_LOWPASS_SIGMA,
 };
 pub use reference::{
-    reference_key, render_reference, ReferenceCache, ReferenceHeader, DEFAULT_REFERENCE_SPP,
-    REFERENCE_FORMAT,
+    reference_key, reference_renderer, render_reference, ReferenceCache, ReferenceHeader,
+    DEFAULT_REFERENCE_SPP, REFERENCE_FORMAT,
 };
 pub use renderer::{PassStats, Renderer, DEFAULT_PATTERN_SIZE};
 pub use scene::{

@@ -189,7 +189,7 @@ pub fn samplers_tab(app: &mut Explorer, ui: &mut Ui) {
 
 /// The latest low-pass RMSE of the optimised keys against Heitz's, when both are measured.
 fn error_ratio(app: &Explorer, ui: &mut Ui) {
-    let last = |m: OffsetMode| app.preview_errors[m.index()].last().copied();
+    let last = |m: OffsetMode| app.preview_errors()[m.index()].last().copied();
     let (Some(o), Some(h)) = (last(OffsetMode::Optimised), last(OffsetMode::Heitz2019)) else {
         ui.small("Errors appear once the scene's reference image exists.");
         return;
