@@ -812,6 +812,18 @@ fn screenshots() {
         let image = h.render().expect("rendering the window");
         image.save(format!("screenshots/{name}.png")).unwrap();
     }
+    // The Samplers tab: keys optimised for 4 spp beside Heitz's 4-spp table, both at 64 spp.
+    h.state_mut().settings.view.tab = Tab::Samplers;
+    h.run_steps(2);
+    h.get_by_label("Optimise keys").click();
+    drive_for(100_000, &mut h, "optimised keys at 64 spp", this, |a| {
+        a.keys.keys.is_some()
+            && a.preview_spp(OffsetMode::Optimised) == Some(64)
+            && a.preview_spp(OffsetMode::Heitz2019) == Some(64)
+    });
+    h.run_steps(4);
+    let image = h.render().expect("rendering the window");
+    image.save("screenshots/samplers.png").unwrap();
 }
 
 #[test]

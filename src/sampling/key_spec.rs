@@ -50,7 +50,7 @@ impl Default for KeySpec {
             dim: 2,
             spp: 1,
             seed: 1,
-            integrands: 128,
+            integrands: 64,
             edge_width: 0.3,
             sigma_image: crate::mask::DEFAULT_SIGMA_IMAGE,
             attempts_per_pixel: 256.0,
