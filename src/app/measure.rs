@@ -1,4 +1,4 @@
-//! The measurement mode (`BLUENOISE_MEASURE_SECONDS=N`, for BENCHMARKS.md "Explorer speed"):
+//! The measurement mode (`BLUENOISE_MEASURE_SECONDS=N`, for BENCHMARKS.md "Explorer"):
 //! the explorer opens with the default settings (the preview on), the window closes when the
 //! run converges (or after N seconds), then the library's `generate` runs the same description
 //! in the same process with nothing else running, and both times are printed with their ratio.

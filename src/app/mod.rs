@@ -49,7 +49,7 @@ fn window_icon() -> Result<egui::IconData, image::ImageError> {
 ///
 /// Environment: `BLUENOISE_MEASURE_SECONDS=N` opens it with the default settings, closes it
 /// when the run converges (or after N seconds), then times the library's `generate` on the
-/// same description and prints both times and their ratio (BENCHMARKS.md, "Explorer speed").
+/// same description and prints both times and their ratio (BENCHMARKS.md, "Explorer").
 pub fn run() -> anyhow::Result<()> {
     let mut viewport = egui::ViewportBuilder::default()
         .with_title("bluenoise explorer")

@@ -45,11 +45,11 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// Settings loaded from storage, brought up to [`SETTINGS_REVISION`]. Revision 0 stored
-    /// every run setting, the local radius included, and its default radius was 3; the default
-    /// is 1 since 15 December 2026 (lower energy at every size measured, BENCHMARKS.md "Local
-    /// radius"), so a stored 3 (the old default, which a saved file cannot tell from a choice)
-    /// becomes the new default. Other radii, and every setting of newer files, are kept.
+    /// Settings loaded from storage, brought up to [`SETTINGS_REVISION`]. Revision 0 files
+    /// stored the local radius with a default of 3; the default is now 1 (lower energy at every
+    /// size measured, docs/notes/schedule.md), so a stored 3 (which a saved file cannot tell
+    /// from a choice) becomes the new default. Other radii, and every setting of newer files,
+    /// are kept.
     pub fn migrated(mut self) -> Self {
         if self.revision < 1 && self.run.local_radius == 3 {
             self.run.local_radius = DEFAULT_LOCAL_RADIUS;

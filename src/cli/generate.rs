@@ -82,8 +82,8 @@ pub struct Args {
     #[arg(long, allow_negative_numbers = true)]
     pub seconds: Option<f64>,
     /// Length of the schedule in swap attempts per pixel (64 by default), run to its end: 192
-    /// meet BENCHMARKS.md's convergence rule at 128×128 d = 2 against the previous default's
-    /// long run. The sidecar records the schedule.
+    /// meet BENCHMARKS.md's convergence rule at 128×128 d = 2 (excess ≤ 2% over a run 100×
+    /// longer). The sidecar records the schedule.
     #[arg(long, allow_negative_numbers = true, conflicts_with_all = ["swaps", "seconds"])]
     pub swaps_per_pixel: Option<f64>,
     /// Annealing threads: more than 1 makes the local swaps in parallel tiles and the value

@@ -5,8 +5,12 @@
 //! block it draws its first N samples from; the block's points are visited in an order
 //! shuffled per block (an Owen scramble of the index), so every prefix of 2^j samples is
 //! itself an aligned block: a (t, j, d)-net, stratified in every 1-D projection and (t = 0) in
-//! the first pair. Pass k ≥ N uses block `⌊k / N⌋ · P + key` (P = W·H), a fresh block of the
-//! same sequence, so a pixel keeps converging past N.
+//! the first pair. Past N, pass k uses block `key XOR ⌊k / N⌋`: the first 2^j·N passes of a
+//! pixel fill the aligned group of 2^j blocks around its key, so every power-of-two prefix of
+//! its sequence stays a net and the pixel keeps converging at the sequence's rate. (Blocks
+//! `⌊k / N⌋ · P + key` would not: indices that differ only in bits above P·N give points that
+//! agree in their top bits, so those passes would repeat the first N samples.) Pixels whose
+//! keys share such a group draw the same points at that spp, in other orders.
 //!
 //! With the keys a permutation of `0..P`, the tile's first N samples are the first P·N points
 //! of the sequence, a net as a whole, and each point is uniform on [0,1)^d (the Owen
@@ -154,9 +158,10 @@ impl SobolKeys {
     /// [0, 1)).
     #[inline]
     pub fn sample_of_key(&self, key: u32, pass: u64, out: &mut [f32]) {
-        let pixels = (self.width * self.height) as u64;
         let n = 1u64 << self.block_bits;
-        let block = (pass >> self.block_bits) * pixels + key as u64;
+        // Blocks are numbered below 2^(32 − m): indices stay 32-bit.
+        let blocks = (1u64 << (32 - self.block_bits)) - 1;
+        let block = ((pass >> self.block_bits) & blocks) ^ key as u64;
         let k = (pass & (n - 1)) as u32;
         let shuffle = hash3(self.shuffle_seed, block, 0);
         let index = (block * n + shuffle_index(k, self.block_bits, shuffle) as u64) as u32;
@@ -247,5 +252,33 @@ mod tests {
         assert_ne!(a, b);
         keys.sample(1 + 4, 2 + 8, 0, &mut b);
         assert_eq!(a, b, "the tile wraps");
+    }
+
+    /// Past its block a pixel's sequence stays stratified: with 4-spp keys, every prefix of
+    /// 8 to 1024 passes holds one sample per 1/n of every dimension (and distinct points), so
+    /// the estimate keeps converging (passes that repeated the block would fail at 8).
+    #[test]
+    fn a_pixel_stays_stratified_far_past_its_block() {
+        let keys = SobolKeys::new(128, 128, 3, 4, 11).unwrap();
+        let mut s = [0.0f32; 3];
+        for (x, y) in [(0, 0), (37, 101), (127, 127)] {
+            for j in 3..=10u32 {
+                let n = 1usize << j;
+                for d in 0..3 {
+                    let mut cells: Vec<usize> = (0..n as u64)
+                        .map(|k| {
+                            keys.sample(x, y, k, &mut s);
+                            (s[d] * n as f32) as usize
+                        })
+                        .collect();
+                    cells.sort_unstable();
+                    assert_eq!(
+                        cells,
+                        (0..n).collect::<Vec<_>>(),
+                        "pixel {x},{y}, {n} passes, dim {d}"
+                    );
+                }
+            }
+        }
     }
 }

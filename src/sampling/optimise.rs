@@ -14,7 +14,7 @@
 //! the autocorrelation of a Gaussian g of σ_i/2, E = Σ_t ‖g ∗ e_t‖²: the squared low-pass
 //! error over the test integrands, the quantity a blue-noise sampler should make small.
 //! (Heitz et al. 2019 use exp(−‖e(p) − e(q)‖/σ_s²) inside the paper's energy instead; the
-//! inner product measured better, see BENCHMARKS.md.) Terms independent of the permutation
+//! inner product measured better, see docs/notes/samplers.md.) Terms independent of the permutation
 //! (p = q, and the mean of the errors) drop out of every difference.
 //!
 //! With F(p) = Σ_q K(p − q) e(q) kept per pixel, swapping the keys of a and b (δ = e(b) − e(a))
