@@ -887,7 +887,7 @@ fn the_samplers_tab_optimises_keys_and_compares_them_with_heitz_at_equal_spp() {
     // A new target: the old keys go, keys for 1 spp are optimised, Heitz's 1-spp table renders.
     // Open the combo box, then pick "1 spp" in its list (the first of the labels: the "Stop at"
     // row has one too).
-    h.get_by_label("Optimise for").click();
+    h.get_by_label("Target").click();
     h.run_steps(2);
     let entries: Vec<_> = h.get_all_by_label("1 spp").collect();
     assert_eq!(entries.len(), 2, "the stop row's and the open list's");

@@ -1,4 +1,4 @@
-//! The Samplers tab: "Optimise for N spp" runs the key optimiser on its thread with live
+//! The Samplers tab: a target spp and "Optimise keys" run the key optimiser on its thread with live
 //! views (E / E_random and the errors' low-frequency power against time, the mean power
 //! spectrum of the pixels' errors on the test integrands and its radial average), beside the
 //! optimised keys and Heitz et al. 2019's table rendering the preview scene at the same spp.
@@ -20,7 +20,7 @@ pub const OPTIMISE_KEYS: &str = "Optimise keys";
 fn key_controls(app: &mut Explorer, ui: &mut Ui) {
     ui.horizontal_wrapped(|ui| {
         let mut target = app.settings.preview.target_spp;
-        ComboBox::from_label("Optimise for")
+        ComboBox::from_label("Target")
             .selected_text(format!("{target} spp"))
             .show_ui(ui, |ui| {
                 for n in TARGET_SPP {
