@@ -151,7 +151,7 @@ impl Explorer {
             failures_seen: [false; 3],
             frames: FrameStats::default(),
             wake_rx,
-            wake_tx: wake_tx.clone(),
+            wake_tx,
         };
         if render_worker::scene_dims(&app.settings.preview.scene).is_none() {
             app.settings.preview.scene = render_worker::scene_list()
@@ -159,30 +159,15 @@ impl Explorer {
                 .map(|s| s.0.clone())
                 .unwrap_or_default();
         }
-        let annealing_flag = app.anneal.running.clone();
-        let wake = |ctx: &egui::Context| {
-            let ctx = ctx.clone();
-            let wake_tx = wake_tx.clone();
-            let annealing = annealing_flag.clone();
-            move || {
-                let period = if annealing.load(std::sync::atomic::Ordering::Relaxed) {
-                    ANNEALING_REPAINT_PERIOD
-                } else {
-                    WORKER_REPAINT_PERIOD
-                };
-                ctx.request_repaint_after(period);
-                let _ = wake_tx.try_send(());
-            }
-        };
-        match anneal_worker::spawn(wake(ctx), app.anneal.running.clone()) {
+        match anneal_worker::spawn(app.waker(), app.anneal.running.clone()) {
             Ok(w) => app.anneal.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
-        match analysis_worker::spawn(wake(ctx)) {
+        match analysis_worker::spawn(app.waker()) {
             Ok(w) => app.analysis = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
-        match render_worker::spawn(wake(ctx)) {
+        match render_worker::spawn(app.waker()) {
             Ok(w) => app.preview.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
@@ -393,8 +378,9 @@ impl Explorer {
         self.preview.set_mask(mask);
     }
 
-    /// Something to call from a worker thread to wake the UI (and `wait_for_workers`), at the
-    /// same capped rate as the other workers' wake-ups.
+    /// Something a worker calls when it sends: wakes `wait_for_workers` and asks for a repaint,
+    /// at most every [`ANNEALING_REPAINT_PERIOD`] while the annealer runs (the window's drawing
+    /// yields to it) and every [`WORKER_REPAINT_PERIOD`] otherwise.
     fn waker(&self) -> impl Fn() + Send + Sync + 'static {
         let ctx = self.ctx.clone();
         let wake_tx = self.wake_tx.clone();

@@ -182,25 +182,32 @@ impl SobolKeys {
 mod tests {
     use super::*;
 
+    /// The cells of 1/n that pixel (x, y)'s first n samples fall in along dimension d, sorted:
+    /// `0..n` when the prefix is stratified.
+    fn cells(keys: &SobolKeys, (x, y): (usize, usize), n: usize, d: usize) -> Vec<usize> {
+        let mut s = [0.0f32; MAX_DIM];
+        let mut cells: Vec<usize> = (0..n as u64)
+            .map(|k| {
+                keys.sample(x, y, k, &mut s[..keys.dim()]);
+                (s[d] * n as f32) as usize
+            })
+            .collect();
+        cells.sort_unstable();
+        cells
+    }
+
     /// A pixel's first N samples are stratified in every dimension at every power-of-two
     /// prefix, and the first N samples of all pixels are the whole block set.
     #[test]
     fn every_prefix_of_a_pixel_is_stratified() {
         let keys = SobolKeys::new(4, 4, 4, 16, 3).unwrap();
-        let mut s = [0.0f32; 4];
         for y in 0..4 {
             for x in 0..4 {
                 for j in 0..=4u32 {
                     let n = 1usize << j;
                     for d in 0..4 {
-                        let mut cells: Vec<usize> = (0..n as u64)
-                            .map(|k| {
-                                keys.sample(x, y, k, &mut s);
-                                (s[d] * n as f32) as usize
-                            })
-                            .collect();
-                        cells.sort_unstable();
-                        assert_eq!(cells, (0..n).collect::<Vec<_>>(), "pixel {x},{y} dim {d}");
+                        let want: Vec<usize> = (0..n).collect();
+                        assert_eq!(cells(&keys, (x, y), n, d), want, "pixel {x},{y} dim {d}");
                     }
                 }
             }
@@ -260,21 +267,14 @@ mod tests {
     #[test]
     fn a_pixel_stays_stratified_far_past_its_block() {
         let keys = SobolKeys::new(128, 128, 3, 4, 11).unwrap();
-        let mut s = [0.0f32; 3];
         for (x, y) in [(0, 0), (37, 101), (127, 127)] {
             for j in 3..=10u32 {
                 let n = 1usize << j;
                 for d in 0..3 {
-                    let mut cells: Vec<usize> = (0..n as u64)
-                        .map(|k| {
-                            keys.sample(x, y, k, &mut s);
-                            (s[d] * n as f32) as usize
-                        })
-                        .collect();
-                    cells.sort_unstable();
+                    let want: Vec<usize> = (0..n).collect();
                     assert_eq!(
-                        cells,
-                        (0..n).collect::<Vec<_>>(),
+                        cells(&keys, (x, y), n, d),
+                        want,
                         "pixel {x},{y}, {n} passes, dim {d}"
                     );
                 }

@@ -135,7 +135,29 @@ struct Band<'a> {
     hi: usize,
 }
 
-impl BandShared<'_> {
+impl<'a> BandShared<'a> {
+    /// What every band of a phase at `temperature` reads.
+    fn new(
+        spec: &KeySpec,
+        lanes: usize,
+        errors: &'a [f32],
+        kernel: &'a TileKernel,
+        window: &'a [(usize, isize, f32)],
+        temperature: f64,
+    ) -> Self {
+        BandShared {
+            width: spec.width,
+            height: spec.height,
+            lanes,
+            errors,
+            kernel,
+            window,
+            local_fraction: spec.local_fraction,
+            local_radius: spec.local_radius,
+            temperature,
+        }
+    }
+
     /// A swap proposal in the band: a uniform pixel of its free rows and a partner near it or
     /// anywhere there; `None` when the near partner falls outside them.
     #[inline(always)]
@@ -476,17 +498,14 @@ impl KeyOptimiser {
     fn whole(&mut self) -> (BandShared<'_>, Band<'_>) {
         let h = self.spec.height;
         (
-            BandShared {
-                width: self.spec.width,
-                height: h,
-                lanes: self.lanes,
-                errors: &self.errors,
-                kernel: &self.kernel,
-                window: &self.window,
-                local_fraction: self.spec.local_fraction,
-                local_radius: self.spec.local_radius,
-                temperature: 0.0,
-            },
+            BandShared::new(
+                &self.spec,
+                self.lanes,
+                &self.errors,
+                &self.kernel,
+                &self.window,
+                0.0,
+            ),
             Band {
                 field: &mut self.field,
                 perm: &mut self.perm,
@@ -564,17 +583,14 @@ impl KeyOptimiser {
         }
         let rows = h / bands;
         let per_band = attempts / bands as u64;
-        let shared = BandShared {
-            width: w,
-            height: h,
-            lanes: self.lanes,
-            errors: &self.errors,
-            kernel: &self.kernel,
-            window: &self.window,
-            local_fraction: self.spec.local_fraction,
-            local_radius: self.spec.local_radius,
+        let shared = BandShared::new(
+            &self.spec,
+            self.lanes,
+            &self.errors,
+            &self.kernel,
+            &self.window,
             temperature,
-        };
+        );
         let margin = if bands > 1 { self.margin } else { 0 };
         let wraps = bands == 1;
         // The last band takes the rows left over when `bands` does not divide the height.
