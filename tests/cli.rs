@@ -637,3 +637,57 @@ fn the_shipped_example_masks_are_made_again_from_their_sidecars() {
         assert_eq!(shipped.values(), made.values(), "{name}");
     }
 }
+
+/// `report --masks progressive` makes one key table, for the largest spp asked for, and
+/// renders every spp with it; per-spp samplers get a table per spp.
+#[test]
+fn report_renders_every_spp_with_one_progressive_table_for_the_largest() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "report",
+            "--scene",
+            "soft-shadows",
+            "--masks",
+            "progressive,optimised",
+            "--spp",
+            "1,4",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--mask-size",
+            "16",
+            "--reference-spp",
+            "16",
+            "--key-attempts",
+            "4",
+            "--cache",
+            "cache",
+            "--out",
+            "out",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut tables: Vec<String> = std::fs::read_dir(dir.path().join("cache/keys"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    tables.sort();
+    // Optimised: one table at 1 and one at 4 spp; progressive: one more at 4 spp only.
+    let at = |spp: &str| tables.iter().filter(|t| t.contains(spp)).count();
+    assert_eq!(
+        (tables.len(), at("-spp1-"), at("-spp4-")),
+        (3, 1, 2),
+        "{tables:?}"
+    );
+    let csv = std::fs::read_to_string(dir.path().join("out/results.csv")).unwrap();
+    for spp in ["1", "4"] {
+        assert!(
+            csv.lines()
+                .any(|l| l.contains("progressive") && l.split(',').any(|f| f == spp)),
+            "no progressive row at {spp} spp:\n{csv}"
+        );
+    }
+}

@@ -8,7 +8,7 @@ use anyhow::{bail, Context};
 
 use super::samplers::{optimised_keys, KeyArgs, SamplerChoice};
 use crate::io::arrays::encode_f32_array;
-use crate::sampling::{Heitz2019, KeySpec, PixelSamples, Sampler, HEITZ_TILE};
+use crate::sampling::{Heitz2019, PixelSamples, Sampler, HEITZ_TILE};
 
 /// Arguments of `bluenoise samples`.
 #[derive(clap::Args, Debug)]
@@ -111,10 +111,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         SamplerChoice::Optimised | SamplerChoice::Progressive => {
             let spp = args.optimise_for.unwrap_or(args.spp);
-            let spec = KeySpec {
-                progressive: choice == SamplerChoice::Progressive || args.keys.key_progressive,
-                ..args.keys.spec(args.size, args.dims, spp, args.seed)
-            };
+            let mut spec = args.keys.spec(args.size, args.dims, spp, args.seed);
+            spec.progressive |= choice == SamplerChoice::Progressive;
             let keys = optimised_keys(&spec, None, args.quiet)?;
             details.insert("key_spec".into(), serde_json::to_value(&spec)?);
             Sampler::Sobol(keys)

@@ -699,8 +699,7 @@ impl KeyOptimiser {
     pub fn error_image(&self, t: usize) -> Vec<f32> {
         let count = self.spec.integrands;
         let t = (self.spec.prefixes().len() - 1) * count + t.min(count.saturating_sub(1));
-        self.keys()
-            .keys()
+        self.tile_perm()
             .iter()
             .map(|&k| self.errors[k as usize * self.lanes + t])
             .collect()
@@ -708,15 +707,20 @@ impl KeyOptimiser {
 
     /// The key table as it stands.
     pub fn keys(&self) -> SobolKeys {
-        // Undo the frame's rotation: tile row y is row (y − shift) mod height of `perm`.
-        let (w, h) = (self.spec.width, self.spec.height);
-        let mut perm = self.perm.clone();
-        perm.rotate_right((self.shift % h) * w);
         // The permutation is kept a permutation by swaps only.
         self.keys
             .clone()
-            .with_keys(perm)
+            .with_keys(self.tile_perm())
             .expect("swaps keep a permutation")
+    }
+
+    /// The key of each pixel in tile order: the frame's rotation undone (tile row y is row
+    /// (y − shift) mod height of `perm`).
+    fn tile_perm(&self) -> Vec<u32> {
+        let (w, h) = (self.spec.width, self.spec.height);
+        let mut perm = self.perm.clone();
+        perm.rotate_right((self.shift % h) * w);
+        perm
     }
 }
 

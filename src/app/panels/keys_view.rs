@@ -197,12 +197,17 @@ fn error_ratio(app: &Explorer, ui: &mut Ui) {
     if o.spp != h.spp || h.lowpass_rmse <= 0.0 || h.rmse <= 0.0 {
         return;
     }
-    let c = |m| mode_colour(m);
     ui.horizontal_wrapped(|ui| {
         ui.label(format!("At {} spp: low-pass RMSE", o.spp));
-        ui.colored_label(c(OffsetMode::Optimised), format!("{:.4}", o.lowpass_rmse));
+        ui.colored_label(
+            mode_colour(OffsetMode::Optimised),
+            format!("{:.4}", o.lowpass_rmse),
+        );
         ui.label("against");
-        ui.colored_label(c(OffsetMode::Heitz2019), format!("{:.4}", h.lowpass_rmse));
+        ui.colored_label(
+            mode_colour(OffsetMode::Heitz2019),
+            format!("{:.4}", h.lowpass_rmse),
+        );
         ui.label(format!(
             "({:.3}×); RMSE {:.3}×",
             o.lowpass_rmse / h.lowpass_rmse,
