@@ -691,3 +691,56 @@ fn report_renders_every_spp_with_one_progressive_table_for_the_largest() {
         );
     }
 }
+
+/// `report --repeats 3` renders every sampler three times (its own seeds: a key table per
+/// seed) and gives every ratio a standard error; the CSV says how many renders each row holds.
+#[test]
+fn report_repeats_renders_and_gives_ratios_a_standard_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "report",
+            "--scene",
+            "soft-shadows",
+            "--masks",
+            "optimised,heitz2019,white",
+            "--spp",
+            "2",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--mask-size",
+            "16",
+            "--reference-spp",
+            "16",
+            "--key-attempts",
+            "4",
+            "--repeats",
+            "3",
+            "--cache",
+            "cache",
+            "--out",
+            "out",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let tables = std::fs::read_dir(dir.path().join("cache/keys"))
+        .unwrap()
+        .count();
+    assert_eq!(tables, 3, "one optimised table per repeat");
+    let csv = std::fs::read_to_string(dir.path().join("out/results.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",repeats"), "{csv}");
+    assert_eq!(
+        csv.lines().skip(1).filter(|l| l.ends_with(",3")).count(),
+        3,
+        "{csv}"
+    );
+    let summary = std::fs::read_to_string(dir.path().join("out/summary.md")).unwrap();
+    assert!(summary.contains(" ± "), "{summary}");
+    assert!(summary.contains("Over 3 renders"), "{summary}");
+    let bad = bluenoise(dir.path(), &["report", "--repeats", "0", "--out", "x"]);
+    assert!(!bad.status.success());
+    assert!(stderr(&bad).contains("--repeats 0"), "{}", stderr(&bad));
+}

@@ -160,3 +160,49 @@ fn samplers_of_the_wrong_dimension_are_refused() {
         .to_string();
     assert!(e.starts_with("key table dimension = 3"), "{e}");
 }
+
+/// A shifted sampler gives pixel (x, y) what the unshifted one gives pixel (x + dx, y + dy),
+/// wrapping at the image for offsets and at the tile for key and Heitz tables; the renderer
+/// keeps its shift through a new pattern size.
+#[test]
+fn a_shifted_sampler_reads_its_neighbour_pixels_samples() {
+    let (w, h, dim) = (12, 10, 2);
+    let samplers = [
+        Sampler::Shifted(Offsets::White { seed: 4 }),
+        Sampler::Sobol(SobolKeys::new(8, 8, dim, 4, 3).unwrap()),
+        Sampler::Heitz2019(Heitz2019::new(4).unwrap()),
+    ];
+    let (dx, dy) = (5, 7);
+    for sampler in samplers {
+        let plain = PixelSamples::new(sampler.clone(), w, h, dim, 4, 1).unwrap();
+        let shifted = plain.clone().with_shift(dx, dy);
+        let (mut a, mut b) = ([0.0f32; 2], [0.0f32; 2]);
+        for (x, y) in [(0, 0), (3, 2), (11, 9), (6, 5)] {
+            for pass in 0..4 {
+                shifted.sample(x, y, pass, &mut a);
+                let (sx, sy) = match sampler {
+                    Sampler::Shifted(_) => ((x + dx) % w, (y + dy) % h),
+                    _ => (x + dx, y + dy),
+                };
+                plain.sample(sx, sy, pass, &mut b);
+                assert_eq!(a, b, "{sampler:?} at ({x}, {y}) pass {pass}");
+            }
+        }
+        let mut c = [0.0f32; 2];
+        plain.sample(0, 0, 0, &mut c);
+        shifted.sample(0, 0, 0, &mut a);
+        assert_ne!(a, c, "{sampler:?}: the shift changed nothing");
+    }
+    let scene = SceneId::SoftShadows.scene();
+    let keys = SobolKeys::new(16, 16, 2, 4, 3).unwrap();
+    let render = |shift: (usize, usize)| {
+        let mut r = Renderer::with_sampler(&scene, 16, 16, Sampler::Sobol(keys.clone()), 1)
+            .unwrap()
+            .with_sampler_shift(shift.0, shift.1)
+            .with_pattern_size(4)
+            .unwrap();
+        r.add_passes(4);
+        r.image()
+    };
+    assert_ne!(render((0, 0)), render((3, 0)));
+}

@@ -16,7 +16,11 @@ use self::font::draw_text;
 use self::plot::{log_log_plot, Series};
 use super::render::load_scene;
 use super::samplers::{KeyArgs, SamplerChoice};
-use crate::render::{error_spectrum, measure, ReferenceCache, Renderer, DEFAULT_REFERENCE_SPP};
+use crate::render::{
+    error_spectrum, measure, oracle_keys, OracleSpec, ReferenceCache, Renderer,
+    DEFAULT_REFERENCE_SPP,
+};
+use crate::rng::{derive_seed, Rng};
 
 /// Arguments of `bluenoise report`.
 #[derive(clap::Args, Debug)]
@@ -28,7 +32,9 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_value = "1,2,4,9,16,64")]
     pub spp: Vec<usize>,
     /// Samplers to compare, comma-separated: blue (or paper: the paper's pattern shifted by a
-    /// blue mask), optimised (Sobol keys optimised for each spp), heitz2019, white, none.
+    /// blue mask), optimised (Sobol keys optimised for each spp), progressive, heitz2019,
+    /// sobol-white, white, none, or oracle (keys arranged with this scene's own errors: a
+    /// bound for screen-space samplers, no sampler a renderer could use).
     #[arg(
         long,
         visible_alias = "samplers",
@@ -57,6 +63,12 @@ pub struct Args {
     /// Seed of the renders and the generated mask.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Renders per sampler and spp, each with its own seed (masks and key tables made anew)
+    /// and its sampler shifted by a random number of pixels; errors are root mean squares
+    /// over them and ratios carry a ± (their standard error). One render is one arrangement
+    /// of pixels and sequences: ratios between samplers scatter by ±10% from one to the next.
+    #[arg(long, default_value_t = 1)]
+    pub repeats: usize,
     /// Folder for generated masks and reference images.
     #[arg(long, default_value = ".bluenoise-cache")]
     pub cache: PathBuf,
@@ -68,14 +80,39 @@ pub struct Args {
     pub keys: KeyArgs,
 }
 
-/// One measured render.
+/// One sampler at one spp, measured over the repeats.
 struct Row {
     mask: String,
     spp: usize,
+    /// Mean render time, seconds.
     seconds: f64,
+    /// Root mean square over the repeats of the RMSE and of the low-pass RMSE.
     rmse: f64,
     lowpass_rmse: f64,
+    /// Each repeat's RMSE and low-pass RMSE.
+    each: Vec<(f64, f64)>,
+    /// The first repeat's render.
     image: RgbImage,
+}
+
+/// Seed and sampler shift of repeat `r` (repeat 0 is the plain render of `seed`).
+fn repeat_setup(seed: u64, r: usize, width: usize, height: usize) -> (u64, (usize, usize)) {
+    if r == 0 {
+        return (seed, (0, 0));
+    }
+    let s = derive_seed(seed, 0x0E9E_A700 + r as u64);
+    let mut rng = Rng::new(s);
+    (s, (rng.index(width), rng.index(height)))
+}
+
+/// Root mean square of `values`.
+fn rms(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+    if n == 0 {
+        0.0
+    } else {
+        (sum / n as f64).sqrt()
+    }
 }
 
 const COLORS: [Rgb<u8>; 6] = [
@@ -91,6 +128,9 @@ const COLORS: [Rgb<u8>; 6] = [
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.spp.is_empty() || args.spp.contains(&0) {
         bail!("--spp {:?}: every value must be at least 1", args.spp);
+    }
+    if args.repeats == 0 || args.repeats > 1000 {
+        bail!("--repeats {}: must be between 1 and 1000", args.repeats);
     }
     let scene = load_scene(&args.scene)?;
     let mut choices: Vec<SamplerChoice> =
@@ -127,66 +167,93 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "mask", "spp", "seconds", "rmse", "lowpass_rmse"
     );
     for choice in &choices {
-        let mut shared = None;
+        // A sampler for every spp is made once per repeat, for the largest spp.
+        let mut shared: Vec<Option<crate::sampling::Sampler>> = vec![None; args.repeats];
         for &spp in &args.spp {
-            let sampler = match &shared {
-                Some(s) => Clone::clone(s),
-                None => {
-                    // One sampler for every spp is made for the largest.
-                    let table_spp = if choice.per_spp() {
-                        spp
-                    } else {
-                        args.spp.iter().copied().max().unwrap_or(spp)
-                    };
-                    let s = choice
-                        .sampler(
-                            scene.dim(),
-                            table_spp,
-                            args.mask_size,
-                            args.seed,
-                            &args.cache,
-                            &args.keys,
+            let mut each = Vec::with_capacity(args.repeats);
+            let mut seconds = 0.0;
+            let mut image = None;
+            for (r, slot) in shared.iter_mut().enumerate() {
+                let (seed, (dx, dy)) = repeat_setup(args.seed, r, args.width, args.height);
+                let oracle = *choice == SamplerChoice::Oracle;
+                // The oracle's keys belong to their pixels: it is not shifted.
+                let (dx, dy) = if oracle { (0, 0) } else { (dx, dy) };
+                let sampler = match slot {
+                    Some(s) => Clone::clone(s),
+                    None if oracle => {
+                        let spec = OracleSpec::new(spp, seed);
+                        crate::sampling::Sampler::Sobol(
+                            oracle_keys(&scene, &reference, &spec)
+                                .with_context(|| format!("oracle at {spp} spp"))?,
                         )
-                        .with_context(|| format!("{} at {spp} spp", choice.label()))?;
-                    if !choice.per_spp() {
-                        shared = Some(s.clone());
                     }
-                    s
+                    None => {
+                        let table_spp = if choice.per_spp() {
+                            spp
+                        } else {
+                            args.spp.iter().copied().max().unwrap_or(spp)
+                        };
+                        let s = choice
+                            .sampler(
+                                scene.dim(),
+                                table_spp,
+                                args.mask_size,
+                                seed,
+                                &args.cache,
+                                &args.keys,
+                            )
+                            .with_context(|| format!("{} at {spp} spp", choice.label()))?;
+                        if !choice.per_spp() {
+                            *slot = Some(s.clone());
+                        }
+                        s
+                    }
+                };
+                let mut renderer =
+                    Renderer::with_sampler(&scene, args.width, args.height, sampler, seed)?
+                        .with_pattern_size(spp)?
+                        .with_sampler_shift(dx, dy);
+                renderer.add_passes(spp as u64);
+                let rendered = renderer.image();
+                let m = measure(&rendered, &reference, args.sigma)?;
+                if r == 0 {
+                    let spectrum = error_spectrum(&rendered, &reference)?;
+                    for (f, p) in spectrum.frequency.iter().zip(&spectrum.power) {
+                        writeln!(spectra, "{},{},{spp},{f},{p:e}", scene.name, choice.label())?;
+                    }
+                    image = Some(renderer.image_srgb());
                 }
-            };
-            let mut r =
-                Renderer::with_sampler(&scene, args.width, args.height, sampler, args.seed)?
-                    .with_pattern_size(spp)?;
-            r.add_passes(spp as u64);
-            let image = r.image();
-            let m = measure(&image, &reference, args.sigma)?;
-            let spectrum = error_spectrum(&image, &reference)?;
-            for (f, p) in spectrum.frequency.iter().zip(&spectrum.power) {
-                writeln!(spectra, "{},{},{spp},{f},{p:e}", scene.name, choice.label())?;
+                seconds += renderer.total_seconds();
+                each.push((m.rmse, m.lowpass_rmse));
             }
-            println!(
-                "{:<8} {spp:>5} {:>10.4} {:>12.6} {:>14.6}",
-                choice.label(),
-                r.total_seconds(),
-                m.rmse,
-                m.lowpass_rmse
-            );
-            rows.push(Row {
+            let row = Row {
                 mask: choice.label(),
                 spp,
-                seconds: r.total_seconds(),
-                rmse: m.rmse,
-                lowpass_rmse: m.lowpass_rmse,
-                image: r.image_srgb(),
-            });
+                seconds: seconds / args.repeats as f64,
+                rmse: rms(each.iter().map(|e| e.0)),
+                lowpass_rmse: rms(each.iter().map(|e| e.1)),
+                each,
+                image: image.expect("at least one repeat"),
+            };
+            println!(
+                "{:<8} {spp:>5} {:>10.4} {:>12.6} {:>14.6}",
+                row.mask, row.seconds, row.rmse, row.lowpass_rmse
+            );
+            rows.push(row);
         }
     }
-    let mut csv = String::from("scene,mask,spp,seconds,rmse,lowpass_rmse\n");
+    let mut csv = String::from("scene,mask,spp,seconds,rmse,lowpass_rmse,repeats\n");
     for row in &rows {
         writeln!(
             csv,
-            "{},{},{},{},{},{}",
-            scene.name, row.mask, row.spp, row.seconds, row.rmse, row.lowpass_rmse
+            "{},{},{},{},{},{},{}",
+            scene.name,
+            row.mask,
+            row.spp,
+            row.seconds,
+            row.rmse,
+            row.lowpass_rmse,
+            row.each.len()
         )?;
     }
     let write = |name: &str, bytes: &[u8]| {
@@ -269,27 +336,68 @@ fn comparison_table(scene: &str, rows: &[Row], labels: &[String], spps: &[usize]
     let columns = others.len() + if heitz { 2 * (others.len() - 1) } else { 0 };
     out += &"---|".repeat(columns);
     out += "\n";
-    let ratio = |a: Option<f64>, b: Option<f64>| match (a, b) {
-        (Some(a), Some(b)) if b > 0.0 => format!(" {:.3} |", a / b),
+    let cell = |a: Option<&Row>, b: Option<&Row>, low_pass: bool| match (a, b) {
+        (Some(a), Some(b)) => {
+            let pick = |e: &(f64, f64)| if low_pass { e.1 } else { e.0 };
+            let (ta, tb) = if low_pass {
+                (a.lowpass_rmse, b.lowpass_rmse)
+            } else {
+                (a.rmse, b.rmse)
+            };
+            ratio_cell(ta, tb, a.each.iter().map(pick), b.each.iter().map(pick))
+        }
         _ => " – |".to_string(),
     };
     for &spp in spps {
         out += &format!("| {spp} |");
-        let white = find("white", spp).map(|r| r.lowpass_rmse);
+        let white = find("white", spp);
         for l in &others {
-            out += &ratio(find(l, spp).map(|r| r.lowpass_rmse), white);
+            out += &cell(find(l, spp), white, true);
         }
         if heitz {
             let h = find("heitz2019", spp);
             for l in others.iter().filter(|l| **l != "heitz2019") {
                 let r = find(l, spp);
-                out += &ratio(r.map(|r| r.lowpass_rmse), h.map(|h| h.lowpass_rmse));
-                out += &ratio(r.map(|r| r.rmse), h.map(|h| h.rmse));
+                out += &cell(r, h, true);
+                out += &cell(r, h, false);
             }
         }
         out += "\n";
     }
+    if let Some(r) = rows.first().filter(|r| r.each.len() > 1) {
+        let _ = write!(
+            out,
+            "\nOver {} renders each (their own seeds and sampler shifts): ratios of root mean \
+             squares, ± the standard error of the per-render ratios.\n",
+            r.each.len()
+        );
+    }
     out
+}
+
+/// A table cell: `a / b`, with ± the standard error of the paired per-repeat ratios when
+/// there are several.
+fn ratio_cell(
+    a: f64,
+    b: f64,
+    each_a: impl Iterator<Item = f64>,
+    each_b: impl Iterator<Item = f64>,
+) -> String {
+    if b.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return " – |".to_string();
+    }
+    let ratios: Vec<f64> = each_a
+        .zip(each_b)
+        .filter(|(_, b)| *b > 0.0)
+        .map(|(a, b)| a / b)
+        .collect();
+    let n = ratios.len();
+    if n < 2 {
+        return format!(" {:.3} |", a / b);
+    }
+    let mean = ratios.iter().sum::<f64>() / n as f64;
+    let var = ratios.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    format!(" {:.3} ± {:.3} |", a / b, (var / n as f64).sqrt())
 }
 
 /// Renders in a grid: one row per mask, one column per spp, the reference in a last column.

@@ -133,10 +133,20 @@ impl Renderer {
     /// The same renderer with patterns of `size` points (N), restarted.
     pub fn with_pattern_size(mut self, size: usize) -> Result<Self> {
         let sampler = self.samples.sampler().clone();
+        let (dx, dy) = self.samples.shift();
         self.samples =
-            PixelSamples::new(sampler, self.width, self.height, self.dim, size, self.seed)?;
+            PixelSamples::new(sampler, self.width, self.height, self.dim, size, self.seed)?
+                .with_shift(dx, dy);
         self.reset();
         Ok(self)
+    }
+
+    /// The same renderer with its sampler read (dx, dy) pixels away (see
+    /// [`PixelSamples::with_shift`]), restarted.
+    pub fn with_sampler_shift(mut self, dx: usize, dy: usize) -> Self {
+        self.samples = self.samples.clone().with_shift(dx, dy);
+        self.reset();
+        self
     }
 
     /// Replaces the offsets (e.g. a new mask) and restarts.
@@ -146,9 +156,10 @@ impl Renderer {
 
     /// Replaces the sampler and restarts.
     pub fn set_sampler(&mut self, sampler: Sampler) -> Result<()> {
-        let size = self.samples.pattern_size();
+        let (size, (dx, dy)) = (self.samples.pattern_size(), self.samples.shift());
         self.samples =
-            PixelSamples::new(sampler, self.width, self.height, self.dim, size, self.seed)?;
+            PixelSamples::new(sampler, self.width, self.height, self.dim, size, self.seed)?
+                .with_shift(dx, dy);
         self.reset();
         Ok(())
     }

@@ -26,6 +26,8 @@ pub struct PixelSamples {
     pattern: Pattern,
     /// The block whose pattern `pattern` is.
     pattern_block: u64,
+    /// Pixel (x, y) reads the sampler at (x + shift.0, y + shift.1) (see [`Self::with_shift`]).
+    shift: (usize, usize),
 }
 
 impl PixelSamples {
@@ -56,7 +58,22 @@ impl PixelSamples {
             offset_table,
             pattern,
             pattern_block: 0,
+            shift: (0, 0),
         })
+    }
+
+    /// The same samples moved by (dx, dy) pixels: pixel (x, y) gets what pixel (x + dx,
+    /// y + dy) would (the image wraps around for the shifted samplers' offsets, the key
+    /// tables wrap at their own tile). Another pixel-to-sequence assignment with the same
+    /// statistics: measurements average over such shifts to see past one arrangement.
+    pub fn with_shift(mut self, dx: usize, dy: usize) -> Self {
+        self.shift = (dx % self.width, dy % self.height);
+        self
+    }
+
+    /// The shift of [`Self::with_shift`].
+    pub fn shift(&self) -> (usize, usize) {
+        self.shift
     }
 
     /// The sampler.
@@ -99,13 +116,14 @@ impl PixelSamples {
     #[inline]
     pub fn sample(&self, x: usize, y: usize, pass: u64, out: &mut [f32]) {
         let dim = self.dim;
+        let (x, y) = (x + self.shift.0, y + self.shift.1);
         match &self.sampler {
             Sampler::Shifted(_) => {
                 debug_assert_eq!(pass / self.pattern.size() as u64, self.pattern_block);
                 let point = self
                     .pattern
                     .point((pass % self.pattern.size() as u64) as usize);
-                let i = y * self.width + x;
+                let i = (y % self.height) * self.width + x % self.width;
                 let offset = &self.offset_table[i * dim..(i + 1) * dim];
                 for k in 0..dim {
                     out[k] = wrap_add(point[k], offset[k]);
