@@ -83,6 +83,9 @@ pub(crate) enum SamplerChoice {
     Heitz2019,
     /// The optimised sampler's sequences with keys in random order (its own white noise).
     SobolWhite,
+    /// Keys arranged with the scene's own errors against its reference (`render::oracle_keys`):
+    /// a bound for screen-space samplers, measured by `report` only.
+    Oracle,
     /// White offsets of the paper's pattern.
     White,
     /// No offsets.
@@ -101,6 +104,7 @@ impl SamplerChoice {
             "progressive" => SamplerChoice::Progressive,
             "heitz2019" | "heitz" => SamplerChoice::Heitz2019,
             "sobol-white" => SamplerChoice::SobolWhite,
+            "oracle" => SamplerChoice::Oracle,
             "white" => SamplerChoice::White,
             "none" => SamplerChoice::None,
             path => SamplerChoice::File(PathBuf::from(path)),
@@ -115,6 +119,7 @@ impl SamplerChoice {
             SamplerChoice::Progressive => "progressive".into(),
             SamplerChoice::Heitz2019 => "heitz2019".into(),
             SamplerChoice::SobolWhite => "sobol-white".into(),
+            SamplerChoice::Oracle => "oracle".into(),
             SamplerChoice::White => "white".into(),
             SamplerChoice::None => "none".into(),
             SamplerChoice::File(p) => p
@@ -127,7 +132,10 @@ impl SamplerChoice {
     pub(crate) fn per_spp(&self) -> bool {
         matches!(
             self,
-            SamplerChoice::Optimised | SamplerChoice::Heitz2019 | SamplerChoice::SobolWhite
+            SamplerChoice::Optimised
+                | SamplerChoice::Heitz2019
+                | SamplerChoice::SobolWhite
+                | SamplerChoice::Oracle
         )
     }
 
@@ -161,6 +169,9 @@ impl SamplerChoice {
             SamplerChoice::SobolWhite => {
                 Sampler::Sobol(SobolKeys::new(tile, tile, dim, spp, seed)?)
             }
+            SamplerChoice::Oracle => anyhow::bail!(
+                "the oracle arranges keys with a scene's reference image: only `report` measures it"
+            ),
             SamplerChoice::Heitz2019 => {
                 Heitz2019::check_dim(dim)?;
                 Sampler::Heitz2019(Heitz2019::new(spp)?)

@@ -16,6 +16,7 @@ mod image;
 mod integrator;
 mod masks;
 mod metrics;
+mod oracle;
 mod reference;
 mod renderer;
 mod scene;
@@ -29,6 +30,7 @@ pub use metrics::{
     blur_wrapped, error_spectrum, lowpass_rmse, measure, rmse, ErrorMetrics, RadialSpectrum,
     DEFAULT_LOWPASS_SIGMA, MAX_LOWPASS_SIGMA,
 };
+pub use oracle::{oracle_keys, OracleSpec};
 pub use reference::{
     reference_key, reference_renderer, render_reference, ReferenceCache, ReferenceHeader,
     DEFAULT_REFERENCE_SPP, REFERENCE_FORMAT,
