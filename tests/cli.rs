@@ -744,3 +744,60 @@ fn report_repeats_renders_and_gives_ratios_a_standard_error() {
     assert!(!bad.status.success());
     assert!(stderr(&bad).contains("--repeats 0"), "{}", stderr(&bad));
 }
+
+/// `report --masks oracle` measures keys arranged with the scene's own errors (below white's
+/// low-pass error on a small soft-shadow image); no other command can use the oracle.
+#[test]
+fn report_measures_the_oracle_and_other_commands_refuse_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "report",
+            "--scene",
+            "soft-shadows",
+            "--masks",
+            "oracle,white",
+            "--spp",
+            "2",
+            "--width",
+            "24",
+            "--height",
+            "24",
+            "--mask-size",
+            "24",
+            "--reference-spp",
+            "256",
+            "--cache",
+            "cache",
+            "--out",
+            "out",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.path().join("out/results.csv")).unwrap();
+    let lowpass = |mask: &str| -> f64 {
+        let line = csv
+            .lines()
+            .find(|l| l.split(',').nth(1) == Some(mask))
+            .unwrap_or_else(|| panic!("no {mask} row:\n{csv}"));
+        line.split(',').nth(5).unwrap().parse().unwrap()
+    };
+    assert!(lowpass("oracle") < 0.5 * lowpass("white"), "{csv}");
+    let refused = bluenoise(
+        dir.path(),
+        &[
+            "samples",
+            "--sampler",
+            "oracle",
+            "--size",
+            "8",
+            "--spp",
+            "1",
+            "--out",
+            "s.npy",
+        ],
+    );
+    assert!(!refused.status.success());
+    assert!(stderr(&refused).contains("oracle"), "{}", stderr(&refused));
+}
