@@ -82,7 +82,7 @@ pub fn lowpass_rmse(image: &LinearImage, reference: &LinearImage, sigma: f64) ->
 }
 
 /// Normalised Gaussian weights for offsets −r..=r, r = ⌈4σ⌉.
-fn gaussian_kernel(sigma: f64) -> Vec<f64> {
+pub(crate) fn gaussian_kernel(sigma: f64) -> Vec<f64> {
     let r = (4.0 * sigma).ceil() as i64;
     let w: Vec<f64> = (-r..=r)
         .map(|k| (-(k * k) as f64 / (2.0 * sigma * sigma)).exp())

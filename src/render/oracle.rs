@@ -20,6 +20,7 @@ use rayon::prelude::*;
 
 use super::image::LinearImage;
 use super::integrator::{Hit, Prepared};
+use super::metrics::gaussian_kernel;
 use super::scene::Scene;
 use crate::error::{Error, Result};
 use crate::mask::MAX_DIM;
@@ -59,12 +60,7 @@ impl OracleSpec {
 /// The 1-D autocorrelation of the normalised Gaussian of σ truncated at ⌈4σ⌉ (the kernel of
 /// `metrics::blur_wrapped`), offsets −2r..=2r.
 fn autocorrelation(sigma: f64) -> Vec<f64> {
-    let r = (4.0 * sigma).ceil() as i64;
-    let g: Vec<f64> = (-r..=r)
-        .map(|k| (-(k * k) as f64 / (2.0 * sigma * sigma)).exp())
-        .collect();
-    let sum: f64 = g.iter().sum();
-    let g: Vec<f64> = g.iter().map(|v| v / sum).collect();
+    let g = gaussian_kernel(sigma);
     let n = g.len() as i64;
     (-(n - 1)..n)
         .map(|d| {
@@ -192,16 +188,21 @@ pub fn oracle_keys(scene: &Scene, reference: &LinearImage, spec: &OracleSpec) ->
         }
     };
     let wrap = |v: isize, n: usize| v.rem_euclid(n as isize) as usize;
+    // The pixels of the window around p with their weights A(q − p).
+    let window = |p: usize| {
+        let (x, y) = ((p % width) as isize, (p / width) as isize);
+        (-reach..=reach).flat_map(move |dy| {
+            (-reach..=reach).map(move |dx| {
+                let q = wrap(y + dy, height) * width + wrap(x + dx, width);
+                (q, at(dx) * at(dy))
+            })
+        })
+    };
     let mut field = vec![[0.0f64; 3]; pixels];
     field.par_iter_mut().enumerate().for_each(|(p, f)| {
-        let (x, y) = ((p % width) as isize, (p / width) as isize);
-        for dy in -reach..=reach {
-            for dx in -reach..=reach {
-                let w = at(dx) * at(dy);
-                let q = wrap(y + dy, height) * width + wrap(x + dx, width);
-                for c in 0..3 {
-                    f[c] += w * err[q][c];
-                }
+        for (q, w) in window(p) {
+            for c in 0..3 {
+                f[c] += w * err[q][c];
             }
         }
     });
@@ -260,14 +261,9 @@ pub fn oracle_keys(scene: &Scene, reference: &LinearImage, spec: &OracleSpec) ->
         err[p] = ep;
         err[q] = eq;
         for (s, d) in [(p, dp), (q, dq)] {
-            let (x, y) = ((s % width) as isize, (s / width) as isize);
-            for oy in -reach..=reach {
-                for ox in -reach..=reach {
-                    let w = at(ox) * at(oy);
-                    let t = wrap(y + oy, height) * width + wrap(x + ox, width);
-                    for c in 0..3 {
-                        field[t][c] += w * d[c];
-                    }
+            for (t, w) in window(s) {
+                for c in 0..3 {
+                    field[t][c] += w * d[c];
                 }
             }
         }
