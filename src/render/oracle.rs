@@ -117,60 +117,75 @@ fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 /// render against `reference` (see the module docs). Fails on an invalid scene, a scene of no
 /// sample dimensions, or settings out of range.
 pub fn oracle_keys(scene: &Scene, reference: &LinearImage, spec: &OracleSpec) -> Result<SobolKeys> {
-    scene.validate()?;
-    let (width, height) = (reference.width, reference.height);
-    let dim = scene.dim();
-    if dim == 0 {
-        return Err(Error::invalid(
-            "scene",
-            &scene.name,
-            "it consumes no sample dimensions: every arrangement of keys renders the same",
-        ));
+    let img = Image::new(scene, reference, spec)?;
+    let (perm, _, _) = anneal(&img, spec);
+    img.keys.with_keys(perm)
+}
+
+impl<'a> Image<'a> {
+    /// Validates the settings and prepares the scene (see [`oracle_keys`]).
+    fn new(scene: &Scene, reference: &'a LinearImage, spec: &OracleSpec) -> Result<Self> {
+        scene.validate()?;
+        let (width, height) = (reference.width, reference.height);
+        let dim = scene.dim();
+        if dim == 0 {
+            return Err(Error::invalid(
+                "scene",
+                &scene.name,
+                "it consumes no sample dimensions: every arrangement of keys renders the same",
+            ));
+        }
+        if !(spec.sigma.is_finite() && spec.sigma > 0.0 && spec.sigma <= 16.0) {
+            return Err(Error::invalid(
+                "oracle sigma",
+                spec.sigma,
+                "must be in (0, 16]",
+            ));
+        }
+        if !(spec.attempts_per_pixel.is_finite()
+            && spec.attempts_per_pixel >= 0.0
+            && spec.attempts_per_pixel <= 1e4)
+        {
+            return Err(Error::invalid(
+                "oracle attempts per pixel",
+                spec.attempts_per_pixel,
+                "must be in [0, 10000]",
+            ));
+        }
+        if spec.radius == 0 || 2 * spec.radius + 1 > width.min(height) {
+            return Err(Error::invalid(
+                "oracle radius",
+                spec.radius,
+                format!("must be at least 1 and fit a {width}x{height} image"),
+            ));
+        }
+        let keys = SobolKeys::new(width, height, dim, spec.spp, spec.seed)?;
+        let prepared = Prepared::new(scene, width, height);
+        let cache = prepared.caches_primary_hits().then(|| {
+            (0..width * height)
+                .into_par_iter()
+                .map(|p| {
+                    prepared.static_hit(&prepared.pinhole_ray(p % width, p / width, width, height))
+                })
+                .collect()
+        });
+        Ok(Image {
+            prepared,
+            cache,
+            reference,
+            keys,
+            width,
+            height,
+            dim,
+            spp: spec.spp,
+        })
     }
-    if !(spec.sigma.is_finite() && spec.sigma > 0.0 && spec.sigma <= 16.0) {
-        return Err(Error::invalid(
-            "oracle sigma",
-            spec.sigma,
-            "must be in (0, 16]",
-        ));
-    }
-    if !(spec.attempts_per_pixel.is_finite()
-        && spec.attempts_per_pixel >= 0.0
-        && spec.attempts_per_pixel <= 1e4)
-    {
-        return Err(Error::invalid(
-            "oracle attempts per pixel",
-            spec.attempts_per_pixel,
-            "must be in [0, 10000]",
-        ));
-    }
-    if spec.radius == 0 || 2 * spec.radius + 1 > width.min(height) {
-        return Err(Error::invalid(
-            "oracle radius",
-            spec.radius,
-            format!("must be at least 1 and fit a {width}x{height} image"),
-        ));
-    }
-    let keys = SobolKeys::new(width, height, dim, spec.spp, spec.seed)?;
-    let prepared = Prepared::new(scene, width, height);
-    let cache = prepared.caches_primary_hits().then(|| {
-        (0..width * height)
-            .into_par_iter()
-            .map(|p| {
-                prepared.static_hit(&prepared.pinhole_ray(p % width, p / width, width, height))
-            })
-            .collect()
-    });
-    let img = Image {
-        prepared,
-        cache,
-        reference,
-        keys,
-        width,
-        height,
-        dim,
-        spp: spec.spp,
-    };
+}
+
+/// The anneal of [`oracle_keys`]: the final keys, each pixel's error with its key and F = A ∗ e.
+#[allow(clippy::type_complexity)]
+fn anneal(img: &Image, spec: &OracleSpec) -> (Vec<u32>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let (width, height) = (img.width, img.height);
     let pixels = width * height;
     let mut perm: Vec<u32> = img.keys.keys().to_vec();
     let mut err: Vec<[f64; 3]> = (0..pixels)
@@ -268,7 +283,7 @@ pub fn oracle_keys(scene: &Scene, reference: &LinearImage, spec: &OracleSpec) ->
             }
         }
     }
-    img.keys.with_keys(perm)
+    (perm, err, field)
 }
 
 #[cfg(test)]
@@ -286,6 +301,61 @@ mod tests {
         for i in 0..a.len() {
             assert!((a[i] - a[a.len() - 1 - i]).abs() < 1e-15);
         }
+    }
+
+    /// After the anneal each pixel's error is that of the key it holds, F equals A ∗ e
+    /// recomputed, and Σ_p e(p)·F(p) equals the squared low-pass error of the render that
+    /// `metrics` measures: the running state is the energy it claims to minimise.
+    #[test]
+    fn the_annealed_field_and_energy_match_a_recompute_and_the_metric() {
+        let scene = SceneId::SoftShadows.scene();
+        let (w, h) = (24, 20);
+        let reference = render_reference(&scene, w, h, 256, 5).unwrap();
+        let spec = OracleSpec::new(2, 11);
+        let img = Image::new(&scene, &reference, &spec).unwrap();
+        let (perm, err, field) = anneal(&img, &spec);
+        for p in [0, 17, 250, w * h - 1] {
+            assert_eq!(err[p], img.error(p, perm[p]), "pixel {p}");
+        }
+        let a = autocorrelation(spec.sigma);
+        let reach = (a.len() / 2) as isize;
+        let mut energy = 0.0;
+        for p in 0..w * h {
+            let (x, y) = ((p % w) as isize, (p / w) as isize);
+            let mut f = [0.0f64; 3];
+            for dy in -reach..=reach {
+                for dx in -reach..=reach {
+                    let wt = a[(dx + reach) as usize] * a[(dy + reach) as usize];
+                    let q = (y + dy).rem_euclid(h as isize) as usize * w
+                        + (x + dx).rem_euclid(w as isize) as usize;
+                    for c in 0..3 {
+                        f[c] += wt * err[q][c];
+                    }
+                }
+            }
+            for c in 0..3 {
+                assert!(
+                    (f[c] - field[p][c]).abs() < 1e-9,
+                    "F({p}) {f:?} vs {:?}",
+                    field[p]
+                );
+            }
+            energy += dot(&err[p], &field[p]);
+        }
+        let keys = img.keys.clone().with_keys(perm).unwrap();
+        let mut r = Renderer::with_sampler(&scene, w, h, Sampler::Sobol(keys), 1)
+            .unwrap()
+            .with_pattern_size(2)
+            .unwrap();
+        r.add_passes(2);
+        let lowpass = measure(&r.image(), &reference, 1.0).unwrap().lowpass_rmse;
+        // lowpass_rmse is the RMS over all W·H·3 values; the render sums f32 radiance in f64
+        // where the oracle sums it in f32: they agree to f32 rounding (~1e-7 relative).
+        let measured = lowpass * lowpass * (w * h * 3) as f64;
+        assert!(
+            (energy - measured).abs() < 1e-6 * measured.max(1e-12),
+            "{energy} vs {measured}"
+        );
     }
 
     /// On a small soft-shadow image the oracle's keys render with a lower low-pass error than
