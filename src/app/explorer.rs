@@ -413,11 +413,7 @@ impl Explorer {
 
     /// The spp the keys in use were optimised for (the target when there are none).
     pub fn keys_target_spp(&self) -> usize {
-        self.keys
-            .keys
-            .as_ref()
-            .map(|k| k.block_size())
-            .unwrap_or(self.settings.preview.target_spp as usize)
+        self.keys.target_spp(self.settings.preview.target_spp)
     }
 
     /// Starts optimising keys for [`Explorer::key_spec`] on the `keys` thread; when they are

@@ -44,6 +44,15 @@ impl KeyRun {
             && self.error.is_none()
     }
 
+    /// The spp the table in use was optimised for; `wanted` (the target spp) when there is
+    /// none.
+    pub fn target_spp(&self, wanted: u32) -> usize {
+        self.keys
+            .as_ref()
+            .map(|k| k.block_size())
+            .unwrap_or(wanted as usize)
+    }
+
     /// Starts optimising keys for `spec` (the thread starts on first use); the table in use
     /// stays until the new one is finished.
     pub fn start(&mut self, spec: KeySpec, wake: impl Fn() + Send + Sync + 'static) {

@@ -1,122 +1,207 @@
 //! The window layout and the `eframe::App` implementation: `logic` drains the workers,
-//! `ui` draws the panels, `save` persists the settings.
+//! `ui` draws the panels (each built from the state it borrows, see [`super::panels`]) and
+//! carries out what they ask, `save` persists the settings.
 
 use eframe::egui;
 use egui::{Color32, RichText, Ui};
 
-use super::explorer::Explorer;
-use super::panels::convergence_view::{self, format_count};
-use super::panels::{controls, keys_view, mask_view, preview_view, spectrum_view};
-use super::settings::Tab;
+use super::explorer::{Explorer, MaskViews};
+use super::panels::bars::{StatusBar, TopBar};
+use super::panels::controls::SidePanel;
+use super::panels::convergence_view::ConvergencePanel;
+use super::panels::keys_view::SamplersPanel;
+use super::panels::mask_view::{MaskPanel, SourceSelector};
+use super::panels::preview_view::PreviewPanel;
+use super::panels::spectrum_view::SpectrumPanel;
+use super::panels::Action;
+use super::settings::{MaskSource, Tab};
 
+/// The panels, each built from the fields of the explorer it borrows.
 impl Explorer {
-    /// The top bar: run buttons and the figures that change while annealing.
-    fn top_bar(&mut self, ui: &mut Ui) {
-        ui.horizontal_wrapped(|ui| {
-            ui.label(RichText::new("bluenoise").strong());
-            ui.separator();
-            controls::run_buttons(self, ui);
-            ui.separator();
-            if let Some(s) = self.status() {
-                ui.label(format!(
-                    "{} · {} swaps · {} swaps/s · acceptance {:.2} % · drift {:.0e}",
-                    s.state.label(),
-                    format_count(s.swaps_tried as f64),
-                    format_count(s.swaps_per_second),
-                    s.acceptance * 100.0,
-                    s.drift
-                ));
-                ui.separator();
-                ui.label(format!(
-                    "annealing with σ_i = {}, σ_s = {}",
-                    s.params.sigma_image, s.params.sigma_sample
-                ));
-            } else {
-                ui.label("starting…");
-            }
-        });
+    fn top_bar<'a>(&'a self, actions: &'a mut Vec<Action>) -> TopBar<'a> {
+        TopBar {
+            status: self.anneal.status.as_ref(),
+            actions,
+        }
     }
 
-    /// Errors (each dismissible), the last notice and the frame time.
-    fn status_bar(&mut self, ui: &mut Ui) {
-        let mut dismiss = None;
-        for (i, e) in self.errors.iter().enumerate() {
-            ui.horizontal(|ui| {
-                ui.label(RichText::new(format!("Error: {e}")).color(ui.visuals().error_fg_color));
-                if ui.small_button("Dismiss").clicked() {
-                    dismiss = Some(i);
-                }
-            });
+    fn status_bar(&mut self) -> StatusBar<'_> {
+        StatusBar {
+            errors: &mut self.errors,
+            notice: self.notices.last().map(String::as_str),
+            analysis_seconds: self.anneal.views.analysis.as_ref().map(|a| a.seconds),
+            frames: &self.frames,
         }
-        if let Some(i) = dismiss {
-            self.errors.remove(i);
+    }
+
+    fn side_panel<'a>(&'a mut self, actions: &'a mut Vec<Action>) -> SidePanel<'a> {
+        let dim = self.run_dim();
+        SidePanel {
+            run: &mut self.settings.run,
+            export: &mut self.settings.export,
+            import: &mut self.settings.import,
+            dim,
+            actions,
         }
-        ui.horizontal(|ui| {
-            if let Some(n) = self.notices.last() {
-                ui.label(RichText::new(n).color(Color32::from_rgb(120, 190, 120)));
-                ui.separator();
+    }
+
+    fn source_selector<'a>(&'a mut self, actions: &'a mut Vec<Action>) -> SourceSelector<'a> {
+        let imported = self
+            .imported
+            .as_ref()
+            .and_then(|i| i.path.file_name())
+            .map(|n| n.to_string_lossy().into_owned());
+        SourceSelector {
+            source: &mut self.settings.view.source,
+            imported,
+            actions,
+        }
+    }
+
+    /// The views of the mask the views show (the imported one if chosen and there is one).
+    fn shown_views(&mut self) -> &mut MaskViews {
+        match (self.settings.view.source, &mut self.imported) {
+            (MaskSource::Imported, Some(i)) => &mut i.views,
+            _ => &mut self.anneal.views,
+        }
+    }
+
+    fn mask_panel(&mut self) -> MaskPanel<'_> {
+        let views = match (self.settings.view.source, &mut self.imported) {
+            (MaskSource::Imported, Some(i)) => &mut i.views,
+            _ => &mut self.anneal.views,
+        };
+        MaskPanel {
+            view: &mut self.settings.view,
+            views,
+        }
+    }
+
+    fn spectrum_panel(&mut self) -> SpectrumPanel<'_> {
+        SpectrumPanel {
+            views: self.shown_views(),
+        }
+    }
+
+    fn convergence_panel(&self) -> ConvergencePanel<'_> {
+        ConvergencePanel {
+            anneal: &self.anneal,
+        }
+    }
+
+    fn preview_panel<'a>(&'a mut self, actions: &'a mut Vec<Action>) -> PreviewPanel<'a> {
+        let mask_dim = self.selected_mask().map(|m| m.dim());
+        PreviewPanel {
+            settings: &mut self.settings.preview,
+            preview: &self.preview,
+            keys: &self.keys,
+            mask_dim,
+            actions,
+        }
+    }
+
+    fn samplers_panel<'a>(&'a mut self, actions: &'a mut Vec<Action>) -> SamplersPanel<'a> {
+        let mask_dim = self.selected_mask().map(|m| m.dim());
+        SamplersPanel {
+            settings: &mut self.settings.preview,
+            preview: &self.preview,
+            keys: &self.keys,
+            mask_dim,
+            actions,
+        }
+    }
+
+    /// Carries out what the panels asked for, in order, and repaints so that the panels show
+    /// the outcome.
+    fn apply(&mut self, actions: Vec<Action>) {
+        if actions.is_empty() {
+            return;
+        }
+        for action in actions {
+            match action {
+                Action::Restart => self.restart(),
+                Action::Pause => self.pause(),
+                Action::Resume => self.resume(),
+                Action::ApplySettings => self.apply_settings(),
+                Action::ConfigurePreview => self.configure_preview(),
+                Action::RefreshPreviewMask => self.refresh_preview_mask(),
+                Action::SetPreviewRendering(render) => self.set_preview_rendering(render),
+                Action::SetPreviewStop(stop) => self.set_preview_stop(stop),
+                Action::StepPreview => self.step_preview(),
+                Action::SetTargetSpp(spp) => self.set_target_spp(spp),
+                Action::OptimiseKeys => self.optimise_keys(),
+                Action::Export(path) => self.export_and_report(&path),
+                Action::Import(path) => self.import_and_report(&path),
+                Action::OpenDialog(kind) => self.open_dialog(kind),
             }
-            if let Some(a) = &self.anneal.views.analysis {
-                ui.label(format!("analysis {:.1} ms", a.seconds * 1e3));
-                ui.separator();
-            }
-            ui.label(format!(
-                "UI {:.2} ms/frame (max {:.1} ms)",
-                self.frames.mean_work().as_secs_f64() * 1e3,
-                self.frames.max_work().as_secs_f64() * 1e3
-            ));
-        });
+        }
+        self.ctx.request_repaint();
     }
 
     fn overview(&mut self, ui: &mut Ui) {
         let half_w = (ui.available_width() / 2.0 - 12.0).max(200.0);
         let half_h = (ui.available_height() / 2.0 - 12.0).max(200.0);
         let side = half_w.min(half_h - 60.0).max(120.0);
+        let mut actions = Vec::new();
         egui::Grid::new("overview")
             .num_columns(2)
             .spacing([12.0, 12.0])
             .show(ui, |ui| {
                 ui.vertical(|ui| {
                     ui.set_width(half_w);
-                    mask_view::source_selector(self, ui);
-                    mask_view::mask_compact(self, ui, side - 40.0);
+                    self.source_selector(&mut actions).ui(ui);
+                    self.mask_panel().compact(ui, side - 40.0);
                 });
                 ui.vertical(|ui| {
                     ui.set_width(half_w);
-                    spectrum_view::spectrum_images(self, ui, side * 0.9);
-                    spectrum_view::profiles(self, ui, (half_h - side * 0.5 - 80.0).max(90.0) * 0.6);
+                    let spectrum = self.spectrum_panel();
+                    spectrum.images(ui, side * 0.9);
+                    spectrum.profiles(ui, (half_h - side * 0.5 - 80.0).max(90.0) * 0.6);
                 });
                 ui.end_row();
                 ui.vertical(|ui| {
                     ui.set_width(half_w);
-                    convergence_view::plots(self, ui, (half_h / 2.0 - 30.0).max(80.0));
+                    self.convergence_panel()
+                        .plots(ui, (half_h / 2.0 - 30.0).max(80.0));
                 });
                 ui.vertical(|ui| {
                     ui.set_width(half_w);
-                    preview_view::preview_controls(self, ui);
+                    let mut preview = self.preview_panel(&mut actions);
+                    preview.controls(ui);
                     // The controls take three rows, the caption one.
-                    preview_view::preview_images(self, ui, (half_h - 150.0).max(120.0));
+                    preview.images().ui(ui, (half_h - 150.0).max(120.0));
                 });
                 ui.end_row();
             });
+        self.apply(actions);
     }
 
     /// Draws one tab's content (the window does this in its central panel; snapshot tests
     /// draw a tab alone, without the status bars whose figures depend on timing).
     pub fn show_tab(&mut self, ui: &mut Ui, tab: Tab) {
+        let mut actions = Vec::new();
         match tab {
             Tab::Overview => self.overview(ui),
-            Tab::Mask => mask_view::mask_tab(self, ui),
-            Tab::Spectrum => spectrum_view::spectrum_tab(self, ui),
-            Tab::Convergence => convergence_view::convergence_tab(self, ui),
-            Tab::Preview => preview_view::preview_tab(self, ui),
-            Tab::Samplers => keys_view::samplers_tab(self, ui),
+            Tab::Mask => {
+                self.source_selector(&mut actions).ui(ui);
+                self.mask_panel().ui(ui);
+            }
+            Tab::Spectrum => {
+                self.source_selector(&mut actions).ui(ui);
+                self.spectrum_panel().ui(ui);
+            }
+            Tab::Convergence => self.convergence_panel().ui(ui),
+            Tab::Preview => self.preview_panel(&mut actions).ui(ui),
+            Tab::Samplers => self.samplers_panel(&mut actions).ui(ui),
         }
+        self.apply(actions);
     }
 
     /// Draws the settings panel's content.
     pub fn show_controls(&mut self, ui: &mut Ui) {
-        controls::side_panel(self, ui);
+        let mut actions = Vec::new();
+        self.side_panel(&mut actions).ui(ui);
+        self.apply(actions);
     }
 }
 
@@ -178,12 +263,14 @@ impl eframe::App for Explorer {
     }
 
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
-        egui::Panel::top("top-bar").show(ui, |ui| self.top_bar(ui));
-        egui::Panel::bottom("status-bar").show(ui, |ui| self.status_bar(ui));
+        let mut actions = Vec::new();
+        egui::Panel::top("top-bar").show(ui, |ui| self.top_bar(&mut actions).ui(ui));
+        self.apply(actions);
+        egui::Panel::bottom("status-bar").show(ui, |ui| self.status_bar().ui(ui));
         egui::Panel::left("controls")
             .default_size(270.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| controls::side_panel(self, ui));
+                egui::ScrollArea::vertical().show(ui, |ui| self.show_controls(ui));
             });
         egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {

@@ -1,12 +1,13 @@
-//! The side panel: run buttons, energy parameters, generation settings, import and export.
+//! The side panel: energy parameters, generation settings, import and export.
 
 use eframe::egui;
 use egui::{ComboBox, DragValue, Response, Slider, Ui, Widget};
 
-use super::super::anneal_worker::RunState;
 use super::super::dialog::DialogKind;
-use super::super::explorer::Explorer;
-use super::super::settings::{MethodChoice, ProposalChoice, ScheduleChoice};
+use super::super::settings::{
+    ExportSettings, ImportSettings, MethodChoice, ProposalChoice, RunSettings, ScheduleChoice,
+};
+use super::Action;
 use crate::mask::{
     Init, ValueMoves, MAX_DIM, MAX_LOCAL_RADIUS, MAX_SIGMA, MAX_THREADS, MAX_VAC_PIXELS,
 };
@@ -32,174 +33,166 @@ pub fn labelled(ui: &mut Ui, label: &str, widget: impl Widget) -> Response {
     .inner
 }
 
-/// Start / Pause / Resume / Restart.
-pub fn run_buttons(app: &mut Explorer, ui: &mut Ui) {
-    let state = app.status().map(|s| s.state);
-    match state {
-        Some(RunState::Running) => {
-            if ui
-                .button("Pause")
-                .on_hover_text("Stop annealing; the mask is kept")
-                .clicked()
-            {
-                app.pause();
-            }
-        }
-        Some(RunState::Paused) => {
-            if ui.button("Resume").clicked() {
-                app.resume();
-            }
-        }
-        _ => {
-            if ui
-                .button("Start")
-                .on_hover_text("Begin a new run from the starting mask")
-                .clicked()
-            {
-                app.restart();
-            }
-        }
-    }
-    if ui
-        .button("Restart")
-        .on_hover_text("Begin again from the starting mask")
-        .clicked()
-    {
-        app.restart();
-    }
+/// The settings side panel: writes the run, export and import settings; asks for the run to
+/// follow a changed run setting, and for exports and imports.
+pub struct SidePanel<'a> {
+    /// What the annealer builds.
+    pub run: &'a mut RunSettings,
+    /// Export choices and path.
+    pub export: &'a mut ExportSettings,
+    /// The import path.
+    pub import: &'a mut ImportSettings,
+    /// The sample dimension of the next run (the scene's unless set), which decides the
+    /// methods offered.
+    pub dim: usize,
+    /// What the panel asks for.
+    pub actions: &'a mut Vec<Action>,
 }
 
-/// The settings side panel.
-pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
-    let before = app.settings.run.clone();
-    let scene_before = app.settings.preview.scene.clone();
-    let dim = app.run_dim();
-    ui.heading("Energy");
-    let r = &mut app.settings.run;
-    ui.add(
-        Slider::new(&mut r.sigma_image, 0.05..=1000.0)
-            .logarithmic(true)
-            .max_decimals(4)
-            .text("σ_i"),
-    )
-    .on_hover_text("Image-space kernel width in pixels (paper: 2.1). Type a value in the box.");
-    ui.add(
-        Slider::new(&mut r.sigma_sample, 1e-4..=1000.0)
-            .logarithmic(true)
-            .max_decimals(5)
-            .text("σ_s"),
-    )
-    .on_hover_text("Sample-space kernel width (paper: 1). Type a value in the box.");
-    r.sigma_image = r.sigma_image.clamp(0.05, MAX_SIGMA);
-    r.sigma_sample = r.sigma_sample.clamp(1e-4, MAX_SIGMA);
-    ui.checkbox(&mut r.toroidal_samples, "Wrapped sample distance");
-    ui.small("Changing σ continues from the current mask.");
-
-    ui.separator();
-    ui.heading("Mask");
-    ComboBox::from_label("Width")
-        .selected_text(r.width.to_string())
-        .show_ui(ui, |ui| {
-            for s in SIDES {
-                ui.selectable_value(&mut r.width, s, s.to_string());
-            }
-        });
-    ComboBox::from_label("Height")
-        .selected_text(r.height.to_string())
-        .show_ui(ui, |ui| {
-            for s in SIDES {
-                ui.selectable_value(&mut r.height, s, s.to_string());
-            }
-        });
-    ui.checkbox(&mut r.dim_from_scene, "d from the scene");
-    if !r.dim_from_scene {
-        labelled(ui, "d", DragValue::new(&mut r.dim).range(1..=MAX_DIM));
+impl SidePanel<'_> {
+    /// Draws the panel.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        let before = self.run.clone();
+        self.run_settings(ui);
+        if *self.run != before {
+            self.actions.push(Action::ApplySettings);
+        }
+        ui.separator();
+        self.files_section(ui);
     }
-    labelled(ui, "Seed", DragValue::new(&mut r.seed));
-    ComboBox::from_label("Method")
-        .selected_text(r.method.label())
-        .show_ui(ui, |ui| {
-            for m in MethodChoice::ALL {
-                // The library's void-and-cluster makes d = 1 masks only.
-                let offered = m != MethodChoice::VoidAndCluster || dim == 1;
-                ui.add_enabled_ui(offered, |ui| {
-                    ui.selectable_value(&mut r.method, m, m.label())
-                        .on_disabled_hover_text("void-and-cluster makes d = 1 masks");
-                });
-            }
-        });
-    if r.method == MethodChoice::Anneal {
-        ComboBox::from_label("Proposal")
-            .selected_text(r.proposal.label())
+
+    fn run_settings(&mut self, ui: &mut Ui) {
+        let dim = self.dim;
+        ui.heading("Energy");
+        let r = &mut *self.run;
+        ui.add(
+            Slider::new(&mut r.sigma_image, 0.05..=1000.0)
+                .logarithmic(true)
+                .max_decimals(4)
+                .text("σ_i"),
+        )
+        .on_hover_text("Image-space kernel width in pixels (paper: 2.1). Type a value in the box.");
+        ui.add(
+            Slider::new(&mut r.sigma_sample, 1e-4..=1000.0)
+                .logarithmic(true)
+                .max_decimals(5)
+                .text("σ_s"),
+        )
+        .on_hover_text("Sample-space kernel width (paper: 1). Type a value in the box.");
+        r.sigma_image = r.sigma_image.clamp(0.05, MAX_SIGMA);
+        r.sigma_sample = r.sigma_sample.clamp(1e-4, MAX_SIGMA);
+        ui.checkbox(&mut r.toroidal_samples, "Wrapped sample distance");
+        ui.small("Changing σ continues from the current mask.");
+
+        ui.separator();
+        ui.heading("Mask");
+        ComboBox::from_label("Width")
+            .selected_text(r.width.to_string())
             .show_ui(ui, |ui| {
-                for p in ProposalChoice::ALL {
-                    ui.selectable_value(&mut r.proposal, p, p.label());
+                for s in SIDES {
+                    ui.selectable_value(&mut r.width, s, s.to_string());
                 }
             });
-        if r.proposal == ProposalChoice::Local {
-            labelled(
-                ui,
-                "Radius",
-                DragValue::new(&mut r.local_radius)
-                    .range(1..=MAX_LOCAL_RADIUS)
-                    .suffix(" px"),
-            );
+        ComboBox::from_label("Height")
+            .selected_text(r.height.to_string())
+            .show_ui(ui, |ui| {
+                for s in SIDES {
+                    ui.selectable_value(&mut r.height, s, s.to_string());
+                }
+            });
+        ui.checkbox(&mut r.dim_from_scene, "d from the scene");
+        if !r.dim_from_scene {
+            labelled(ui, "d", DragValue::new(&mut r.dim).range(1..=MAX_DIM));
         }
-        ui.add(Slider::new(&mut r.value_fraction, 0.0..=1.0).text("Value moves"))
+        labelled(ui, "Seed", DragValue::new(&mut r.seed));
+        ComboBox::from_label("Method")
+            .selected_text(r.method.label())
+            .show_ui(ui, |ui| {
+                for m in MethodChoice::ALL {
+                    // The library's void-and-cluster makes d = 1 masks only.
+                    let offered = m != MethodChoice::VoidAndCluster || dim == 1;
+                    ui.add_enabled_ui(offered, |ui| {
+                        ui.selectable_value(&mut r.method, m, m.label())
+                            .on_disabled_hover_text("void-and-cluster makes d = 1 masks");
+                    });
+                }
+            });
+        if r.method == MethodChoice::Anneal {
+            ComboBox::from_label("Proposal")
+                .selected_text(r.proposal.label())
+                .show_ui(ui, |ui| {
+                    for p in ProposalChoice::ALL {
+                        ui.selectable_value(&mut r.proposal, p, p.label());
+                    }
+                });
+            if r.proposal == ProposalChoice::Local {
+                labelled(
+                    ui,
+                    "Radius",
+                    DragValue::new(&mut r.local_radius)
+                        .range(1..=MAX_LOCAL_RADIUS)
+                        .suffix(" px"),
+                );
+            }
+            ui.add(Slider::new(&mut r.value_fraction, 0.0..=1.0).text("Value moves"))
             .on_hover_text(
                 "Share of swap attempts whose partner holds one of the nearest values, anywhere \
                  in the mask (0 = local partners only). Far faster convergence (BENCHMARKS.md).",
             );
-        labelled(
-            ui,
-            "Threads",
-            DragValue::new(&mut r.threads).range(1..=MAX_THREADS),
-        )
-        .on_hover_text(
-            "2 (as the CLI) tiles the local swaps; any count ≥ 2 gives the same mask, 1 the \
+            labelled(
+                ui,
+                "Threads",
+                DragValue::new(&mut r.threads).range(1..=MAX_THREADS),
+            )
+            .on_hover_text(
+                "2 (as the CLI) tiles the local swaps; any count ≥ 2 gives the same mask, 1 the \
                  sequential annealer's",
-        );
-        ComboBox::from_label("Schedule")
-            .selected_text(r.schedule.label())
-            .show_ui(ui, |ui| {
-                for s in ScheduleChoice::ALL {
-                    ui.selectable_value(&mut r.schedule, s, s.label());
-                }
-            });
-        ComboBox::from_label("Schedule length")
-            .selected_text(format!("{} swaps / pixel", r.swaps_per_pixel))
-            .show_ui(ui, |ui| {
-                for n in SCHEDULE_LENGTHS {
-                    ui.selectable_value(&mut r.swaps_per_pixel, n, format!("{n} swaps / pixel"));
-                }
-            });
-        ComboBox::from_label("Start")
-            .selected_text(r.init.to_string())
-            .show_ui(ui, |ui| {
-                for i in [Init::Stratified, Init::Ordered, Init::White] {
-                    ui.selectable_value(&mut r.init, i, i.to_string());
-                }
-            });
-        let greedy_ordered = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy);
-        let fits = r.width * r.height <= MAX_VAC_PIXELS;
-        let offer_d1 = dim == 1 && fits && !(greedy_ordered && r.value_fraction == 0.0);
-        let offer_short = dim >= 2 && fits && !(greedy_ordered && r.value_fraction > 0.0);
-        if offer_d1
-            && ui
-                .button(FASTEST_D1)
-                .on_hover_text(
-                    "Ordered start and 32 greedy local swaps per pixel: in under 0.1 s at \
+            );
+            ComboBox::from_label("Schedule")
+                .selected_text(r.schedule.label())
+                .show_ui(ui, |ui| {
+                    for s in ScheduleChoice::ALL {
+                        ui.selectable_value(&mut r.schedule, s, s.label());
+                    }
+                });
+            ComboBox::from_label("Schedule length")
+                .selected_text(format!("{} swaps / pixel", r.swaps_per_pixel))
+                .show_ui(ui, |ui| {
+                    for n in SCHEDULE_LENGTHS {
+                        ui.selectable_value(
+                            &mut r.swaps_per_pixel,
+                            n,
+                            format!("{n} swaps / pixel"),
+                        );
+                    }
+                });
+            ComboBox::from_label("Start")
+                .selected_text(r.init.to_string())
+                .show_ui(ui, |ui| {
+                    for i in [Init::Stratified, Init::Ordered, Init::White] {
+                        ui.selectable_value(&mut r.init, i, i.to_string());
+                    }
+                });
+            let greedy_ordered = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy);
+            let fits = r.width * r.height <= MAX_VAC_PIXELS;
+            let offer_d1 = dim == 1 && fits && !(greedy_ordered && r.value_fraction == 0.0);
+            let offer_short = dim >= 2 && fits && !(greedy_ordered && r.value_fraction > 0.0);
+            if offer_d1
+                && ui
+                    .button(FASTEST_D1)
+                    .on_hover_text(
+                        "Ordered start and 32 greedy local swaps per pixel: in under 0.1 s at \
                      64×64, the energy of an anneal 100× longer with a tenth of its \
                      low-frequency power (BENCHMARKS.md)",
-                )
-                .clicked()
-        {
-            r.init = Init::Ordered;
-            r.schedule = ScheduleChoice::Greedy;
-            r.swaps_per_pixel = 32.0;
-            r.value_fraction = 0.0;
-        }
-        if offer_short
+                    )
+                    .clicked()
+            {
+                r.init = Init::Ordered;
+                r.schedule = ScheduleChoice::Greedy;
+                r.swaps_per_pixel = 32.0;
+                r.value_fraction = 0.0;
+            }
+            if offer_short
             && ui
                 .button(FASTEST_SHORT)
                 .on_hover_text(
@@ -216,73 +209,68 @@ pub fn side_panel(app: &mut Explorer, ui: &mut Ui) {
                 r.value_fraction = ValueMoves::default().fraction;
             }
         }
-    } else if r.method == MethodChoice::VoidAndCluster {
-        labelled(
-            ui,
-            "Filter σ",
-            DragValue::new(&mut r.vac_sigma)
-                .range(0.5..=8.0)
-                .speed(0.01),
-        );
-    }
-    if app.settings.run != before || app.settings.preview.scene != scene_before {
-        app.apply_settings();
+        } else if r.method == MethodChoice::VoidAndCluster {
+            labelled(
+                ui,
+                "Filter σ",
+                DragValue::new(&mut r.vac_sigma)
+                    .range(0.5..=8.0)
+                    .speed(0.01),
+            );
+        }
     }
 
-    ui.separator();
-    files_section(app, ui);
-}
-
-fn files_section(app: &mut Explorer, ui: &mut Ui) {
-    ui.heading("Files");
-    let e = &mut app.settings.export;
-    ui.horizontal_wrapped(|ui| {
-        ui.checkbox(&mut e.npy, ".npy");
-        ui.checkbox(&mut e.png16, "PNG 16");
-        ui.checkbox(&mut e.png8, "PNG 8");
-        ui.checkbox(&mut e.exr, "EXR");
-    });
-    ui.checkbox(&mut e.overwrite, "Replace existing files");
-    let path_label = ui.label("Export path");
-    ui.add(egui::TextEdit::singleline(&mut e.path).hint_text("folder/name (no extension)"))
-        .labelled_by(path_label.id);
-    ui.horizontal(|ui| {
-        let path = app.settings.export.path.trim().to_owned();
-        if ui
-            .add_enabled(!path.is_empty(), egui::Button::new("Export to path"))
-            .clicked()
-        {
-            app.export_and_report(std::path::Path::new(&path));
-        }
-        if ui.button("Export…").clicked() {
-            app.open_dialog(DialogKind::Export);
-        }
-    });
-    ui.separator();
-    let path_label = ui.label("Import path");
-    let field = ui
-        .add(
-            egui::TextEdit::singleline(&mut app.settings.import.path)
-                .hint_text("folder/mask.npy, .png or .exr"),
-        )
-        .labelled_by(path_label.id)
-        .on_hover_text("Type a mask's path and press Enter, or drop the file on the window");
-    let entered = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-    ui.horizontal(|ui| {
-        let path = app.settings.import.path.trim().to_owned();
-        let clicked = ui
-            .add_enabled(!path.is_empty(), egui::Button::new("Import from path"))
-            .on_hover_text(".npy, 16/8-bit PNG or EXR, from any tool")
-            .clicked();
-        if (clicked || entered) && !path.is_empty() {
-            app.import_and_report(std::path::Path::new(&path));
-        }
-        if ui
-            .button("Import mask…")
-            .on_hover_text("Choose a file in a dialog (or drop it on the window)")
-            .clicked()
-        {
-            app.open_dialog(DialogKind::Import);
-        }
-    });
+    fn files_section(&mut self, ui: &mut Ui) {
+        ui.heading("Files");
+        let e = &mut *self.export;
+        ui.horizontal_wrapped(|ui| {
+            ui.checkbox(&mut e.npy, ".npy");
+            ui.checkbox(&mut e.png16, "PNG 16");
+            ui.checkbox(&mut e.png8, "PNG 8");
+            ui.checkbox(&mut e.exr, "EXR");
+        });
+        ui.checkbox(&mut e.overwrite, "Replace existing files");
+        let path_label = ui.label("Export path");
+        ui.add(egui::TextEdit::singleline(&mut e.path).hint_text("folder/name (no extension)"))
+            .labelled_by(path_label.id);
+        ui.horizontal(|ui| {
+            let path = self.export.path.trim().to_owned();
+            if ui
+                .add_enabled(!path.is_empty(), egui::Button::new("Export to path"))
+                .clicked()
+            {
+                self.actions.push(Action::Export(path.into()));
+            }
+            if ui.button("Export…").clicked() {
+                self.actions.push(Action::OpenDialog(DialogKind::Export));
+            }
+        });
+        ui.separator();
+        let path_label = ui.label("Import path");
+        let field = ui
+            .add(
+                egui::TextEdit::singleline(&mut self.import.path)
+                    .hint_text("folder/mask.npy, .png or .exr"),
+            )
+            .labelled_by(path_label.id)
+            .on_hover_text("Type a mask's path and press Enter, or drop the file on the window");
+        let entered = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+        ui.horizontal(|ui| {
+            let path = self.import.path.trim().to_owned();
+            let clicked = ui
+                .add_enabled(!path.is_empty(), egui::Button::new("Import from path"))
+                .on_hover_text(".npy, 16/8-bit PNG or EXR, from any tool")
+                .clicked();
+            if (clicked || entered) && !path.is_empty() {
+                self.actions.push(Action::Import(path.into()));
+            }
+            if ui
+                .button("Import mask…")
+                .on_hover_text("Choose a file in a dialog (or drop it on the window)")
+                .clicked()
+            {
+                self.actions.push(Action::OpenDialog(DialogKind::Import));
+            }
+        });
+    }
 }

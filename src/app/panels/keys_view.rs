@@ -6,52 +6,107 @@
 use eframe::egui;
 use egui::{ComboBox, Ui};
 
-use super::super::explorer::Explorer;
-use super::super::settings::{OffsetMode, TARGET_SPP};
+use super::super::keys::KeyRun;
+use super::super::preview_state::PreviewState;
+use super::super::settings::{OffsetMode, PreviewSettings, TARGET_SPP};
 use super::convergence_view::format_count;
 use super::plots::{dim_colour, legend, log_points, plot, Entry};
-use super::preview_view::{image, mode_colour, stop_controls};
+use super::preview_view::{mode_colour, stop_controls, PreviewImages};
+use super::Action;
 
 /// The button that starts the key optimiser (a table of the size and schedule chosen beside
 /// it, for the preview scene's d and the target spp).
 pub const OPTIMISE_KEYS: &str = "Optimise keys";
 
-/// Target spp, the button and the run's figures.
-fn key_controls(app: &mut Explorer, ui: &mut Ui) {
-    ui.horizontal_wrapped(|ui| {
-        let mut target = app.settings.preview.target_spp;
-        ComboBox::from_label("Target")
-            .selected_text(format!("{target} spp"))
-            .show_ui(ui, |ui| {
-                for n in TARGET_SPP {
-                    ui.selectable_value(&mut target, n, format!("{n} spp"));
-                }
+/// The Samplers tab: writes the key table's settings (target spp, size, schedule,
+/// progressive) and where the preview stops; reads the key optimiser's progress and
+/// histories, and the preview's Optimised and Heitz 2019 images and errors; asks for keys.
+pub struct SamplersPanel<'a> {
+    /// The preview's settings (the key table's are among them).
+    pub settings: &'a mut PreviewSettings,
+    /// The preview's images and error curves.
+    pub preview: &'a PreviewState,
+    /// The key optimiser's run and its table.
+    pub keys: &'a KeyRun,
+    /// The d of the mask the views show (the images' captions).
+    pub mask_dim: Option<usize>,
+    /// What the panel asks for.
+    pub actions: &'a mut Vec<Action>,
+}
+
+impl SamplersPanel<'_> {
+    /// The tab.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        self.key_controls(ui);
+        stop_controls(self.settings, self.actions, ui);
+        ui.separator();
+        let height = ui.available_height();
+        let width = ui.available_width();
+        let images = PreviewImages {
+            settings: self.settings,
+            preview: self.preview,
+            keys: self.keys,
+            mask_dim: self.mask_dim,
+        };
+        ui.horizontal_top(|ui| {
+            let side = ((width * 0.55) / 2.0 - 12.0)
+                .min(height - 80.0)
+                .clamp(96.0, 420.0);
+            ui.vertical(|ui| {
+                ui.label("The preview scene at the same spp (Preview tab: scene and size)");
+                ui.horizontal_top(|ui| {
+                    images.image(ui, OffsetMode::Optimised, side);
+                    images.image(ui, OffsetMode::Heitz2019, side);
+                });
+                error_ratio(self.preview, ui);
             });
-        if target != app.settings.preview.target_spp {
-            app.set_target_spp(target);
-        }
-        let p = &mut app.settings.preview;
-        ComboBox::from_label("Table")
-            .selected_text(format!("{0}×{0}", p.key_size))
-            .show_ui(ui, |ui| {
-                for n in [32, 64, 128, 256] {
-                    ui.selectable_value(&mut p.key_size, n, format!("{n}×{n}"));
-                }
+            ui.vertical(|ui| {
+                let plot_height = ((height - 120.0) / 3.0).clamp(90.0, 220.0);
+                key_plots(self.keys, ui, plot_height);
+                key_spectrum(self.keys, ui, plot_height);
             });
-        ui.add(
-            egui::DragValue::new(&mut p.key_attempts)
-                .range(1.0..=4096.0)
-                .speed(4.0)
-                .suffix(" attempts/px"),
-        )
-        .on_hover_text("Length of the schedule (the default 256 is what BENCHMARKS.md measured)");
-        ui.checkbox(&mut p.key_progressive, "Progressive")
+        });
+    }
+
+    /// Target spp, the button and the run's figures.
+    fn key_controls(&mut self, ui: &mut Ui) {
+        let keys = self.keys;
+        ui.horizontal_wrapped(|ui| {
+            let mut target = self.settings.target_spp;
+            ComboBox::from_label("Target")
+                .selected_text(format!("{target} spp"))
+                .show_ui(ui, |ui| {
+                    for n in TARGET_SPP {
+                        ui.selectable_value(&mut target, n, format!("{n} spp"));
+                    }
+                });
+            if target != self.settings.target_spp {
+                self.actions.push(Action::SetTargetSpp(target));
+            }
+            let p = &mut *self.settings;
+            ComboBox::from_label("Table")
+                .selected_text(format!("{0}×{0}", p.key_size))
+                .show_ui(ui, |ui| {
+                    for n in [32, 64, 128, 256] {
+                        ui.selectable_value(&mut p.key_size, n, format!("{n}×{n}"));
+                    }
+                });
+            ui.add(
+                egui::DragValue::new(&mut p.key_attempts)
+                    .range(1.0..=4096.0)
+                    .speed(4.0)
+                    .suffix(" attempts/px"),
+            )
             .on_hover_text(
-                "Optimise every power-of-two spp up to the target at once: one table whose \
-                 errors stay blue at every spp on the way (a little less blue at each)",
+                "Length of the schedule (the default 256 is what BENCHMARKS.md measured)",
             );
-        let running = app.keys.running();
-        if ui
+            ui.checkbox(&mut p.key_progressive, "Progressive")
+                .on_hover_text(
+                    "Optimise every power-of-two spp up to the target at once: one table whose \
+                 errors stay blue at every spp on the way (a little less blue at each)",
+                );
+            let running = keys.running();
+            if ui
             .add_enabled(!running, egui::Button::new(OPTIMISE_KEYS))
             .on_hover_text(
                 "Anneal a 128×128 table of Owen-scrambled Sobol keys so that the pixels' errors \
@@ -59,61 +114,62 @@ fn key_controls(app: &mut Explorer, ui: &mut Ui) {
             )
             .clicked()
         {
-            app.optimise_keys();
+            self.actions.push(Action::OptimiseKeys);
         }
-    });
-    if let Some(e) = &app.keys.error {
-        ui.colored_label(ui.visuals().error_fg_color, e);
-    }
-    let Some(p) = &app.keys.progress else {
-        ui.label(if app.keys.running() {
-            "Starting the key optimiser…"
+        });
+        if let Some(e) = &keys.error {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
+        let Some(p) = &keys.progress else {
+            ui.label(if keys.running() {
+                "Starting the key optimiser…"
+            } else {
+                "No optimised keys yet. Heitz 2019's table renders meanwhile."
+            });
+            return;
+        };
+        ui.add(egui::ProgressBar::new(p.stats.progress as f32).show_percentage());
+        let state = if p.keys.is_some() {
+            "finished"
         } else {
-            "No optimised keys yet. Heitz 2019's table renders meanwhile."
-        });
-        return;
-    };
-    ui.add(egui::ProgressBar::new(p.stats.progress as f32).show_percentage());
-    let state = if p.keys.is_some() {
-        "finished"
-    } else {
-        "optimising"
-    };
-    egui::Grid::new("key-figures")
-        .num_columns(2)
-        .show(ui, |ui| {
-            let rows = [
-                ("State", state.to_owned()),
-                (
-                    "Table",
-                    format!(
-                        "{}×{}, d = {}, {} spp, {} test integrands",
-                        p.spec.width, p.spec.height, p.spec.dim, p.spec.spp, p.spec.integrands
+            "optimising"
+        };
+        egui::Grid::new("key-figures")
+            .num_columns(2)
+            .show(ui, |ui| {
+                let rows = [
+                    ("State", state.to_owned()),
+                    (
+                        "Table",
+                        format!(
+                            "{}×{}, d = {}, {} spp, {} test integrands",
+                            p.spec.width, p.spec.height, p.spec.dim, p.spec.spp, p.spec.integrands
+                        ),
                     ),
-                ),
-                ("Swaps tried", format_count(p.stats.attempts as f64)),
-                ("Acceptance", format!("{:.2} %", p.stats.acceptance * 100.0)),
-                ("E / E_random", format!("{:.4}", p.stats.energy_ratio)),
-                (
-                    "Error low-frequency power",
-                    p.spectrum
-                        .as_ref()
-                        .map(|s| format!("{:.4}", s.low_frequency))
-                        .unwrap_or_else(|| "–".to_owned()),
-                ),
-                ("Energy drift", format!("{:.1e}", p.stats.drift)),
-                ("Time", format!("{:.2} s", p.stats.seconds)),
-            ];
-            for (k, v) in rows {
-                ui.label(k);
-                ui.label(v);
-                ui.end_row();
-            }
-        });
+                    ("Swaps tried", format_count(p.stats.attempts as f64)),
+                    ("Acceptance", format!("{:.2} %", p.stats.acceptance * 100.0)),
+                    ("E / E_random", format!("{:.4}", p.stats.energy_ratio)),
+                    (
+                        "Error low-frequency power",
+                        p.spectrum
+                            .as_ref()
+                            .map(|s| format!("{:.4}", s.low_frequency))
+                            .unwrap_or_else(|| "–".to_owned()),
+                    ),
+                    ("Energy drift", format!("{:.1e}", p.stats.drift)),
+                    ("Time", format!("{:.2} s", p.stats.seconds)),
+                ];
+                for (k, v) in rows {
+                    ui.label(k);
+                    ui.label(v);
+                    ui.end_row();
+                }
+            });
+    }
 }
 
 /// E / E_random and the errors' low-frequency power against time.
-fn key_plots(app: &Explorer, ui: &mut Ui, height: f32) {
+fn key_plots(keys: &KeyRun, ui: &mut Ui, height: f32) {
     let energy = Entry::solid("E / E_random", dim_colour(2));
     let lf = Entry::solid("errors' low-frequency power", dim_colour(3));
     ui.label("Energy of the keys against optimisation time (white noise = 1; log-log)");
@@ -121,15 +177,15 @@ fn key_plots(app: &Explorer, ui: &mut Ui, height: f32) {
     plot("key-energy", height, true, true)
         .x_axis_label("seconds")
         .show(ui, |p| {
-            p.line(energy.line(log_points(&app.keys.energy_history.points, true, true)));
-            p.line(lf.line(log_points(&app.keys.lf_history.points, true, true)));
+            p.line(energy.line(log_points(&keys.energy_history.points, true, true)));
+            p.line(lf.line(log_points(&keys.lf_history.points, true, true)));
         });
 }
 
 /// The mean error spectrum and its radial average.
-fn key_spectrum(app: &Explorer, ui: &mut Ui, side: f32) {
+fn key_spectrum(keys: &KeyRun, ui: &mut Ui, side: f32) {
     ui.label("Power spectrum of the pixels' errors (mean over 16 test integrands)");
-    match &app.keys.spectrum_texture {
+    match &keys.spectrum_texture {
         Some(t) => {
             ui.add(
                 egui::Image::new((t.id(), egui::vec2(side, side)))
@@ -142,7 +198,7 @@ fn key_spectrum(app: &Explorer, ui: &mut Ui, side: f32) {
                 .rect_filled(rect, 0.0, ui.visuals().extreme_bg_color);
         }
     }
-    let Some(s) = app.keys.progress.as_ref().and_then(|p| p.spectrum.as_ref()) else {
+    let Some(s) = keys.progress.as_ref().and_then(|p| p.spectrum.as_ref()) else {
         return;
     };
     let radial = Entry::solid("radial average", dim_colour(2));
@@ -160,36 +216,9 @@ fn key_spectrum(app: &Explorer, ui: &mut Ui, side: f32) {
         });
 }
 
-/// The Samplers tab.
-pub fn samplers_tab(app: &mut Explorer, ui: &mut Ui) {
-    key_controls(app, ui);
-    stop_controls(app, ui);
-    ui.separator();
-    let height = ui.available_height();
-    let width = ui.available_width();
-    ui.horizontal_top(|ui| {
-        let side = ((width * 0.55) / 2.0 - 12.0)
-            .min(height - 80.0)
-            .clamp(96.0, 420.0);
-        ui.vertical(|ui| {
-            ui.label("The preview scene at the same spp (Preview tab: scene and size)");
-            ui.horizontal_top(|ui| {
-                image(app, ui, OffsetMode::Optimised, side);
-                image(app, ui, OffsetMode::Heitz2019, side);
-            });
-            error_ratio(app, ui);
-        });
-        ui.vertical(|ui| {
-            let plot_height = ((height - 120.0) / 3.0).clamp(90.0, 220.0);
-            key_plots(app, ui, plot_height);
-            key_spectrum(app, ui, plot_height);
-        });
-    });
-}
-
 /// The latest low-pass RMSE of the optimised keys against Heitz's, when both are measured.
-fn error_ratio(app: &Explorer, ui: &mut Ui) {
-    let last = |m: OffsetMode| app.preview_errors()[m.index()].last().copied();
+fn error_ratio(preview: &PreviewState, ui: &mut Ui) {
+    let last = |m: OffsetMode| preview.errors[m.index()].last().copied();
     let (Some(o), Some(h)) = (last(OffsetMode::Optimised), last(OffsetMode::Heitz2019)) else {
         ui.small("Errors appear once the scene's reference image exists.");
         return;

@@ -4,78 +4,88 @@ use eframe::egui;
 use egui::Ui;
 use egui_plot::HLine;
 
+use super::super::explorer::MaskViews;
 use super::super::images::{LOG_POWER_MAX, LOG_POWER_MIN};
-use super::mask_view::{draw_tiled, fit_zoom, selected_views, source_selector};
+use super::mask_view::{draw_tiled, fit_zoom};
 use super::plots::{dim_colour, legend, log_points, plot, Entry};
 
-/// The spectrum tab.
-pub fn spectrum_tab(app: &mut super::super::explorer::Explorer, ui: &mut Ui) {
-    source_selector(app, ui);
-    egui::ScrollArea::vertical().show(ui, |ui| {
-        spectrum_images(app, ui, 256.0);
-        profiles(app, ui, 220.0);
-    });
+/// The Spectrum tab (below its [`super::mask_view::SourceSelector`]) and the overview's
+/// spectra: reads the shown mask's analysis and spectrum images.
+pub struct SpectrumPanel<'a> {
+    /// The views of the mask shown.
+    pub views: &'a MaskViews,
 }
 
-/// One spectrum image per dimension with its low-frequency power.
-pub fn spectrum_images(app: &mut super::super::explorer::Explorer, ui: &mut Ui, space: f32) {
-    let views = selected_views(app);
-    let Some(a) = &views.analysis else {
-        ui.label("Computing spectra…");
-        return;
-    };
-    ui.horizontal_wrapped(|ui| {
-        for (k, (dim, texture)) in a.dims.iter().zip(&views.spectrum_textures).enumerate() {
-            ui.vertical(|ui| {
-                let side = texture.size_vec2().max_elem();
-                draw_tiled(
-                    ui,
-                    texture,
-                    fit_zoom(side, space / a.dims.len().min(2) as f32),
-                    false,
-                );
-                match dim.label {
-                    Some(label) => ui.small(format!("dim {k}: {label}")),
-                    None => ui.small(format!(
-                        "dim {k}: low-frequency power {:.4}",
-                        dim.low_frequency_power
-                    )),
-                };
+impl SpectrumPanel<'_> {
+    /// The tab: spectra and the profile plots, scrolling.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            self.images(ui, 256.0);
+            self.profiles(ui, 220.0);
+        });
+    }
+
+    /// One spectrum image per dimension with its low-frequency power.
+    pub fn images(&self, ui: &mut Ui, space: f32) {
+        let views = self.views;
+        let Some(a) = &views.analysis else {
+            ui.label("Computing spectra…");
+            return;
+        };
+        ui.horizontal_wrapped(|ui| {
+            for (k, (dim, texture)) in a.dims.iter().zip(&views.spectrum_textures).enumerate() {
+                ui.vertical(|ui| {
+                    let side = texture.size_vec2().max_elem();
+                    draw_tiled(
+                        ui,
+                        texture,
+                        fit_zoom(side, space / a.dims.len().min(2) as f32),
+                        false,
+                    );
+                    match dim.label {
+                        Some(label) => ui.small(format!("dim {k}: {label}")),
+                        None => ui.small(format!(
+                            "dim {k}: low-frequency power {:.4}",
+                            dim.low_frequency_power
+                        )),
+                    };
+                });
+            }
+        });
+        ui.small(format!(
+            "log10 power from {LOG_POWER_MIN} to {LOG_POWER_MAX} (white noise = 0)"
+        ));
+    }
+
+    /// Radial profile (log power) and anisotropy plots.
+    pub fn profiles(&self, ui: &mut Ui, height: f32) {
+        let Some(a) = &self.views.analysis else {
+            return;
+        };
+        ui.label("Radial average (power; white noise = 1)");
+        let entries: Vec<Entry> = (0..a.dims.len())
+            .map(|k| Entry::solid(format!("dim {k}"), dim_colour(k)))
+            .chain(std::iter::once(Entry::solid(
+                "white noise",
+                egui::Color32::GRAY,
+            )))
+            .collect();
+        legend(ui, &entries);
+        plot("radial", height, false, true)
+            .x_axis_label("frequency (cycles / pixel)")
+            .show(ui, |p| {
+                p.hline(HLine::new("white noise", 0.0).color(egui::Color32::GRAY));
+                for (dim, entry) in a.dims.iter().zip(&entries) {
+                    p.line(entry.line(log_points(&dim.radial, false, true)));
+                }
             });
-        }
-    });
-    ui.small(format!(
-        "log10 power from {LOG_POWER_MIN} to {LOG_POWER_MAX} (white noise = 0)"
-    ));
-}
-
-/// Radial profile (log power) and anisotropy plots.
-pub fn profiles(app: &mut super::super::explorer::Explorer, ui: &mut Ui, height: f32) {
-    let views = selected_views(app);
-    let Some(a) = &views.analysis else { return };
-    ui.label("Radial average (power; white noise = 1)");
-    let entries: Vec<Entry> = (0..a.dims.len())
-        .map(|k| Entry::solid(format!("dim {k}"), dim_colour(k)))
-        .chain(std::iter::once(Entry::solid(
-            "white noise",
-            egui::Color32::GRAY,
-        )))
-        .collect();
-    legend(ui, &entries);
-    plot("radial", height, false, true)
-        .x_axis_label("frequency (cycles / pixel)")
-        .show(ui, |p| {
-            p.hline(HLine::new("white noise", 0.0).color(egui::Color32::GRAY));
-            for (dim, entry) in a.dims.iter().zip(&entries) {
-                p.line(entry.line(log_points(&dim.radial, false, true)));
-            }
-        });
-    ui.label("Anisotropy (dB)");
-    plot("anisotropy", height * 0.6, false, false)
-        .x_axis_label("frequency (cycles / pixel)")
-        .show(ui, |p| {
-            for (dim, entry) in a.dims.iter().zip(&entries) {
-                p.line(entry.line(log_points(&dim.anisotropy, false, false)));
-            }
-        });
+        ui.label("Anisotropy (dB)");
+        plot("anisotropy", height * 0.6, false, false)
+            .x_axis_label("frequency (cycles / pixel)")
+            .show(ui, |p| {
+                for (dim, entry) in a.dims.iter().zip(&entries) {
+                    p.line(entry.line(log_points(&dim.anisotropy, false, false)));
+                }
+            });
+    }
 }

@@ -1,0 +1,130 @@
+//! The top bar (run buttons and the figures that change while annealing) and the status bar
+//! (errors, the last notice, analysis and frame times).
+
+use eframe::egui;
+use egui::{Color32, RichText, Ui};
+
+use super::super::anneal_worker::{AnnealSnapshot, RunState};
+use super::super::stats::FrameStats;
+use super::convergence_view::format_count;
+use super::Action;
+
+/// The top bar: reads the run's latest snapshot; its buttons ask for Start, Pause, Resume and
+/// Restart.
+pub struct TopBar<'a> {
+    /// The current run's latest snapshot (`None` before the first).
+    pub status: Option<&'a AnnealSnapshot>,
+    /// What the buttons ask for.
+    pub actions: &'a mut Vec<Action>,
+}
+
+impl TopBar<'_> {
+    /// Draws the bar.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.label(RichText::new("bluenoise").strong());
+            ui.separator();
+            self.run_buttons(ui);
+            ui.separator();
+            if let Some(s) = self.status {
+                ui.label(format!(
+                    "{} · {} swaps · {} swaps/s · acceptance {:.2} % · drift {:.0e}",
+                    s.state.label(),
+                    format_count(s.swaps_tried as f64),
+                    format_count(s.swaps_per_second),
+                    s.acceptance * 100.0,
+                    s.drift
+                ));
+                ui.separator();
+                ui.label(format!(
+                    "annealing with σ_i = {}, σ_s = {}",
+                    s.params.sigma_image, s.params.sigma_sample
+                ));
+            } else {
+                ui.label("starting…");
+            }
+        });
+    }
+
+    /// Start / Pause / Resume / Restart.
+    fn run_buttons(&mut self, ui: &mut Ui) {
+        match self.status.map(|s| s.state) {
+            Some(RunState::Running) => {
+                if ui
+                    .button("Pause")
+                    .on_hover_text("Stop annealing; the mask is kept")
+                    .clicked()
+                {
+                    self.actions.push(Action::Pause);
+                }
+            }
+            Some(RunState::Paused) => {
+                if ui.button("Resume").clicked() {
+                    self.actions.push(Action::Resume);
+                }
+            }
+            _ => {
+                if ui
+                    .button("Start")
+                    .on_hover_text("Begin a new run from the starting mask")
+                    .clicked()
+                {
+                    self.actions.push(Action::Restart);
+                }
+            }
+        }
+        if ui
+            .button("Restart")
+            .on_hover_text("Begin again from the starting mask")
+            .clicked()
+        {
+            self.actions.push(Action::Restart);
+        }
+    }
+}
+
+/// The status bar: every error (each dismissible, which removes it), the last notice, the
+/// latest analysis time and the UI's own work per frame.
+pub struct StatusBar<'a> {
+    /// Errors shown; a dismissed one is removed.
+    pub errors: &'a mut Vec<String>,
+    /// The newest notice.
+    pub notice: Option<&'a str>,
+    /// Seconds of the annealed mask's latest analysis.
+    pub analysis_seconds: Option<f64>,
+    /// The frame times.
+    pub frames: &'a FrameStats,
+}
+
+impl StatusBar<'_> {
+    /// Draws the bar.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        let mut dismiss = None;
+        for (i, e) in self.errors.iter().enumerate() {
+            ui.horizontal(|ui| {
+                ui.label(RichText::new(format!("Error: {e}")).color(ui.visuals().error_fg_color));
+                if ui.small_button("Dismiss").clicked() {
+                    dismiss = Some(i);
+                }
+            });
+        }
+        if let Some(i) = dismiss {
+            self.errors.remove(i);
+        }
+        ui.horizontal(|ui| {
+            if let Some(n) = self.notice {
+                ui.label(RichText::new(n).color(Color32::from_rgb(120, 190, 120)));
+                ui.separator();
+            }
+            if let Some(seconds) = self.analysis_seconds {
+                ui.label(format!("analysis {:.1} ms", seconds * 1e3));
+                ui.separator();
+            }
+            ui.label(format!(
+                "UI {:.2} ms/frame (max {:.1} ms)",
+                self.frames.mean_work().as_secs_f64() * 1e3,
+                self.frames.max_work().as_secs_f64() * 1e3
+            ));
+        });
+    }
+}
