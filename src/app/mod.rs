@@ -51,6 +51,13 @@ fn window_icon() -> Result<egui::IconData, image::ImageError> {
 /// when the run converges (or after N seconds), then times the library's `generate` on the
 /// same description and prints both times and their ratio (BENCHMARKS.md, "Explorer").
 pub fn run() -> anyhow::Result<()> {
+    // The global pool (the preview's passes when not yielding, the reference, the key
+    // optimiser) with named threads, so that profilers and the measurement tell them apart
+    // (unnamed, they take the name of the thread that first used the pool). Fails only if the
+    // pool already exists, which then keeps its names.
+    let _ = rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("rayon-{i}"))
+        .build_global();
     let mut viewport = egui::ViewportBuilder::default()
         .with_title("bluenoise explorer")
         .with_inner_size([1400.0, 900.0])

@@ -28,7 +28,8 @@ pub const FRAME_RATE_HZ: f64 = 15.0;
 const YIELDING_FRAME_RATE_HZ: f64 = 2.5;
 
 /// While the annealer runs, the preview rests this many times as long as each pass took
-/// (and renders on one thread), so that it takes at most a tenth of one core from it.
+/// (and renders on one thread at the lowest CPU priority), so that it takes at most a tenth of
+/// one core, and only cycles the annealer and the window leave.
 const YIELD_REST_FACTOR: f64 = 9.0;
 
 /// Reference passes between checks for cancellation.
@@ -380,6 +381,12 @@ impl Preview {
                     self.single = rayon::ThreadPoolBuilder::new()
                         .num_threads(1)
                         .thread_name(|_| "preview-pass".into())
+                        // Used only while yielding: preempted whenever the annealer's
+                        // threads (or the window's) want the core (measured in
+                        // docs/notes/preview-and-explorer.md).
+                        .start_handler(|_| {
+                            super::worker::lower_this_threads_priority();
+                        })
                         .build()
                         .ok();
                 }

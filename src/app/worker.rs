@@ -3,7 +3,11 @@
 //! The UI never blocks on it: commands go through a small outbox that is flushed with
 //! `try_send` every frame, events are drained with `try_recv`. A panic inside the thread is
 //! caught and reported by [`Worker::failure`]. Dropping the handle disconnects the command
-//! channel, which is the thread's signal to stop, and joins it.
+//! channel, which is the thread's signal to stop, and the event channel (a blocked send
+//! returns), and joins it.
+//!
+//! A worker whose work must not slow the annealer (the preview's passes while it yields) can
+//! run at the lowest CPU priority: [`lower_this_threads_priority`].
 
 use std::collections::VecDeque;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -30,6 +34,28 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         s.clone()
     } else {
         "unknown panic".to_owned()
+    }
+}
+
+/// Puts the calling thread at the lowest CPU priority: on Linux the `SCHED_IDLE` policy, under
+/// which the thread runs only on cycles that no thread of normal priority wants (and is
+/// preempted at once when one wakes), so it takes only what the annealer, the window and
+/// other programs leave. There is no way back for an unprivileged thread (the kernel refuses
+/// to leave `SCHED_IDLE` without `CAP_SYS_NICE`), so use it on threads made for such work.
+/// Returns whether the priority was lowered; elsewhere it does nothing and returns false.
+pub fn lower_this_threads_priority() -> bool {
+    #[cfg(target_os = "linux")]
+    {
+        let param = libc::sched_param { sched_priority: 0 };
+        // SAFETY: `sched_setscheduler` reads the one `sched_param` passed by reference, which
+        // lives across the call; pid 0 names the calling thread (Linux schedules threads).
+        #[allow(unsafe_code)]
+        let status = unsafe { libc::sched_setscheduler(0, libc::SCHED_IDLE, &param) };
+        status == 0
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        false
     }
 }
 
@@ -127,8 +153,10 @@ impl<C: Send + 'static, E: Send + 'static> Worker<C, E> {
 
 impl<C, E> Drop for Worker<C, E> {
     fn drop(&mut self) {
-        // Disconnecting the command channel tells the thread to stop.
+        // Disconnecting the command channel tells the thread to stop; disconnecting the event
+        // channel ends a send that waits for room.
         self.commands = None;
+        drop(std::mem::replace(&mut self.events, sync_channel(0).1));
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
         }
@@ -158,6 +186,52 @@ mod tests {
         assert_eq!(w.recv_timeout(Duration::from_secs(10)), Some(42));
         assert!(w.failure().is_none());
         drop(w); // joins: the test would hang here if the thread did not stop
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_thread_can_lower_its_own_priority_and_no_other() {
+        let policy = || {
+            // Field 41 of /proc/thread-self/stat is the scheduling policy (SCHED_IDLE = 5).
+            let stat = std::fs::read_to_string("/proc/thread-self/stat").unwrap();
+            let after_name = &stat[stat.rfind(')').unwrap() + 2..];
+            after_name
+                .split_whitespace()
+                .nth(38)
+                .unwrap()
+                .parse::<i32>()
+                .unwrap()
+        };
+        let before = policy();
+        let lowered = std::thread::Builder::new()
+            .name("lowered".into())
+            .spawn(move || (lower_this_threads_priority(), policy()))
+            .unwrap()
+            .join()
+            .unwrap();
+        assert_eq!(lowered, (true, libc::SCHED_IDLE));
+        assert_eq!(policy(), before, "the calling thread's policy changed too");
+    }
+
+    #[test]
+    fn a_worker_waiting_to_send_stops_when_dropped() {
+        let w: Worker<(), u32> = Worker::spawn(
+            "sender",
+            1,
+            1,
+            |_rx, tx| {
+                // The second send waits for room: nobody drains the events.
+                for v in 0.. {
+                    if tx.send(v).is_err() {
+                        return;
+                    }
+                }
+            },
+            || {},
+        )
+        .unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+        drop(w); // joins: the test would hang here if the blocked send did not return
     }
 
     #[test]
