@@ -1,10 +1,11 @@
 //! The annealed mask's state in the UI: the `annealer` worker, the run's description and
 //! latest snapshot, the convergence histories and the mask's views, with its own poll.
 
-use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use super::anneal_worker::{AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunState};
+use super::anneal_worker::{
+    AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunFlags, RunState,
+};
 use super::explorer::{MaskViews, Series};
 use crate::mask::GenerateSpec;
 
@@ -25,9 +26,9 @@ pub struct AnnealView {
     pub lf_history: Series,
     /// The annealed mask's textures and analysis.
     pub(super) views: MaskViews,
-    /// Set by the annealer's thread while a run steps (the workers then ask for fewer
-    /// repaints).
-    pub(super) running: Arc<AtomicBool>,
+    /// Shared with the annealer's thread: whether a run steps (the workers then ask for fewer
+    /// repaints) and how many snapshots wait in the channel.
+    pub(super) flags: Arc<RunFlags>,
 }
 
 /// What a poll found.
@@ -76,6 +77,9 @@ impl AnnealView {
         let mut latest = None;
         let mut poll = AnnealPoll::default();
         while let Some(event) = w.try_recv() {
+            if let AnnealEvent::Snapshot(_) = event {
+                self.flags.taken();
+            }
             match event {
                 AnnealEvent::Snapshot(s) if s.generation == self.generation => {
                     let ratio = if s.start_energy > 0.0 {

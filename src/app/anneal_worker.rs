@@ -1,7 +1,7 @@
 //! The background annealer: owns the mask being built on the `annealer` thread, steps it in
 //! short chunks between commands, and sends snapshots at a bounded rate.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -13,6 +13,29 @@ use crate::mask::{energy_fast, Budget, EnergyParams, GenerateSpec, Generation, M
 pub const SNAPSHOT_RATE_HZ: f64 = 20.0;
 /// Target duration of one annealing chunk between command checks.
 const CHUNK_SECONDS: f64 = 0.004;
+/// Events the channel holds until the UI takes them.
+const EVENT_CAPACITY: usize = 4;
+
+/// What the annealer thread and the UI share besides the channels.
+#[derive(Debug, Default)]
+pub struct RunFlags {
+    /// True while a run steps (set before each snapshot is sent), so that the UI can ask for
+    /// fewer repaints meanwhile.
+    pub running: AtomicBool,
+    /// Snapshots sent that the UI has not taken ([`RunFlags::taken`]). A stepping run sends
+    /// one only while this leaves a slot free, so that its last snapshot always has room and
+    /// shows at once, not after the UI has drained stale ones.
+    pub queued: AtomicUsize,
+}
+
+impl RunFlags {
+    /// The UI took a snapshot off the channel.
+    pub fn taken(&self) {
+        let _ = self
+            .queued
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |n| n.checked_sub(1));
+    }
+}
 
 /// Commands to the annealer.
 #[derive(Debug)]
@@ -117,20 +140,23 @@ pub enum AnnealEvent {
 /// Handle of the annealer thread.
 pub type AnnealWorker = Worker<AnnealCommand, AnnealEvent>;
 
-/// Starts the `annealer` thread; `wake` is called whenever something is sent to the UI.
-/// `running` is kept true while a run is stepping (set before each snapshot is sent), so that
-/// the UI can ask for fewer repaints meanwhile and sees the end at once.
+/// Starts the `annealer` thread; `wake` is called whenever something is sent to the UI, and
+/// `wake_end` instead when the snapshot says the run has stopped stepping (it converged, was
+/// paused, or a one-shot method finished), so that the UI shows the end at once. `flags` are
+/// shared with the UI (see [`RunFlags`]).
 pub fn spawn(
     wake: impl Fn() + Send + Sync + 'static,
-    running: Arc<AtomicBool>,
+    wake_end: impl Fn() + Send + Sync + 'static,
+    flags: Arc<RunFlags>,
 ) -> anyhow::Result<AnnealWorker> {
     let wake = Arc::new(wake);
+    let wake_end = Arc::new(wake_end);
     let wake_exit = wake.clone();
     Worker::spawn(
         "annealer",
         16,
-        4,
-        move |rx, tx| Annealing::new(tx, wake, running).run(rx),
+        EVENT_CAPACITY,
+        move |rx, tx| Annealing::new(tx, wake, wake_end, flags).run(rx),
         move || wake_exit(),
     )
 }
@@ -165,7 +191,8 @@ struct Run {
 struct Annealing {
     tx: SyncSender<AnnealEvent>,
     wake: Arc<dyn Fn() + Send + Sync>,
-    running: Arc<AtomicBool>,
+    wake_end: Arc<dyn Fn() + Send + Sync>,
+    flags: Arc<RunFlags>,
     run: Option<Run>,
     unsent: bool,
     last_sent: Instant,
@@ -175,12 +202,14 @@ impl Annealing {
     fn new(
         tx: SyncSender<AnnealEvent>,
         wake: Arc<dyn Fn() + Send + Sync>,
-        running: Arc<AtomicBool>,
+        wake_end: Arc<dyn Fn() + Send + Sync>,
+        flags: Arc<RunFlags>,
     ) -> Self {
         Annealing {
             tx,
             wake,
-            running,
+            wake_end,
+            flags,
             run: None,
             unsent: false,
             last_sent: Instant::now(),
@@ -364,8 +393,10 @@ impl Annealing {
             self.unsent = false;
             return;
         };
+        let stepping = run.state == RunState::Running;
         let due = self.last_sent.elapsed().as_secs_f64() >= 1.0 / SNAPSHOT_RATE_HZ;
-        if run.state == RunState::Running && !due {
+        let room = self.flags.queued.load(Ordering::Relaxed) + 1 < EVENT_CAPACITY;
+        if stepping && !(due && room) {
             return;
         }
         if let Some(a) = run.work.annealer() {
@@ -395,17 +426,27 @@ impl Annealing {
             stats: run.stats,
             edits: run.edits.clone(),
         };
-        // Dropped when the UI has not drained the previous ones; `unsent` stays set and the
-        // next attempt carries newer data.
-        self.running
-            .store(run.state == RunState::Running, Ordering::Relaxed);
-        if self.tx.try_send(AnnealEvent::Snapshot(snapshot)).is_ok() {
+        self.flags.running.store(stepping, Ordering::Relaxed);
+        // Dropped when the channel is full (the UI has not drained it): `unsent` stays set and
+        // the next attempt carries newer data. A stopped run's snapshot finds room (stepping
+        // ones leave a slot), unless several come between two frames: then the UI is woken
+        // to drain and the loop tries again.
+        let sent = self.tx.try_send(AnnealEvent::Snapshot(snapshot)).is_ok();
+        if !sent && !stepping {
+            (self.wake_end)();
+        }
+        self.last_sent = Instant::now();
+        if sent {
+            self.flags.queued.fetch_add(1, Ordering::Relaxed);
             run.sent_tried = run.swaps_tried;
             run.sent_accepted = run.swaps_accepted;
             run.sent_seconds = run.anneal_seconds;
             self.unsent = false;
-            self.last_sent = Instant::now();
-            (self.wake)();
+            if stepping {
+                (self.wake)();
+            } else {
+                (self.wake_end)();
+            }
         }
     }
 }
@@ -485,7 +526,7 @@ mod tests {
 
     #[test]
     fn runs_to_convergence_and_takes_new_params() {
-        let mut w = spawn(|| {}, Arc::default()).unwrap();
+        let mut w = spawn(|| {}, || {}, Arc::default()).unwrap();
         w.send(AnnealCommand::Start {
             generation: 1,
             spec: config(),
@@ -529,7 +570,7 @@ mod tests {
                 schedule: crate::mask::Schedule::default().with_swaps_per_pixel(8.0),
                 ..GenerateSpec::default()
             };
-            let mut w = spawn(|| {}, Arc::default()).unwrap();
+            let mut w = spawn(|| {}, || {}, Arc::default()).unwrap();
             w.send(AnnealCommand::Start {
                 generation: 1,
                 spec,
@@ -550,7 +591,7 @@ mod tests {
 
     #[test]
     fn restart_with_same_seed_gives_the_same_mask_and_stale_runs_are_tagged() {
-        let mut w = spawn(|| {}, Arc::default()).unwrap();
+        let mut w = spawn(|| {}, || {}, Arc::default()).unwrap();
         w.send(AnnealCommand::Start {
             generation: 1,
             spec: config(),
@@ -567,8 +608,52 @@ mod tests {
     }
 
     #[test]
+    fn a_runs_last_snapshot_finds_room_while_the_ui_takes_none() {
+        let flags = Arc::new(RunFlags::default());
+        let mut w = spawn(|| {}, || {}, flags.clone()).unwrap();
+        // Long enough for more stepping snapshots than the channel holds.
+        let spec = GenerateSpec {
+            width: 64,
+            height: 64,
+            threads: 1,
+            schedule: crate::mask::Schedule::default().with_swaps_per_pixel(256.0),
+            ..GenerateSpec::default()
+        };
+        w.send(AnnealCommand::Start {
+            generation: 1,
+            spec,
+            paused: false,
+        });
+        let wait = |running: bool| {
+            for _ in 0..6000 {
+                if flags.running.load(Ordering::Relaxed) == running {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            panic!("the run never had running = {running}");
+        };
+        wait(true);
+        wait(false);
+        // The flag drops just before the last snapshot is sent.
+        std::thread::sleep(Duration::from_millis(100));
+        let mut states = Vec::new();
+        while let Some(event) = w.try_recv() {
+            if let AnnealEvent::Snapshot(s) = event {
+                states.push(s.state);
+            }
+        }
+        assert_eq!(
+            states.len(),
+            EVENT_CAPACITY,
+            "the run did not fill the channel: {states:?}"
+        );
+        assert_eq!(states.last(), Some(&RunState::Converged), "{states:?}");
+    }
+
+    #[test]
     fn invalid_parameters_are_reported() {
-        let mut w = spawn(|| {}, Arc::default()).unwrap();
+        let mut w = spawn(|| {}, || {}, Arc::default()).unwrap();
         let mut bad = config();
         bad.params.sigma_image = -1.0;
         w.send(AnnealCommand::Start {

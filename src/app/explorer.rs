@@ -4,8 +4,9 @@
 //! and tests call.
 
 use eframe::egui;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use egui::{ColorImage, TextureHandle, TextureOptions};
 
@@ -28,10 +29,15 @@ const AUTO_REFRESH_SECONDS: f64 = 3.0;
 /// the analysis takes under 3 % of a core); when it stops, the last mask is analysed at once.
 const ANALYSIS_PERIOD: f64 = 0.2;
 /// Shortest time between repaints that workers ask for (user input repaints at once).
-const WORKER_REPAINT_PERIOD: std::time::Duration = std::time::Duration::from_millis(100);
-/// The same while the annealer runs: the window's drawing (on a software renderer a core's
-/// worth at 10 frames a second) yields to the annealer.
-const ANNEALING_REPAINT_PERIOD: std::time::Duration = std::time::Duration::from_millis(400);
+const WORKER_REPAINT_PERIOD: Duration = Duration::from_millis(100);
+/// The same while the annealer runs, so that the window's drawing yields to it.
+const ANNEALING_REPAINT_PERIOD: Duration = Duration::from_millis(400);
+/// The same on a software renderer (Mesa's llvmpipe: about 120 ms of CPU a frame at 1400×900,
+/// BENCHMARKS.md), where even 2.5 frames a second take an eighth of two cores.
+const SOFTWARE_ANNEALING_REPAINT_PERIOD: Duration = Duration::from_millis(1000);
+/// The delay of the repaint that shows a run has stopped. Not zero: egui answers a zero delay
+/// with two frames.
+const RUN_END_REPAINT_DELAY: Duration = Duration::from_millis(1);
 
 /// A (time, value) series, thinned to stay under [`MAX_HISTORY`] points.
 #[derive(Clone, Debug, Default)]
@@ -116,6 +122,8 @@ pub struct Explorer {
     /// Worker failures already reported (annealer, analysis, preview).
     pub(super) failures_seen: [bool; 3],
     pub(super) frames: FrameStats,
+    /// The window is drawn by a software renderer (repaints are then rarer while annealing).
+    software_renderer: Arc<AtomicBool>,
     wake_rx: std::sync::mpsc::Receiver<()>,
     wake_tx: std::sync::mpsc::SyncSender<()>,
 }
@@ -129,7 +137,20 @@ impl Explorer {
             .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
             .map(Settings::migrated)
             .unwrap_or_default();
-        Self::with_settings(&cc.egui_ctx, settings)
+        let mut app = Self::with_settings(&cc.egui_ctx, settings);
+        app.adapt_to_renderer(cc);
+        app
+    }
+
+    /// Repaints less often while annealing if the window is drawn by a software renderer
+    /// (wgpu's adapter is a CPU, e.g. Mesa's llvmpipe), where every frame costs the annealer
+    /// CPU time.
+    pub fn adapt_to_renderer(&mut self, cc: &eframe::CreationContext<'_>) {
+        let software = cc
+            .wgpu_render_state
+            .as_ref()
+            .is_some_and(|r| r.adapter.get_info().device_type == eframe::wgpu::DeviceType::Cpu);
+        self.software_renderer.store(software, Ordering::Relaxed);
     }
 
     /// The explorer with the given settings; starts the workers and the first run.
@@ -150,6 +171,7 @@ impl Explorer {
             notices: Vec::new(),
             failures_seen: [false; 3],
             frames: FrameStats::default(),
+            software_renderer: Arc::default(),
             wake_rx,
             wake_tx,
         };
@@ -159,7 +181,7 @@ impl Explorer {
                 .map(|s| s.0.clone())
                 .unwrap_or_default();
         }
-        match anneal_worker::spawn(app.waker(), app.anneal.running.clone()) {
+        match anneal_worker::spawn(app.waker(), app.end_waker(), app.anneal.flags.clone()) {
             Ok(w) => app.anneal.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
@@ -379,19 +401,35 @@ impl Explorer {
     }
 
     /// Something a worker calls when it sends: wakes `wait_for_workers` and asks for a repaint,
-    /// at most every [`ANNEALING_REPAINT_PERIOD`] while the annealer runs (the window's drawing
-    /// yields to it) and every [`WORKER_REPAINT_PERIOD`] otherwise.
+    /// at most every [`ANNEALING_REPAINT_PERIOD`] while the annealer runs (every
+    /// [`SOFTWARE_ANNEALING_REPAINT_PERIOD`] on a software renderer), so that the window's
+    /// drawing yields to it, and every [`WORKER_REPAINT_PERIOD`] otherwise.
     fn waker(&self) -> impl Fn() + Send + Sync + 'static {
         let ctx = self.ctx.clone();
         let wake_tx = self.wake_tx.clone();
-        let annealing = self.anneal.running.clone();
+        let flags = self.anneal.flags.clone();
+        let software = self.software_renderer.clone();
         move || {
-            let period = if annealing.load(std::sync::atomic::Ordering::Relaxed) {
-                ANNEALING_REPAINT_PERIOD
-            } else {
-                WORKER_REPAINT_PERIOD
+            let period = match (
+                flags.running.load(Ordering::Relaxed),
+                software.load(Ordering::Relaxed),
+            ) {
+                (true, true) => SOFTWARE_ANNEALING_REPAINT_PERIOD,
+                (true, false) => ANNEALING_REPAINT_PERIOD,
+                (false, _) => WORKER_REPAINT_PERIOD,
             };
             ctx.request_repaint_after(period);
+            let _ = wake_tx.try_send(());
+        }
+    }
+
+    /// What the annealer calls when a run has stopped (converged, paused, done): a repaint at
+    /// once, so that the end shows without waiting out a period.
+    fn end_waker(&self) -> impl Fn() + Send + Sync + 'static {
+        let ctx = self.ctx.clone();
+        let wake_tx = self.wake_tx.clone();
+        move || {
+            ctx.request_repaint_after(RUN_END_REPAINT_DELAY);
             let _ = wake_tx.try_send(());
         }
     }

@@ -5,7 +5,8 @@
 //! `analysis` (spectra and layers), `preview` (the progressive renderer) with its `reference`
 //! (the converged image for the error plot), and `file-dialog` while a dialog is open. The UI
 //! talks to them over bounded channels, never blocks, and repaints when one of them sends
-//! something (a few times a second while the annealer runs, so that the drawing yields to it).
+//! something (while the annealer runs 2.5 times a second, once a second on a software
+//! renderer, so that the drawing yields to it; at once when a run ends).
 
 use eframe::egui;
 
@@ -82,7 +83,8 @@ pub fn run() -> anyhow::Result<()> {
         Box::new(move |cc| -> Result<Box<dyn eframe::App>, _> {
             Ok(match measure_seconds {
                 Some(limit) => {
-                    let app = Explorer::with_settings(&cc.egui_ctx, Settings::default());
+                    let mut app = Explorer::with_settings(&cc.egui_ctx, Settings::default());
+                    app.adapt_to_renderer(cc);
                     Box::new(measure::Measured::new(app, limit, seen_by_app))
                 }
                 None => Box::new(Explorer::new(cc)),

@@ -21,6 +21,7 @@ impl Explorer {
     fn top_bar<'a>(&'a self, actions: &'a mut Vec<Action>) -> TopBar<'a> {
         TopBar {
             status: self.anneal.status.as_ref(),
+            params: self.anneal.spec.map(|s| s.params),
             actions,
         }
     }
@@ -67,6 +68,7 @@ impl Explorer {
     }
 
     fn mask_panel(&mut self) -> MaskPanel<'_> {
+        let dim_hint = self.run_dim();
         let views = match (self.settings.view.source, &mut self.imported) {
             (MaskSource::Imported, Some(i)) => &mut i.views,
             _ => &mut self.anneal.views,
@@ -74,6 +76,7 @@ impl Explorer {
         MaskPanel {
             view: &mut self.settings.view,
             views,
+            dim_hint,
         }
     }
 
@@ -143,36 +146,39 @@ impl Explorer {
         let half_h = (ui.available_height() / 2.0 - 12.0).max(200.0);
         let side = half_w.min(half_h - 60.0).max(120.0);
         let mut actions = Vec::new();
-        egui::Grid::new("overview")
-            .num_columns(2)
-            .spacing([12.0, 12.0])
-            .show(ui, |ui| {
-                ui.vertical(|ui| {
-                    ui.set_width(half_w);
-                    self.source_selector(&mut actions).ui(ui);
-                    self.mask_panel().compact(ui, side - 40.0);
-                });
-                ui.vertical(|ui| {
-                    ui.set_width(half_w);
-                    let spectrum = self.spectrum_panel();
-                    spectrum.images(ui, side * 0.9);
-                    spectrum.profiles(ui, (half_h - side * 0.5 - 80.0).max(90.0) * 0.6);
-                });
-                ui.end_row();
-                ui.vertical(|ui| {
-                    ui.set_width(half_w);
-                    self.convergence_panel()
-                        .plots(ui, (half_h / 2.0 - 30.0).max(80.0));
-                });
-                ui.vertical(|ui| {
-                    ui.set_width(half_w);
-                    let mut preview = self.preview_panel(&mut actions);
-                    preview.controls(ui);
-                    // The controls take three rows, the caption one.
-                    preview.images().ui(ui, (half_h - 150.0).max(120.0));
-                });
-                ui.end_row();
+        // Two rows of two cells. Not an `egui::Grid`: it stores its row heights and asks for
+        // two more frames whenever they change, as they do while the views fill in.
+        const GAP: f32 = 12.0;
+        ui.horizontal_top(|ui| {
+            ui.vertical(|ui| {
+                ui.set_width(half_w);
+                self.source_selector(&mut actions).ui(ui);
+                self.mask_panel().compact(ui, side - 40.0);
             });
+            ui.add_space(GAP);
+            ui.vertical(|ui| {
+                ui.set_width(half_w);
+                let spectrum = self.spectrum_panel();
+                spectrum.images(ui, side * 0.9);
+                spectrum.profiles(ui, (half_h - side * 0.5 - 80.0).max(90.0) * 0.6);
+            });
+        });
+        ui.add_space(GAP);
+        ui.horizontal_top(|ui| {
+            ui.vertical(|ui| {
+                ui.set_width(half_w);
+                self.convergence_panel()
+                    .plots(ui, (half_h / 2.0 - 30.0).max(80.0));
+            });
+            ui.add_space(GAP);
+            ui.vertical(|ui| {
+                ui.set_width(half_w);
+                let mut preview = self.preview_panel(&mut actions);
+                preview.controls(ui);
+                // The controls take three rows, the caption one.
+                preview.images().ui(ui, (half_h - 150.0).max(120.0));
+            });
+        });
         self.apply(actions);
     }
 

@@ -2,18 +2,22 @@
 //! (errors, the last notice, analysis and frame times).
 
 use eframe::egui;
-use egui::{Color32, RichText, Ui};
+use egui::text::LayoutJob;
+use egui::{Align, Color32, FontSelection, RichText, Ui};
 
 use super::super::anneal_worker::{AnnealSnapshot, RunState};
 use super::super::stats::FrameStats;
 use super::convergence_view::format_count;
 use super::Action;
+use crate::mask::EnergyParams;
 
-/// The top bar: reads the run's latest snapshot; its buttons ask for Start, Pause, Resume and
-/// Restart.
+/// The top bar: reads the run's latest snapshot and its σ's; its buttons ask for Start, Pause,
+/// Resume and Restart.
 pub struct TopBar<'a> {
     /// The current run's latest snapshot (`None` before the first).
     pub status: Option<&'a AnnealSnapshot>,
+    /// The σ's of the current run (`None` before one was started).
+    pub params: Option<EnergyParams>,
     /// What the buttons ask for.
     pub actions: &'a mut Vec<Action>,
 }
@@ -26,22 +30,25 @@ impl TopBar<'_> {
             ui.separator();
             self.run_buttons(ui);
             ui.separator();
-            if let Some(s) = self.status {
-                ui.label(format!(
+            match self.status {
+                Some(s) => ui.label(format!(
                     "{} · {} swaps · {} swaps/s · acceptance {:.2} % · drift {:.0e}",
                     s.state.label(),
                     format_count(s.swaps_tried as f64),
                     format_count(s.swaps_per_second),
                     s.acceptance * 100.0,
                     s.drift
-                ));
-                ui.separator();
+                )),
+                None => ui.label("starting…"),
+            };
+            // The same widgets whether or not the run has sent its first snapshot: a widget
+            // that appears makes egui paint two more frames (its style needs its state).
+            ui.separator();
+            if let Some(p) = self.status.map(|s| s.params).or(self.params) {
                 ui.label(format!(
                     "annealing with σ_i = {}, σ_s = {}",
-                    s.params.sigma_image, s.params.sigma_sample
+                    p.sigma_image, p.sigma_sample
                 ));
-            } else {
-                ui.label("starting…");
             }
         });
     }
@@ -112,14 +119,24 @@ impl StatusBar<'_> {
             self.errors.remove(i);
         }
         ui.horizontal(|ui| {
+            // The notice and the analysis time share one label, so that the bar keeps its
+            // widgets when they appear (a new separator makes egui paint two more frames).
+            let mut text = LayoutJob::default();
+            let style = ui.style().clone();
+            let mut append = |part: RichText| {
+                part.append_to(&mut text, &style, FontSelection::Default, Align::Center);
+            };
             if let Some(n) = self.notice {
-                ui.label(RichText::new(n).color(Color32::from_rgb(120, 190, 120)));
-                ui.separator();
+                append(RichText::new(n).color(Color32::from_rgb(120, 190, 120)));
             }
             if let Some(seconds) = self.analysis_seconds {
-                ui.label(format!("analysis {:.1} ms", seconds * 1e3));
-                ui.separator();
+                if self.notice.is_some() {
+                    append(RichText::new("  ·  "));
+                }
+                append(RichText::new(format!("analysis {:.1} ms", seconds * 1e3)));
             }
+            ui.label(text);
+            ui.separator();
             ui.label(format!(
                 "UI {:.2} ms/frame (max {:.1} ms)",
                 self.frames.mean_work().as_secs_f64() * 1e3,

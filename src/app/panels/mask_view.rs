@@ -49,6 +49,9 @@ pub struct MaskPanel<'a> {
     pub view: &'a mut ViewSettings,
     /// The views of the mask shown.
     pub views: &'a mut MaskViews,
+    /// The d of the run, whose views are offered before its first mask arrives (so that the
+    /// controls do not change when it does).
+    pub dim_hint: usize,
 }
 
 impl MaskPanel<'_> {
@@ -83,9 +86,12 @@ impl MaskPanel<'_> {
         }
     }
 
-    /// The shown mask's d (1 before there is one).
+    /// The shown mask's d ([`MaskPanel::dim_hint`] before there is one).
     fn dim(&self) -> usize {
-        self.views.mask.as_ref().map_or(1, |m| m.dim())
+        self.views
+            .mask
+            .as_ref()
+            .map_or(self.dim_hint.max(1), |m| m.dim())
     }
 
     /// Rebuilds the mask and layer textures when they are stale.
