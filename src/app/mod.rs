@@ -48,9 +48,11 @@ fn window_icon() -> Result<egui::IconData, image::ImageError> {
 
 /// Opens the explorer window (blocks until it is closed).
 ///
-/// Environment: `BLUENOISE_MEASURE_SECONDS=N` opens it with the default settings, closes it
-/// when the run converges (or after N seconds), then times the library's `generate` on the
-/// same description and prints both times and their ratio (BENCHMARKS.md, "Explorer").
+/// Environment: `BLUENOISE_MEASURE_SECONDS=N` opens it with the default settings (none are
+/// read or saved), times the first run and a Restart in the open window, closes it when the
+/// second converges (or after N seconds), then times the library's `generate` on the same
+/// description and prints the times and their ratios (`app::measure`, BENCHMARKS.md,
+/// "Explorer").
 pub fn run() -> anyhow::Result<()> {
     // The global pool (the preview's passes when not yielding, the reference, the key
     // optimiser) with named threads, so that profilers and the measurement tell them apart
@@ -67,14 +69,16 @@ pub fn run() -> anyhow::Result<()> {
     if let Ok(icon) = window_icon() {
         viewport = viewport.with_icon(icon);
     }
-    let options = eframe::NativeOptions {
-        renderer: eframe::Renderer::Wgpu,
-        viewport,
-        ..Default::default()
-    };
     let measure_seconds: Option<f64> = std::env::var("BLUENOISE_MEASURE_SECONDS")
         .ok()
         .and_then(|s| s.parse().ok());
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport,
+        // A measurement opens the window at its default size, not the last one used.
+        persist_window: measure_seconds.is_none(),
+        ..Default::default()
+    };
     let seen = std::sync::Arc::new(std::sync::Mutex::new(measure::Seen::default()));
     let seen_by_app = seen.clone();
     let result = eframe::run_native(
