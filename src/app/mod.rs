@@ -5,7 +5,8 @@
 //! `analysis` (spectra and layers), `preview` (the progressive renderer) with its `reference`
 //! (the converged image for the error plot), and `file-dialog` while a dialog is open. The UI
 //! talks to them over bounded channels, never blocks, and repaints when one of them sends
-//! something (a few times a second while the annealer runs, so that the drawing yields to it).
+//! something (while the annealer runs 2.5 times a second, once a second on a software
+//! renderer, so that the drawing yields to it; at once when a run ends).
 
 use eframe::egui;
 
@@ -47,10 +48,19 @@ fn window_icon() -> Result<egui::IconData, image::ImageError> {
 
 /// Opens the explorer window (blocks until it is closed).
 ///
-/// Environment: `BLUENOISE_MEASURE_SECONDS=N` opens it with the default settings, closes it
-/// when the run converges (or after N seconds), then times the library's `generate` on the
-/// same description and prints both times and their ratio (BENCHMARKS.md, "Explorer").
+/// Environment: `BLUENOISE_MEASURE_SECONDS=N` opens it with the default settings (none are
+/// read or saved), times the first run and a Restart in the open window, closes it when the
+/// second converges (or after N seconds), then times the library's `generate` on the same
+/// description and prints the times and their ratios (`app::measure`, BENCHMARKS.md,
+/// "Explorer").
 pub fn run() -> anyhow::Result<()> {
+    // The global pool (the preview's passes when not yielding, the reference, the key
+    // optimiser) with named threads, so that profilers and the measurement tell them apart
+    // (unnamed, they take the name of the thread that first used the pool). Fails only if the
+    // pool already exists, which then keeps its names.
+    let _ = rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("rayon-{i}"))
+        .build_global();
     let mut viewport = egui::ViewportBuilder::default()
         .with_title("bluenoise explorer")
         .with_inner_size([1400.0, 900.0])
@@ -59,14 +69,16 @@ pub fn run() -> anyhow::Result<()> {
     if let Ok(icon) = window_icon() {
         viewport = viewport.with_icon(icon);
     }
-    let options = eframe::NativeOptions {
-        renderer: eframe::Renderer::Wgpu,
-        viewport,
-        ..Default::default()
-    };
     let measure_seconds: Option<f64> = std::env::var("BLUENOISE_MEASURE_SECONDS")
         .ok()
         .and_then(|s| s.parse().ok());
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport,
+        // A measurement opens the window at its default size, not the last one used.
+        persist_window: measure_seconds.is_none(),
+        ..Default::default()
+    };
     let seen = std::sync::Arc::new(std::sync::Mutex::new(measure::Seen::default()));
     let seen_by_app = seen.clone();
     let result = eframe::run_native(
@@ -75,7 +87,8 @@ pub fn run() -> anyhow::Result<()> {
         Box::new(move |cc| -> Result<Box<dyn eframe::App>, _> {
             Ok(match measure_seconds {
                 Some(limit) => {
-                    let app = Explorer::with_settings(&cc.egui_ctx, Settings::default());
+                    let mut app = Explorer::with_settings(&cc.egui_ctx, Settings::default());
+                    app.adapt_to_renderer(cc);
                     Box::new(measure::Measured::new(app, limit, seen_by_app))
                 }
                 None => Box::new(Explorer::new(cc)),
