@@ -282,26 +282,21 @@ mod tests {
         for spec in cases {
             let back = round_trip(spec);
             // Baselines record what they use; the annealer's settings stay at the defaults.
+            let baseline = GenerateSpec {
+                width: spec.width,
+                height: spec.height,
+                dim: spec.dim,
+                method: spec.method,
+                seed: spec.seed,
+                params: spec.params,
+                ..GenerateSpec::default()
+            };
             let expected = match spec.method {
                 Method::Anneal => spec,
-                Method::White => GenerateSpec {
-                    width: spec.width,
-                    height: spec.height,
-                    dim: spec.dim,
-                    method: spec.method,
-                    seed: spec.seed,
-                    params: spec.params,
-                    ..GenerateSpec::default()
-                },
+                Method::White => baseline,
                 Method::VoidAndCluster => GenerateSpec {
-                    width: spec.width,
-                    height: spec.height,
-                    dim: spec.dim,
-                    method: spec.method,
-                    seed: spec.seed,
-                    params: spec.params,
                     vac_sigma: spec.vac_sigma,
-                    ..GenerateSpec::default()
+                    ..baseline
                 },
             };
             assert_eq!(back, expected, "{:?}", spec.method);
