@@ -181,7 +181,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 let sampler = match slot {
                     Some(s) => Clone::clone(s),
                     None if oracle => {
-                        let spec = OracleSpec::new(spp, seed);
+                        // The oracle minimises the low-pass error the report measures.
+                        let spec = OracleSpec {
+                            sigma: args.sigma,
+                            ..OracleSpec::new(spp, seed)
+                        };
                         crate::sampling::Sampler::Sobol(
                             oracle_keys(&scene, &reference, &spec)
                                 .with_context(|| format!("oracle at {spp} spp"))?,
