@@ -174,6 +174,10 @@ impl eframe::App for Measured {
         self.app.ui(ui, frame);
     }
 
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        self.app.clear_color(visuals)
+    }
+
     /// A measurement saves nothing: the settings stored are the user's, not its defaults.
     fn save(&mut self, _storage: &mut dyn eframe::Storage) {}
 }
@@ -193,6 +197,19 @@ fn run_report(name: &str, run: &RunSeen, generate_seconds: f64, limit_seconds: f
         .iter()
         .map(|(cause, n)| format!("    {n} × {cause}"))
         .collect();
+    let total_ns: u64 = run.thread_cpu.iter().map(|(_, ns)| ns).sum();
+    let bound = match (run.converged_after, total_ns) {
+        (Some(t), 1..) => {
+            let bound = total_ns as f64 * 1e-9 / cores();
+            format!(
+                "\n  the process's CPU while it ran / {} cores: {bound:.3} s (no schedule of the \
+                 same work could end sooner); the run took {:.2}× that",
+                cores(),
+                t / bound
+            )
+        }
+        _ => String::new(),
+    };
     let cpu: Vec<String> = run
         .thread_cpu
         .iter()
@@ -200,7 +217,7 @@ fn run_report(name: &str, run: &RunSeen, generate_seconds: f64, limit_seconds: f
         .map(|(name, ns)| format!("{name} {:.0}", *ns as f64 * 1e-6))
         .collect();
     format!(
-        "{name}: {time}\n  {} frames; what asked for them:\n{}\n  CPU ms per thread: {}",
+        "{name}: {time}\n  {} frames; what asked for them:\n{}\n  CPU ms per thread: {}{bound}",
         run.frames,
         causes.join("\n"),
         if cpu.is_empty() {
@@ -255,6 +272,35 @@ pub fn report(seen: &Seen, limit_seconds: f64) -> anyhow::Result<String> {
     ))
 }
 
+/// The cores this process may run on.
+fn cores() -> f64 {
+    std::thread::available_parallelism().map_or(1.0, |n| n.get() as f64)
+}
+
+/// `BLUENOISE_MEASURE_SECONDS`: the longest the measurement may keep the window open.
+pub fn parse_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 && s <= 86_400.0 => Ok(s),
+        _ => Err("should be a number of seconds above 0 and at most 86400, e.g. 60".into()),
+    }
+}
+
+/// `BLUENOISE_MEASURE_WINDOW`: the window's inner size in points, `WIDTHxHEIGHT`, each from
+/// the window's least (800×560) to 16384.
+pub fn parse_window_size(text: &str) -> Result<[f32; 2], String> {
+    let why = || {
+        "should be WIDTHxHEIGHT in points, each 800..=16384 wide and 560..=16384 high, e.g. 800x560"
+            .to_owned()
+    };
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(why)?;
+    let w: u32 = w.trim().parse().map_err(|_| why())?;
+    let h: u32 = h.trim().parse().map_err(|_| why())?;
+    if !(800..=16384).contains(&w) || !(560..=16384).contains(&h) {
+        return Err(why());
+    }
+    Ok([w as f32, h as f32])
+}
+
 /// One thread's CPU time: id, name, nanoseconds.
 type ThreadCpu = (u32, String, u64);
 
@@ -296,4 +342,34 @@ fn cpu_since(before: &[ThreadCpu], after: &[ThreadCpu]) -> Vec<(String, u64)> {
     let mut v: Vec<(String, u64)> = by_name.into_iter().collect();
     v.sort_by_key(|t| std::cmp::Reverse(t.1));
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_measurements_settings_parse_or_say_what_they_should_be() {
+        assert_eq!(parse_window_size("800x560"), Ok([800.0, 560.0]));
+        assert_eq!(parse_window_size("1920X1080"), Ok([1920.0, 1080.0]));
+        for bad in [
+            "",
+            "800",
+            "800x",
+            "x560",
+            "799x560",
+            "800x559",
+            "800x560x3",
+            "-800x560",
+            "axb",
+        ] {
+            let why = parse_window_size(bad).expect_err(bad);
+            assert!(why.contains("WIDTHxHEIGHT"), "{bad}: {why}");
+        }
+        assert_eq!(parse_seconds("60"), Ok(60.0));
+        assert_eq!(parse_seconds("0.5"), Ok(0.5));
+        for bad in ["", "0", "-1", "NaN", "inf", "1e9", "sixty"] {
+            assert!(parse_seconds(bad).is_err(), "{bad}");
+        }
+    }
 }

@@ -52,7 +52,8 @@ fn window_icon() -> Result<egui::IconData, image::ImageError> {
 /// read or saved), times the first run and a Restart in the open window, closes it when the
 /// second converges (or after N seconds), then times the library's `generate` on the same
 /// description and prints the times and their ratios (`app::measure`, BENCHMARKS.md,
-/// "Explorer").
+/// "Explorer"); `BLUENOISE_MEASURE_WINDOW=WxH` (points, e.g. `800x560`) opens that
+/// measurement's window at another size than the default 1400×900.
 pub fn run() -> anyhow::Result<()> {
     // The global pool (the preview's passes when not yielding, the reference, the key
     // optimiser) with named threads, so that profilers and the measurement tell them apart
@@ -61,17 +62,19 @@ pub fn run() -> anyhow::Result<()> {
     let _ = rayon::ThreadPoolBuilder::new()
         .thread_name(|i| format!("rayon-{i}"))
         .build_global();
+    let measure_seconds = env_var("BLUENOISE_MEASURE_SECONDS", measure::parse_seconds)?;
+    let measure_window = match measure_seconds {
+        Some(_) => env_var("BLUENOISE_MEASURE_WINDOW", measure::parse_window_size)?,
+        None => None,
+    };
     let mut viewport = egui::ViewportBuilder::default()
         .with_title("bluenoise explorer")
-        .with_inner_size([1400.0, 900.0])
+        .with_inner_size(measure_window.unwrap_or([1400.0, 900.0]))
         .with_min_inner_size([800.0, 560.0]);
     // The shipped icon decodes (tested below); without it the window keeps the default icon.
     if let Ok(icon) = window_icon() {
         viewport = viewport.with_icon(icon);
     }
-    let measure_seconds: Option<f64> = std::env::var("BLUENOISE_MEASURE_SECONDS")
-        .ok()
-        .and_then(|s| s.parse().ok());
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport,
@@ -109,6 +112,20 @@ pub fn run() -> anyhow::Result<()> {
         println!("{}", measure::report(&seen, limit)?);
     }
     Ok(())
+}
+
+/// An environment variable read with `parse`: `None` if it is unset, an error that names it
+/// and says what it should be if it does not parse.
+fn env_var<T>(name: &str, parse: impl Fn(&str) -> Result<T, String>) -> anyhow::Result<Option<T>> {
+    match std::env::var(name) {
+        Ok(text) => parse(text.trim())
+            .map(Some)
+            .map_err(|why| anyhow::anyhow!("{name}={text:?}: {why}")),
+        Err(std::env::VarError::NotPresent) => Ok(None),
+        Err(std::env::VarError::NotUnicode(_)) => {
+            anyhow::bail!("{name} is not valid UTF-8")
+        }
+    }
 }
 
 #[cfg(test)]
