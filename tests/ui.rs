@@ -743,6 +743,44 @@ fn snapshot_of_the_spectrum_tab_after_a_fixed_swap_budget() {
     snapshot_settled_tab(Tab::Spectrum, "spectrum_tab", [520.0, 720.0]);
 }
 
+/// In a window eframe opened (`adapt_to_renderer`) the panels are drawn without a fill: the
+/// window's clear, which is the panels' colour made opaque, paints their background (a
+/// window-sized fill is half of a frame on a software renderer). The harness clears to
+/// transparent, so a pixel of the side panel's margin shows which of the two drew it.
+#[test]
+fn in_a_window_the_clear_paints_the_panels_background() {
+    let margin_pixel = |adapt: bool| {
+        let mut h = Harness::builder()
+            .with_size([1280.0, 860.0])
+            .build_eframe(move |cc| {
+                let mut app = Explorer::with_settings(&cc.egui_ctx, small_settings());
+                if adapt {
+                    app.adapt_to_renderer(cc);
+                }
+                app
+            });
+        h.run_steps(2);
+        assert_eq!(h.state().clear_paints_panels(), adapt);
+        let visuals = h.ctx.global_style().visuals.clone();
+        let clear = eframe::App::clear_color(h.state(), &visuals);
+        let image = h.render().expect("rendering the window");
+        (image.get_pixel(2, 430).0, clear, visuals.panel_fill)
+    };
+    let (filled, clear, panel) = margin_pixel(false);
+    assert_eq!(
+        filled,
+        panel.to_array(),
+        "without it the panel paints its fill"
+    );
+    assert_eq!(clear, panel.to_opaque().to_normalized_gamma_f32());
+    assert_eq!(clear[3], 1.0, "the clear is opaque");
+    let (unfilled, _, _) = margin_pixel(true);
+    assert_eq!(
+        unfilled[3], 0,
+        "in a window the panel leaves it to the clear: {unfilled:?}"
+    );
+}
+
 #[test]
 fn snapshot_of_the_controls() {
     let mut h = Harness::builder()

@@ -32,8 +32,8 @@ const ANALYSIS_PERIOD: f64 = 0.2;
 const WORKER_REPAINT_PERIOD: Duration = Duration::from_millis(100);
 /// The same while the annealer runs, so that the window's drawing yields to it.
 const ANNEALING_REPAINT_PERIOD: Duration = Duration::from_millis(400);
-/// The same on a software renderer (Mesa's llvmpipe: about 120 ms of CPU a frame at 1400×900,
-/// BENCHMARKS.md), where even 2.5 frames a second take an eighth of two cores.
+/// The same on a software renderer (Mesa's llvmpipe: 30–55 ms of CPU a frame at 1400×900,
+/// BENCHMARKS.md "Explorer"), where every frame is taken from the annealer.
 const SOFTWARE_ANNEALING_REPAINT_PERIOD: Duration = Duration::from_millis(1000);
 /// The delay of the repaint that shows a run has stopped. Not zero: egui answers a zero delay
 /// with two frames.
@@ -124,6 +124,8 @@ pub struct Explorer {
     pub(super) frames: FrameStats,
     /// The window is drawn by a software renderer (repaints are then rarer while annealing).
     software_renderer: Arc<AtomicBool>,
+    /// The window's clear paints the panels' background ([`Explorer::adapt_to_renderer`]).
+    clear_paints_panels: bool,
     wake_rx: std::sync::mpsc::Receiver<()>,
     wake_tx: std::sync::mpsc::SyncSender<()>,
 }
@@ -142,10 +144,14 @@ impl Explorer {
         app
     }
 
-    /// Repaints less often while annealing if the window is drawn by a software renderer
-    /// (wgpu's adapter is a CPU, e.g. Mesa's llvmpipe), where every frame costs the annealer
-    /// CPU time.
+    /// Adapts to the window eframe opened: the panels are drawn without a fill, their colour
+    /// coming from the window's clear (`App::clear_color`), which costs a software renderer
+    /// almost nothing where a window-sized fill is half of each frame (Mesa's llvmpipe,
+    /// BENCHMARKS.md "Explorer"); and the window repaints less often while annealing if it is
+    /// drawn by a software renderer (wgpu's adapter is a CPU), where every frame costs the
+    /// annealer CPU time. Test harnesses that clear to transparent do not call it.
     pub fn adapt_to_renderer(&mut self, cc: &eframe::CreationContext<'_>) {
+        self.clear_paints_panels = true;
         let software = cc
             .wgpu_render_state
             .as_ref()
@@ -172,6 +178,7 @@ impl Explorer {
             failures_seen: [false; 3],
             frames: FrameStats::default(),
             software_renderer: Arc::default(),
+            clear_paints_panels: false,
             wake_rx,
             wake_tx,
         };
@@ -516,6 +523,11 @@ impl Explorer {
     pub fn preview_shown(&self) -> (OffsetMode, Option<u32>) {
         let mode = self.settings.preview.mode;
         (mode, self.preview.spp(mode))
+    }
+
+    /// Whether the panels are drawn without a fill, over the window's clear.
+    pub fn clear_paints_panels(&self) -> bool {
+        self.clear_paints_panels
     }
 
     /// Drains every worker (never blocks) and updates textures; called once per frame.

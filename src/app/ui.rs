@@ -268,25 +268,48 @@ impl eframe::App for Explorer {
         self.import_dropped(&dropped);
     }
 
+    /// The panels' own colour, opaque: in a window, the clear paints the panels' background
+    /// ([`Explorer::adapt_to_renderer`]).
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_opaque().to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        let clear_paints_panels = self.clear_paints_panels();
+        let panel_frame = |frame: egui::Frame| {
+            if clear_paints_panels {
+                frame.fill(Color32::TRANSPARENT)
+            } else {
+                frame
+            }
+        };
+        let side_frame = panel_frame(egui::Frame::side_top_panel(ui.style()));
+        let central_frame = panel_frame(egui::Frame::central_panel(ui.style()));
         let mut actions = Vec::new();
-        egui::Panel::top("top-bar").show(ui, |ui| self.top_bar(&mut actions).ui(ui));
+        egui::Panel::top("top-bar")
+            .frame(side_frame)
+            .show(ui, |ui| self.top_bar(&mut actions).ui(ui));
         self.apply(actions);
-        egui::Panel::bottom("status-bar").show(ui, |ui| self.status_bar().ui(ui));
+        egui::Panel::bottom("status-bar")
+            .frame(side_frame)
+            .show(ui, |ui| self.status_bar().ui(ui));
         egui::Panel::left("controls")
+            .frame(side_frame)
             .default_size(270.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.show_controls(ui));
             });
-        egui::CentralPanel::default().show(ui, |ui| {
-            ui.horizontal(|ui| {
-                for tab in Tab::ALL {
-                    ui.selectable_value(&mut self.settings.view.tab, tab, tab.label());
-                }
+        egui::CentralPanel::default()
+            .frame(central_frame)
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    for tab in Tab::ALL {
+                        ui.selectable_value(&mut self.settings.view.tab, tab, tab.label());
+                    }
+                });
+                ui.separator();
+                self.show_tab(ui, self.settings.view.tab);
             });
-            ui.separator();
-            self.show_tab(ui, self.settings.view.tab);
-        });
         drop_hint(ui.ctx());
         self.frames.end();
     }
