@@ -881,6 +881,53 @@ fn without_a_display_the_explorer_exits_with_a_clear_message() {
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
+/// A measurement variable that does not parse stops the explorer before any window opens, with
+/// a message that names it and says what it should be (it used to be ignored).
+#[test]
+fn a_bad_measurement_setting_is_refused_by_name() {
+    for (seconds, window, named, says) in [
+        (
+            "sixty",
+            None,
+            "BLUENOISE_MEASURE_SECONDS",
+            "number of seconds",
+        ),
+        ("-1", None, "BLUENOISE_MEASURE_SECONDS", "number of seconds"),
+        (
+            "60",
+            Some("800"),
+            "BLUENOISE_MEASURE_WINDOW",
+            "WIDTHxHEIGHT",
+        ),
+        (
+            "60",
+            Some("100x100"),
+            "BLUENOISE_MEASURE_WINDOW",
+            "WIDTHxHEIGHT",
+        ),
+    ] {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"));
+        command
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+            .env("BLUENOISE_MEASURE_SECONDS", seconds);
+        match window {
+            Some(w) => command.env("BLUENOISE_MEASURE_WINDOW", w),
+            None => command.env_remove("BLUENOISE_MEASURE_WINDOW"),
+        };
+        let out = command.output().expect("the binary runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{seconds} {window:?}");
+        assert!(stderr.contains(named) && stderr.contains(says), "{stderr}");
+        assert!(
+            !stderr.contains("could not open the explorer window"),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}
+
 /// The Samplers tab: "Optimise keys" runs the key optimiser on its thread with live figures,
 /// the finished table reaches the preview's Optimised accumulation, which renders beside
 /// Heitz 2019's table at the same spp; another target spp optimises again for it.
