@@ -86,7 +86,7 @@ impl RunState {
     }
 }
 
-/// A view of the run, sent at most [`SNAPSHOT_RATE_HZ`] times a second.
+/// A view of the run, sent at most `SNAPSHOT_RATE_HZ` times a second.
 #[derive(Clone, Debug)]
 pub struct AnnealSnapshot {
     /// Run tag; the UI ignores other generations.

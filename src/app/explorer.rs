@@ -39,7 +39,7 @@ const SOFTWARE_ANNEALING_REPAINT_PERIOD: Duration = Duration::from_millis(1000);
 /// with two frames.
 const RUN_END_REPAINT_DELAY: Duration = Duration::from_millis(1);
 
-/// A (time, value) series, thinned to stay under [`MAX_HISTORY`] points.
+/// A (time, value) series, thinned to stay under `MAX_HISTORY` points.
 #[derive(Clone, Debug, Default)]
 pub struct Series {
     /// The points.
@@ -509,7 +509,7 @@ impl Explorer {
         self.preview.send(PreviewCommand::Step);
     }
 
-    /// The image of `mode` kept at `spp` (one of [`render_worker::KEPT_SPP`]), if reached.
+    /// The image of `mode` kept at `spp` (one of `render_worker::KEPT_SPP`), if reached.
     pub fn preview_kept(&self, mode: OffsetMode, spp: u32) -> Option<&TextureHandle> {
         self.preview.kept(mode, spp)
     }

@@ -159,7 +159,7 @@ impl Explorer {
     }
 
     /// Opens a file dialog on the `file-dialog` thread; the answer arrives in
-    /// [`Self::poll_dialog`]. Does nothing while one is open.
+    /// `Explorer::poll_dialog`. Does nothing while one is open.
     pub fn open_dialog(&mut self, kind: DialogKind) {
         let ctx = self.ctx.clone();
         if let Err(e) = self.dialog.open(kind, move || ctx.request_repaint()) {

@@ -45,7 +45,7 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// Settings loaded from storage, brought up to [`SETTINGS_REVISION`]. Revision 0 files
+    /// Settings loaded from storage, brought up to `SETTINGS_REVISION`. Revision 0 files
     /// stored the local radius with a default of 3; the default is now 1 (lower energy at every
     /// size measured, docs/notes/schedule.md), so a stored 3 (which a saved file cannot tell
     /// from a choice) becomes the new default. Other radii, and every setting of newer files,

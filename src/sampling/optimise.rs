@@ -72,7 +72,7 @@ pub struct KeyStats {
 
 /// Simulated annealing of a key permutation, driven step by step (see the module docs).
 ///
-/// The schedule runs in phases of [`PHASE_ATTEMPTS_PER_PIXEL`] attempts per pixel. In each
+/// The schedule runs in phases of `PHASE_ATTEMPTS_PER_PIXEL` attempts per pixel. In each
 /// phase the tile, rotated by a random number of rows, is cut into row bands; both pixels of a
 /// swap lie in one band, at least the kernel's radius from its edges, so every ΔE a band reads
 /// and every F it writes are its own, and the bands run in parallel (rayon) with seeds of their
