@@ -864,12 +864,20 @@ fn screenshots() {
     image.save("screenshots/samplers.png").unwrap();
 }
 
-#[test]
-fn without_a_display_the_explorer_exits_with_a_clear_message() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"))
+/// `bluenoise` with no subcommand (the explorer) and no display to open a window on.
+fn explorer_without_a_display() -> std::process::Command {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"));
+    command
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    command
+}
+
+#[test]
+fn without_a_display_the_explorer_exits_with_a_clear_message() {
+    let out = explorer_without_a_display()
+        .env_remove("BLUENOISE_MEASURE_SECONDS")
         .output()
         .expect("the binary runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -906,12 +914,8 @@ fn a_bad_measurement_setting_is_refused_by_name() {
             "WIDTHxHEIGHT",
         ),
     ] {
-        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"));
-        command
-            .env_remove("DISPLAY")
-            .env_remove("WAYLAND_DISPLAY")
-            .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-            .env("BLUENOISE_MEASURE_SECONDS", seconds);
+        let mut command = explorer_without_a_display();
+        command.env("BLUENOISE_MEASURE_SECONDS", seconds);
         match window {
             Some(w) => command.env("BLUENOISE_MEASURE_WINDOW", w),
             None => command.env_remove("BLUENOISE_MEASURE_WINDOW"),
