@@ -200,11 +200,11 @@ fn run_report(name: &str, run: &RunSeen, generate_seconds: f64, limit_seconds: f
     let total_ns: u64 = run.thread_cpu.iter().map(|(_, ns)| ns).sum();
     let bound = match (run.converged_after, total_ns) {
         (Some(t), 1..) => {
-            let bound = total_ns as f64 * 1e-9 / cores();
+            let cores = cores();
+            let bound = total_ns as f64 * 1e-9 / cores;
             format!(
-                "\n  the process's CPU while it ran / {} cores: {bound:.3} s (no schedule of the \
-                 same work could end sooner); the run took {:.2}× that",
-                cores(),
+                "\n  the process's CPU while it ran / {cores} cores: {bound:.3} s (no schedule of \
+                 the same work could end sooner); the run took {:.2}× that",
                 t / bound
             )
         }
@@ -285,20 +285,33 @@ pub fn parse_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
+/// The explorer window's inner size when it opens, in points.
+pub const DEFAULT_WINDOW: [f32; 2] = [1400.0, 900.0];
+/// The smallest inner size the explorer window can be given, in points.
+pub const SMALLEST_WINDOW: [f32; 2] = [800.0, 560.0];
+/// The largest width or height `BLUENOISE_MEASURE_WINDOW` accepts, in points.
+const LARGEST_WINDOW_SIDE: f32 = 16384.0;
+
 /// `BLUENOISE_MEASURE_WINDOW`: the window's inner size in points, `WIDTHxHEIGHT`, each from
-/// the window's least (800×560) to 16384.
+/// [`SMALLEST_WINDOW`]'s to 16384.
 pub fn parse_window_size(text: &str) -> Result<[f32; 2], String> {
+    let [least_w, least_h] = SMALLEST_WINDOW;
     let why = || {
-        "should be WIDTHxHEIGHT in points, each 800..=16384 wide and 560..=16384 high, e.g. 800x560"
-            .to_owned()
+        format!(
+            "should be WIDTHxHEIGHT in points, each {least_w}..={LARGEST_WINDOW_SIDE} wide and \
+             {least_h}..={LARGEST_WINDOW_SIDE} high, e.g. {least_w}x{least_h}"
+        )
     };
     let (w, h) = text.split_once(['x', 'X']).ok_or_else(why)?;
     let w: u32 = w.trim().parse().map_err(|_| why())?;
     let h: u32 = h.trim().parse().map_err(|_| why())?;
-    if !(800..=16384).contains(&w) || !(560..=16384).contains(&h) {
+    let size = [w as f32, h as f32];
+    if !(least_w..=LARGEST_WINDOW_SIDE).contains(&size[0])
+        || !(least_h..=LARGEST_WINDOW_SIDE).contains(&size[1])
+    {
         return Err(why());
     }
-    Ok([w as f32, h as f32])
+    Ok(size)
 }
 
 /// One thread's CPU time: id, name, nanoseconds.
@@ -371,5 +384,33 @@ mod tests {
         for bad in ["", "0", "-1", "NaN", "inf", "1e9", "sixty"] {
             assert!(parse_seconds(bad).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn a_runs_report_gives_the_least_time_its_cpu_allows() {
+        let run = RunSeen {
+            converged_after: Some(1.5),
+            thread_cpu: vec![
+                ("annealer".into(), 1_500_000_000),
+                ("ui".into(), 500_000_000),
+            ],
+            ..RunSeen::default()
+        };
+        let report = run_report("run", &run, 1.0, 60.0);
+        let bound = 2.0 / cores();
+        assert!(
+            report.contains(&format!("{bound:.3} s (no schedule"))
+                && report.contains(&format!("the run took {:.2}× that", 1.5 / bound)),
+            "{report}"
+        );
+        let unmeasured = RunSeen {
+            converged_after: Some(1.5),
+            ..RunSeen::default()
+        };
+        let report = run_report("run", &unmeasured, 1.0, 60.0);
+        assert!(
+            !report.contains("no schedule"),
+            "no CPU read, no bound: {report}"
+        );
     }
 }

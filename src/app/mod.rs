@@ -69,8 +69,8 @@ pub fn run() -> anyhow::Result<()> {
     };
     let mut viewport = egui::ViewportBuilder::default()
         .with_title("bluenoise explorer")
-        .with_inner_size(measure_window.unwrap_or([1400.0, 900.0]))
-        .with_min_inner_size([800.0, 560.0]);
+        .with_inner_size(measure_window.unwrap_or(measure::DEFAULT_WINDOW))
+        .with_min_inner_size(measure::SMALLEST_WINDOW);
     // The shipped icon decodes (tested below); without it the window keeps the default icon.
     if let Ok(icon) = window_icon() {
         viewport = viewport.with_icon(icon);
