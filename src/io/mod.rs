@@ -23,6 +23,7 @@ mod png;
 mod run_sidecar;
 mod sidecar;
 pub mod values;
+mod volume;
 
 use std::path::Path;
 
@@ -30,6 +31,7 @@ pub use atomic::write_atomic;
 pub use npy::{encode_npy, read_npy, write_npy};
 pub use run_sidecar::RunRecord;
 pub use sidecar::{read_sidecar, sidecar_path, Sidecar, VERSION};
+pub use volume::{encode_volume_npy, read_volume_npy, write_volume_npy};
 
 use crate::error::{Error, Result};
 use crate::mask::Mask;

@@ -54,6 +54,24 @@ pub fn read_npy(path: &Path) -> Result<Mask> {
 
 /// Parses .npy bytes into a mask; the error is the problem in words.
 pub(crate) fn decode_npy(bytes: &[u8]) -> std::result::Result<Mask, String> {
+    let (shape, data, itemsize) = decode_array(bytes)?;
+    let (h, w, d) = match shape[..] {
+        [h, w] => (h, w, 1),
+        [h, w, d] => (h, w, d),
+        _ => return Err(format!("shape {shape:?} is not (H, W) or (H, W, d)")),
+    };
+    check_shape(w, h, d).map_err(|e| format!("shape (H, W, d) = ({h}, {w}, {d}): {e}"))?;
+    let values = read_values(data, w * h * d, itemsize, || {
+        format!("shape ({h}, {w}, {d})")
+    })?;
+    to_mask(w, h, d, &values)
+}
+
+/// The shape of a float .npy array, its data bytes and its item size (4 or 8); checks the
+/// signature, version, dtype (little-endian float32 or float64) and C order.
+pub(crate) fn decode_array(
+    bytes: &[u8],
+) -> std::result::Result<(Vec<usize>, &[u8], usize), String> {
     if bytes.len() < 10 || &bytes[..6] != MAGIC {
         return Err("not a .npy file (no \\x93NUMPY signature)".into());
     }
@@ -98,19 +116,23 @@ pub(crate) fn decode_npy(bytes: &[u8]) -> std::result::Result<Mask, String> {
     if dict.fortran_order {
         return Err("Fortran-ordered arrays are not supported (C order expected)".into());
     }
-    let (h, w, d) = match dict.shape[..] {
-        [h, w] => (h, w, 1),
-        [h, w, d] => (h, w, d),
-        _ => return Err(format!("shape {:?} is not (H, W) or (H, W, d)", dict.shape)),
-    };
-    check_shape(w, h, d).map_err(|e| format!("shape (H, W, d) = ({h}, {w}, {d}): {e}"))?;
-    let count = w * h * d;
-    let data = &bytes[end..];
+    Ok((dict.shape, &bytes[end..], itemsize))
+}
+
+/// `count` values of `itemsize` bytes from `data` as f64, which must hold exactly that many;
+/// `shape` describes the array in the error.
+pub(crate) fn read_values(
+    data: &[u8],
+    count: usize,
+    itemsize: usize,
+    shape: impl Fn() -> String,
+) -> std::result::Result<Vec<f64>, String> {
     let expected = count * itemsize;
     if data.len() < expected {
         return Err(format!(
-            "truncated: {} bytes of data, shape ({h}, {w}, {d}) needs {expected}",
-            data.len()
+            "truncated: {} bytes of data, {} needs {expected}",
+            data.len(),
+            shape()
         ));
     }
     if data.len() > expected {
@@ -119,7 +141,7 @@ pub(crate) fn decode_npy(bytes: &[u8]) -> std::result::Result<Mask, String> {
             data.len() - expected
         ));
     }
-    let values: Vec<f64> = if itemsize == 4 {
+    Ok(if itemsize == 4 {
         data.chunks_exact(4)
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64)
             .collect()
@@ -127,8 +149,7 @@ pub(crate) fn decode_npy(bytes: &[u8]) -> std::result::Result<Mask, String> {
         data.chunks_exact(8)
             .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
             .collect()
-    };
-    to_mask(w, h, d, &values)
+    })
 }
 
 /// The three keys of a .npy header.

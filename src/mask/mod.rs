@@ -12,6 +12,7 @@ pub(crate) mod energy;
 mod generate;
 mod sample_mask;
 pub(crate) mod starts;
+mod volume;
 
 #[cfg(test)]
 mod golden;
@@ -31,4 +32,5 @@ pub use energy::total::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};
 pub use generate::{generate, generate_with_progress, GenerateSpec, Generated, Generation, Method};
 pub(crate) use sample_mask::{check_shape, unit_f32};
 pub use sample_mask::{Mask, BELOW_ONE, MAX_DIM, MAX_SIDE};
+pub use volume::{check_frames, Volume, DEFAULT_FRAMES, MAX_FRAMES};
 pub use starts::{grid_shape, void_and_cluster, Init, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};
