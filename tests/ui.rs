@@ -8,7 +8,8 @@
 use std::time::Duration;
 
 use bluenoise::app::{
-    AnnealSnapshot, Explorer, MaskSource, OffsetMode, RunState, ScheduleChoice, Settings, Tab,
+    AnnealSnapshot, Explorer, ImageZoom, MaskSource, OffsetMode, RunState, ScheduleChoice,
+    Settings, Tab,
 };
 use eframe::egui;
 use egui::accesskit::Role;
@@ -716,7 +717,7 @@ fn paused_settings() -> Settings {
     let mut s = small_settings();
     s.run.swaps_per_pixel = 16.0;
     s.run.schedule = ScheduleChoice::Greedy;
-    s.view.zoom = 4.0;
+    s.view.mask_zoom = ImageZoom::Times(4);
     s
 }
 
@@ -934,7 +935,8 @@ fn a_bad_measurement_setting_is_refused_by_name() {
 
 /// The Samplers tab: "Optimise keys" runs the key optimiser on its thread with live figures,
 /// the finished table reaches the preview's Optimised accumulation, which renders beside
-/// Heitz 2019's table at the same spp; another target spp optimises again for it.
+/// Heitz 2019's table at the same spp; another target spp drops the keys until "Optimise keys"
+/// is pressed again (the one action that starts the optimiser).
 #[test]
 fn the_samplers_tab_optimises_keys_and_compares_them_with_heitz_at_equal_spp() {
     let mut settings = small_settings();
@@ -983,6 +985,11 @@ fn the_samplers_tab_optimises_keys_and_compares_them_with_heitz_at_equal_spp() {
     entries.first().unwrap().click();
     h.run_steps(2);
     assert_eq!(h.state().settings.preview.target_spp, 1);
+    assert!(
+        h.state().keys.keys.is_none() && !h.state().keys.running(),
+        "a new target alone starts nothing"
+    );
+    h.get_by_label("Optimise keys").click();
     drive(&mut h, "keys for 1 spp", this, |a| {
         a.keys.keys.as_ref().is_some_and(|k| k.block_size() == 1)
     });
@@ -991,4 +998,110 @@ fn the_samplers_tab_optimises_keys_and_compares_them_with_heitz_at_equal_spp() {
     });
     h.step();
     h.get_by_label_contains("Heitz 2019 (1 spp table) · 4 spp");
+}
+
+/// Each message belongs to its action and the action's next outcome replaces it: a failed
+/// import takes the place of "imported …", a good one clears the error, a scene change clears
+/// "imported …", the error names the path once, and the no-dialog hint fits the action.
+#[test]
+fn messages_are_replaced_by_their_actions_next_outcome() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.npy");
+    write_white_mask(&good, 3);
+    let bad = dir.path().join("bad.npy");
+    std::fs::write(&bad, b"this is not a mask").unwrap();
+    let mut h = app_harness(small_settings());
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    let import = |h: &mut Harness<'_, Explorer>, path: &std::path::Path| {
+        h.state_mut().settings.import.path = path.display().to_string();
+        h.step();
+        h.get_by_label("Import from path").click();
+        h.step();
+        h.step();
+    };
+
+    import(&mut h, &good);
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+    assert!(h.state().notices().iter().any(|n| n.contains("imported ")));
+
+    import(&mut h, &bad);
+    let errors = h.state().errors();
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    let shown = bad.display().to_string();
+    assert_eq!(errors[0].matches(&shown).count(), 1, "{}", errors[0]);
+    assert!(
+        !h.state().notices().iter().any(|n| n.contains("imported ")),
+        "{:?}",
+        h.state().notices()
+    );
+    h.get_by_label_contains("could not import");
+
+    import(&mut h, &good);
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+    assert!(h.state().notices().iter().any(|n| n.contains("imported ")));
+
+    // A scene change: the notice about the last import goes with the scene it was shown for.
+    h.state_mut().settings.preview.scene = "motion-blur".into();
+    h.state_mut().configure_preview();
+    h.step();
+    assert!(
+        !h.state().notices().iter().any(|n| n.contains("imported ")),
+        "{:?}",
+        h.state().notices()
+    );
+
+    // The export's no-dialog message hints at the export path, not at dropping a file.
+    let message = bluenoise::app::DialogKind::Export.no_dialog_message();
+    assert!(
+        message.contains("Export path") && !message.contains("drop"),
+        "{message}"
+    );
+    let message = bluenoise::app::DialogKind::Import.no_dialog_message();
+    assert!(message.contains("drop"), "{message}");
+}
+
+/// The drawn size of an image found by its accessible name, in screen pixels, as a multiple
+/// of `texels`: fails unless it is a whole multiple (the same in x and y).
+fn whole_zoom_of(h: &Harness<'_, Explorer>, name: &str, texels: f32) -> u32 {
+    let rect = h.get_by_label(name).rect();
+    let ppp = h.ctx.pixels_per_point();
+    let (w, hgt) = (rect.width() * ppp / texels, rect.height() * ppp / texels);
+    assert!(
+        (w - w.round()).abs() < 1e-3 && (hgt - hgt.round()).abs() < 1e-3 && w.round() >= 1.0,
+        "{name} is drawn {}×{} px for {texels} texels",
+        rect.width() * ppp,
+        rect.height() * ppp
+    );
+    assert_eq!(w.round(), hgt.round(), "{name}: x and y scaled differently");
+    w.round() as u32
+}
+
+/// Every render and mask is drawn pixel for pixel: at a whole zoom, side-by-side images at
+/// the same one, in a small window and a large one, in the Preview tab and the overview.
+#[test]
+fn images_are_drawn_at_whole_zooms() {
+    for size in [[1000.0, 700.0], [1600.0, 1000.0]] {
+        for tab in [Tab::Preview, Tab::Overview] {
+            let mut settings = small_settings();
+            settings.preview.resolution = 128;
+            settings.preview.max_spp = Some(2);
+            settings.preview.split = true;
+            settings.preview.compare = OffsetMode::White;
+            settings.view.tab = tab;
+            let mut h = Harness::builder()
+                .with_size(size)
+                .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings));
+            drive(&mut h, "both sides of the split", this, |a| {
+                a.preview_spp(OffsetMode::Blue).is_some_and(|s| s > 0)
+                    && a.preview_spp(OffsetMode::White).is_some_and(|s| s > 0)
+            });
+            h.run_steps(2);
+            let blue = whole_zoom_of(&h, "Blue image", 128.0);
+            let white = whole_zoom_of(&h, "White image", 128.0);
+            assert_eq!(blue, white, "{tab:?} at {size:?}: the split's sides differ");
+            if tab == Tab::Overview {
+                whole_zoom_of(&h, "mask", 32.0);
+            }
+        }
+    }
 }

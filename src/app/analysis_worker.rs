@@ -24,6 +24,9 @@ pub struct AnalysisRequest {
     pub generation: u64,
     /// The mask.
     pub mask: Arc<Mask>,
+    /// The annealing seconds at which the run had this mask (0 for an imported one), so that
+    /// its figures are plotted on the energy curve's time axis.
+    pub mask_seconds: f64,
     /// Dimension whose layers are made.
     pub layer_dim: usize,
 }
@@ -52,6 +55,8 @@ pub struct Analysis {
     pub generation: u64,
     /// The mask analysed.
     pub mask: Arc<Mask>,
+    /// The annealing seconds at which the run had it (as requested).
+    pub mask_seconds: f64,
     /// One entry per dimension.
     pub dims: Vec<DimAnalysis>,
     /// Dimension of the layers.
@@ -143,6 +148,7 @@ pub fn analyze(analyzer: &mut SpectrumAnalyzer, request: AnalysisRequest) -> Ana
         source: request.source,
         generation: request.generation,
         mask: request.mask.clone(),
+        mask_seconds: request.mask_seconds,
         dims,
         layer_dim: k,
         layers,

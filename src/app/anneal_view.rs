@@ -82,13 +82,22 @@ impl AnnealView {
             }
             match event {
                 AnnealEvent::Snapshot(s) if s.generation == self.generation => {
-                    let ratio = if s.start_energy > 0.0 {
-                        s.energy / s.start_energy
-                    } else {
-                        f64::NAN
-                    };
-                    self.energy_history.push(s.anneal_seconds, ratio);
-                    latest = Some(s);
+                    let before = latest.as_ref().or(self.status.as_ref()).map(|p| p.params);
+                    if before.is_some_and(|p| p != s.params) {
+                        // From here E / E(start) is re-based on the start mask's energy
+                        // under the new σ's.
+                        self.energy_history.marks.push((
+                            s.anneal_seconds,
+                            format!(
+                                "σ_i = {}, σ_s = {}",
+                                s.params.sigma_image, s.params.sigma_sample
+                            ),
+                        ));
+                    }
+                    for &[x, y] in &s.history {
+                        self.energy_history.push(x, y);
+                    }
+                    latest = Some(*s);
                 }
                 AnnealEvent::Snapshot(_) => {} // a run that was replaced
                 AnnealEvent::Error {

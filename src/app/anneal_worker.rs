@@ -13,6 +13,8 @@ use crate::mask::{energy_fast, Budget, EnergyParams, GenerateSpec, Generation, M
 pub const SNAPSHOT_RATE_HZ: f64 = 20.0;
 /// Target duration of one annealing chunk between command checks.
 const CHUNK_SECONDS: f64 = 0.004;
+/// Least number of chunks (and so of energy-curve points) a schedule is cut into.
+const MIN_CHUNKS_PER_SCHEDULE: u64 = 128;
 /// Events the channel holds until the UI takes them.
 const EVENT_CAPACITY: usize = 4;
 
@@ -101,20 +103,36 @@ pub struct AnnealSnapshot {
     pub swaps_tried: u64,
     /// Accepted swaps so far.
     pub swaps_accepted: u64,
-    /// Energy now.
+    /// Energy now, as the annealer keeps it (its kernel truncated at the annealing
+    /// tolerance).
     pub energy: f64,
-    /// Energy of the start mask (under the parameters in use when the run began).
+    /// The energy as the sidecar's `energy` and the CLI report it (`energy_fast`, kernel
+    /// truncated at 1e-12), computed whenever the run stops stepping; `None` while it steps.
+    pub exact_energy: Option<f64>,
+    /// Energy of the start mask as the annealer measures it, under the parameters in use now
+    /// (re-based when σ changes, so that `energy / start_energy` compares one energy).
     pub start_energy: f64,
     /// Seconds spent annealing (paused time excluded).
     pub anneal_seconds: f64,
-    /// Swap attempts per second since the previous snapshot.
+    /// Swap attempts per second over the last `rate_seconds` of annealing while the run steps;
+    /// once it has stopped, over the whole run (swaps tried / annealing seconds).
     pub swaps_per_second: f64,
+    /// The annealing seconds `swaps_per_second` was measured over.
+    pub rate_seconds: f64,
     /// Accepted / tried since the previous snapshot.
     pub acceptance: f64,
     /// Relative difference of the running energy from the last full recompute.
     pub drift: f64,
     /// Temperature now.
     pub temperature: f64,
+    /// The schedule's start temperature (0 before calibration, or for greedy swaps).
+    pub start_temperature: f64,
+    /// Acceptance probability of an average uphill swap at the start temperature (the
+    /// schedule's calibration; `None` for greedy swaps).
+    pub start_acceptance: Option<f64>,
+    /// (annealing seconds, energy / start energy) after every chunk since the previous
+    /// snapshot: the energy curve's points (at least 128 per run).
+    pub history: Vec<[f64; 2]>,
     /// The last periodic recompute's drift, convergence and running energy, as the library's
     /// statistics (for the sidecar).
     pub stats: crate::mask::StepStats,
@@ -127,7 +145,7 @@ pub struct AnnealSnapshot {
 #[derive(Debug)]
 pub enum AnnealEvent {
     /// Progress.
-    Snapshot(AnnealSnapshot),
+    Snapshot(Box<AnnealSnapshot>),
     /// A run could not start or continue; the message names the problem.
     Error {
         /// Run tag.
@@ -167,6 +185,8 @@ struct Run {
     /// The library's stepwise run of the description.
     work: Generation,
     mask: Arc<Mask>,
+    /// The mask the run started from (its energy is re-based when σ changes).
+    start_mask: Arc<Mask>,
     state: RunState,
     params: EnergyParams,
     swaps_tried: u64,
@@ -176,8 +196,11 @@ struct Run {
     anneal_seconds: f64,
     drift: f64,
     temperature: f64,
+    start_temperature: f64,
     stats: crate::mask::StepStats,
     edits: Vec<String>,
+    /// Energy-curve points not yet sent.
+    history: Vec<[f64; 2]>,
     chunk: u64,
     /// Stop when the schedule ends (false after a Resume past the end: then greedy swaps go on
     /// until paused).
@@ -292,19 +315,21 @@ impl Annealing {
             AnnealCommand::SetParams(params) => {
                 let Some(run) = &mut self.run else { return };
                 let length = run.work.spec().schedule.swaps_per_pixel();
+                let start_mask = run.start_mask.clone();
                 let result = match run.work.annealer_mut() {
-                    Some(a) => a.set_params(params).map(|()| {
+                    Some(a) => a.set_params(params).and_then(|()| {
                         if a.converged() {
                             // Anneal again under the new energy: extend the schedule from here.
                             let n = a.mask().pixel_count() as f64;
                             a.set_schedule_attempts(a.attempts() + (length * n) as u64);
                         }
-                        a.energy()
+                        Ok((a.energy(), a.energy_of(&start_mask)?))
                     }),
-                    None => energy_fast(&run.mask, &params).map(|e| e.value),
+                    None => energy_fast(&run.mask, &params).map(|e| (e.value, e.value)),
                 };
                 match result {
-                    Ok(energy) => {
+                    Ok((energy, start_energy)) => {
+                        run.start_energy = start_energy;
                         if run.work.annealer().is_some() {
                             run.edits.push(format!(
                                 "sigma_i = {}, sigma_s = {} from attempt {}",
@@ -367,10 +392,21 @@ impl Annealing {
         run.anneal_seconds += stats.elapsed_seconds;
         run.drift = stats.drift;
         run.temperature = stats.temperature;
+        if run.start_temperature == 0.0 {
+            run.start_temperature = stats.temperature;
+        }
         run.stats = stats;
+        if stats.swaps_tried > 0 && run.start_energy > 0.0 {
+            run.history
+                .push([run.anneal_seconds, run.energy / run.start_energy]);
+        }
         if stats.elapsed_seconds > 0.0 {
             let rate = stats.swaps_tried as f64 / stats.elapsed_seconds;
-            run.chunk = ((rate * CHUNK_SECONDS) as u64).clamp(16, 1 << 22);
+            let most = run
+                .work
+                .annealer()
+                .map_or(1 << 22, |a| a.schedule_attempts() / MIN_CHUNKS_PER_SCHEDULE);
+            run.chunk = ((rate * CHUNK_SECONDS) as u64).min(most).clamp(16, 1 << 22);
         }
         self.unsent = true;
         if stats.degenerate {
@@ -405,6 +441,23 @@ impl Annealing {
         let dt = run.anneal_seconds - run.sent_seconds;
         let tried = run.swaps_tried - run.sent_tried;
         let accepted = run.swaps_accepted - run.sent_accepted;
+        // While stepping: the rate since the last snapshot; stopped: over the whole run.
+        let (rate_tried, rate_seconds) = if stepping {
+            (tried, dt)
+        } else {
+            (run.swaps_tried, run.anneal_seconds)
+        };
+        // What the sidecar and the CLI report, once the mask stands still (a few ms at 128²).
+        let exact_energy = (!stepping)
+            .then(|| energy_fast(&run.mask, &run.params).ok().map(|e| e.value))
+            .flatten()
+            .filter(|e| e.is_finite());
+        let start_acceptance = match run.work.spec().schedule {
+            crate::mask::Schedule::Geometric {
+                start_acceptance, ..
+            } => Some(start_acceptance),
+            crate::mask::Schedule::Greedy { .. } => None,
+        };
         let snapshot = AnnealSnapshot {
             generation: run.generation,
             state: run.state,
@@ -413,9 +466,15 @@ impl Annealing {
             swaps_tried: run.swaps_tried,
             swaps_accepted: run.swaps_accepted,
             energy: run.energy,
+            exact_energy,
             start_energy: run.start_energy,
             anneal_seconds: run.anneal_seconds,
-            swaps_per_second: if dt > 0.0 { tried as f64 / dt } else { 0.0 },
+            swaps_per_second: if rate_seconds > 0.0 {
+                rate_tried as f64 / rate_seconds
+            } else {
+                0.0
+            },
+            rate_seconds,
             acceptance: if tried > 0 {
                 accepted as f64 / tried as f64
             } else {
@@ -423,6 +482,9 @@ impl Annealing {
             },
             drift: run.drift,
             temperature: run.temperature,
+            start_temperature: run.start_temperature,
+            start_acceptance,
+            history: run.history.clone(),
             stats: run.stats,
             edits: run.edits.clone(),
         };
@@ -431,7 +493,7 @@ impl Annealing {
         // the next attempt carries newer data. A stopped run's snapshot finds room (stepping
         // ones leave a slot), unless several come between two frames: then the UI is woken
         // to drain and the loop tries again.
-        let sent = self.tx.try_send(AnnealEvent::Snapshot(snapshot)).is_ok();
+        let sent = self.tx.try_send(AnnealEvent::Snapshot(Box::new(snapshot))).is_ok();
         if !sent && !stepping {
             (self.wake_end)();
         }
@@ -441,6 +503,7 @@ impl Annealing {
             run.sent_tried = run.swaps_tried;
             run.sent_accepted = run.swaps_accepted;
             run.sent_seconds = run.anneal_seconds;
+            run.history.clear();
             self.unsent = false;
             if stepping {
                 (self.wake)();
@@ -464,10 +527,15 @@ fn start_run(generation: u64, spec: GenerateSpec, paused: bool) -> Result<Run, S
             RunState::Done,
         ),
     };
+    // The first chunk runs before the rate is known: no longer than the schedule's share.
+    let chunk = work.annealer().map_or(256, |a| {
+        (a.schedule_attempts() / MIN_CHUNKS_PER_SCHEDULE).clamp(16, 256)
+    });
     Ok(Run {
         generation,
         params: spec.params,
         mask: Arc::new(work.mask().clone()),
+        start_mask: Arc::new(work.mask().clone()),
         work,
         state,
         swaps_tried: 0,
@@ -477,9 +545,11 @@ fn start_run(generation: u64, spec: GenerateSpec, paused: bool) -> Result<Run, S
         anneal_seconds: 0.0,
         drift: 0.0,
         temperature: 0.0,
+        start_temperature: 0.0,
         stats: crate::mask::StepStats::default(),
         edits: Vec::new(),
-        chunk: 256,
+        history: Vec::new(),
+        chunk,
         stop_at_end: true,
         sent_tried: 0,
         sent_accepted: 0,
@@ -515,7 +585,7 @@ mod tests {
         for _ in 0..2000 {
             match w.recv_timeout(Duration::from_millis(10)) {
                 Some(AnnealEvent::Snapshot(s)) if s.generation == generation && done(&s) => {
-                    return s
+                    return *s
                 }
                 Some(AnnealEvent::Error { message, .. }) => panic!("worker error: {message}"),
                 _ => {}
@@ -587,6 +657,71 @@ mod tests {
             let s = wait_for(&mut w, 1, |s| !s.edits.is_empty());
             assert!(s.edits[0].contains("sigma_i = 3"), "{:?}", s.edits);
         }
+    }
+
+    /// The figures a run shows are the library's: the energy the sidecar and the CLI report,
+    /// the whole run's rate, a start energy re-based under new σ's, and an energy curve of at
+    /// least `MIN_CHUNKS_PER_SCHEDULE` points.
+    #[test]
+    fn a_runs_figures_agree_with_the_librarys() {
+        let spec = GenerateSpec {
+            width: 32,
+            height: 32,
+            schedule: crate::mask::Schedule::default().with_swaps_per_pixel(8.0),
+            ..GenerateSpec::default()
+        };
+        let mut w = spawn(|| {}, || {}, Arc::default()).unwrap();
+        w.send(AnnealCommand::Start {
+            generation: 1,
+            spec,
+            paused: false,
+        });
+        let mut points = 0;
+        let mut last = None;
+        for _ in 0..4000 {
+            if let Some(AnnealEvent::Snapshot(s)) = w.recv_timeout(Duration::from_millis(10)) {
+                points += s.history.len();
+                assert!(s.history.iter().all(|p| p[0] > 0.0 && p[1] > 0.0));
+                if s.state == RunState::Running {
+                    assert!(s.exact_energy.is_none());
+                }
+                if s.state == RunState::Converged {
+                    last = Some(s);
+                    break;
+                }
+            }
+        }
+        let s = last.expect("the run converged");
+        assert!(
+            points >= MIN_CHUNKS_PER_SCHEDULE as usize,
+            "{points} points"
+        );
+        let exact = energy_fast(&s.mask, &s.params).unwrap().value;
+        assert_eq!(s.exact_energy, Some(exact));
+        let mean = s.swaps_tried as f64 / s.anneal_seconds;
+        assert!((s.swaps_per_second - mean).abs() <= 1e-12 * mean);
+        assert!(s.start_temperature > 0.0 && s.start_acceptance == Some(0.02));
+
+        let params = EnergyParams {
+            sigma_image: 3.0,
+            ..EnergyParams::default()
+        };
+        w.send(AnnealCommand::SetParams(params));
+        let s2 = wait_for(&mut w, 1, |n| {
+            n.params == params && n.state == RunState::Converged
+        });
+        // The start mask's energy under the new σ's, as a fresh run of them measures it.
+        let fresh = GenerateSpec { params, ..spec }.begin().unwrap();
+        let start = fresh.annealer().unwrap().energy();
+        assert!(
+            (s2.start_energy - start).abs() <= 1e-12 * start,
+            "{} vs {start}",
+            s2.start_energy
+        );
+        assert!(
+            s2.start_energy > s.start_energy,
+            "σ_i 3 sees more neighbours"
+        );
     }
 
     #[test]

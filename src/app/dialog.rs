@@ -12,9 +12,23 @@ use std::path::PathBuf;
 
 use super::worker::Worker;
 
-/// The status-bar message when no dialog can open.
-pub const NO_DIALOG: &str =
-    "no file dialog is available on this desktop: drop a file on the window or type its path";
+/// The status-bar message when no dialog can open, less the hint for the action.
+pub const NO_DIALOG: &str = "no file dialog is available on this desktop";
+
+impl DialogKind {
+    /// What to do instead when no dialog can open.
+    pub fn no_dialog_hint(self) -> &'static str {
+        match self {
+            DialogKind::Export => "type the folder and name under Export path",
+            DialogKind::Import => "drop the mask file on the window or type its path",
+        }
+    }
+
+    /// The status-bar message when no dialog can open for this action.
+    pub fn no_dialog_message(self) -> String {
+        format!("{NO_DIALOG}: {}", self.no_dialog_hint())
+    }
+}
 
 /// Which dialog was asked for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,6 +66,8 @@ pub type DialogWorker = Worker<(), DialogResult>;
 #[derive(Default)]
 pub struct FileDialog {
     worker: Option<DialogWorker>,
+    /// The kind of the open dialog.
+    kind: Option<DialogKind>,
 }
 
 impl FileDialog {
@@ -64,20 +80,27 @@ impl FileDialog {
     ) -> anyhow::Result<()> {
         if self.worker.is_none() {
             self.worker = Some(spawn(kind, wake)?);
+            self.kind = Some(kind);
         }
         Ok(())
     }
 
-    /// The answer once it has come (the thread is then joined), or why the dialog closed
-    /// without one (a panic in the dialog library); `None` while it is open or none is.
-    pub fn poll(&mut self) -> Option<Result<DialogResult, String>> {
+    /// The answer once it has come (the thread is then joined), or, with the kind of dialog
+    /// that was open, why it closed without one (a panic in the dialog library); `None` while
+    /// it is open or none is.
+    pub fn poll(&mut self) -> Option<Result<DialogResult, (DialogKind, String)>> {
         let worker = self.worker.as_mut()?;
         let answer = match worker.try_recv() {
             Some(answer) => Ok(answer),
-            None => Err(worker.failure()?.to_owned()),
+            None => {
+                let why = worker.failure()?.to_owned();
+                // `kind` is set whenever `worker` is.
+                Err((self.kind.unwrap_or(DialogKind::Import), why))
+            }
         };
         // Dropping the handle joins the thread, which has answered or ended.
         self.worker = None;
+        self.kind = None;
         Some(answer)
     }
 }

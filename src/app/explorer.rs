@@ -14,6 +14,7 @@ use super::analysis_worker::{self, Analysis, AnalysisRequest, AnalysisWorker};
 use super::anneal_view::AnnealView;
 use super::anneal_worker::{self, AnnealCommand, AnnealSnapshot, RunState};
 use super::keys::KeyRun;
+use super::messages::{Messages, Topic};
 use super::preview_state::{PreviewNote, PreviewState};
 use super::render_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
 use super::settings::{MaskSource, OffsetMode, Settings};
@@ -44,6 +45,8 @@ const RUN_END_REPAINT_DELAY: Duration = Duration::from_millis(1);
 pub struct Series {
     /// The points.
     pub points: Vec<[f64; 2]>,
+    /// Moments marked on the plot (x, what happened), e.g. a σ change.
+    pub marks: Vec<(f64, String)>,
 }
 
 impl Series {
@@ -115,10 +118,10 @@ pub struct Explorer {
     pub(super) analysis: Option<AnalysisWorker>,
     /// When the annealed mask was last sent for analysis.
     pub(super) last_analysis: Instant,
-    pub(super) errors: Vec<String>,
+    /// The status bar's messages, each belonging to an action.
+    pub(super) messages: Messages,
     /// The optimised keys (Samplers tab, and the preview's Optimised accumulation).
     pub keys: KeyRun,
-    pub(super) notices: Vec<String>,
     /// Worker failures already reported (annealer, analysis, preview).
     pub(super) failures_seen: [bool; 3],
     pub(super) frames: FrameStats,
@@ -172,9 +175,8 @@ impl Explorer {
             dialog: super::dialog::FileDialog::default(),
             analysis: None,
             last_analysis: Instant::now(),
-            errors: Vec::new(),
+            messages: Messages::default(),
             keys: KeyRun::default(),
-            notices: Vec::new(),
             failures_seen: [false; 3],
             frames: FrameStats::default(),
             software_renderer: Arc::default(),
@@ -211,17 +213,20 @@ impl Explorer {
         self.wake_rx.recv_timeout(timeout).is_ok()
     }
 
-    /// Shows an error in the UI (each once, newest last).
+    /// Shows an error that belongs to no action (each once, newest last, until dismissed).
     pub fn report(&mut self, message: String) {
-        if !self.errors.contains(&message) {
-            self.errors.push(message);
-        }
+        self.say(Topic::Other, message, true);
+    }
+
+    /// Shows what `topic` says now, replacing what it said before (see [`Messages::say`]).
+    pub(super) fn say(&mut self, topic: Topic, text: String, is_error: bool) {
+        self.messages.say(topic, text, is_error);
         self.ctx.request_repaint();
     }
 
-    /// Errors shown in the UI.
-    pub fn errors(&self) -> &[String] {
-        &self.errors
+    /// Errors shown in the UI, oldest first.
+    pub fn errors(&self) -> Vec<String> {
+        self.messages.errors()
     }
 
     /// True when the annealed mask's spectra and layers are those of the latest snapshot
@@ -236,9 +241,9 @@ impl Explorer {
         }
     }
 
-    /// Notices shown in the status bar (the last one is shown), oldest first.
-    pub fn notices(&self) -> &[String] {
-        &self.notices
+    /// Notices that still hold (the status bar shows the newest), oldest first.
+    pub fn notices(&self) -> Vec<String> {
+        self.messages.notices()
     }
 
     /// The imported mask, if one was imported.
@@ -367,7 +372,8 @@ impl Explorer {
         self.anneal.send(AnnealCommand::Fail(message.to_owned()));
     }
 
-    /// (Re)starts the preview for the chosen scene and resolution.
+    /// (Re)starts the preview for the chosen scene and resolution. What the preview and the
+    /// last import said belongs to the scene shown before, and goes.
     pub fn configure_preview(&mut self) {
         let p = &self.settings.preview;
         let config = PreviewConfig {
@@ -386,6 +392,8 @@ impl Explorer {
         self.preview
             .send(PreviewCommand::SetTarget(self.settings.preview.target_spp));
         if self.preview.configure(config, stop, paused) {
+            self.messages.clear(Topic::Preview);
+            self.messages.clear_notices(Topic::Import);
             self.refresh_preview_mask();
         }
     }
@@ -470,19 +478,16 @@ impl Explorer {
     }
 
     /// Sets the spp the optimised keys and Heitz's table are made for. Keys for another spp are
-    /// dropped; if there were any, keys for the new target are optimised at once.
+    /// dropped (a run in progress too); new ones are made only by [`Self::optimise_keys`], the
+    /// one action that starts the optimiser.
     pub fn set_target_spp(&mut self, spp: u32) {
         if spp == self.settings.preview.target_spp {
             return;
         }
         self.settings.preview.target_spp = spp;
-        let had_keys = self.keys.keys.is_some() || self.keys.running();
         self.keys.clear();
         self.send_keys(None);
         self.preview.set_target(spp);
-        if had_keys {
-            self.optimise_keys();
-        }
     }
 
     /// Hands a key table to the preview (every accumulation starts again, to stay at one spp).
@@ -608,12 +613,17 @@ impl Explorer {
         let (Some(mask), Some(w)) = (views.mask.clone(), &mut self.analysis) else {
             return;
         };
+        let mask_seconds = match (source, &self.anneal.status) {
+            (MaskSource::Annealed, Some(s)) if Arc::ptr_eq(&s.mask, &mask) => s.anneal_seconds,
+            _ => 0.0,
+        };
         views.analysis_in_flight = true;
         views.analysis_stale = false;
         w.send(AnalysisRequest {
             source,
             generation,
             mask,
+            mask_seconds,
             layer_dim,
         });
     }
@@ -644,7 +654,8 @@ impl Explorer {
                     / a.dims.len().max(1) as f64;
                 if let Some(s) = &self.anneal.status {
                     if Arc::ptr_eq(&s.mask, &a.mask) || s.state == RunState::Running {
-                        self.anneal.lf_history.push(s.anneal_seconds, lf);
+                        // At the time the run had this mask: one time axis with the energy.
+                        self.anneal.lf_history.push(a.mask_seconds, lf);
                     }
                 }
             }
@@ -676,8 +687,8 @@ impl Explorer {
     fn poll_preview(&mut self) {
         for note in self.preview.poll(&self.ctx) {
             match note {
-                PreviewNote::Error(message) => self.report(message),
-                PreviewNote::Notice(notice) => self.notices.push(notice),
+                PreviewNote::Error(message) => self.say(Topic::Preview, message, true),
+                PreviewNote::Notice(notice) => self.say(Topic::Preview, notice, false),
             }
         }
     }

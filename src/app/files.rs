@@ -8,8 +8,9 @@ use std::sync::Arc;
 use anyhow::Context as _;
 
 use super::anneal_worker::RunState;
-use super::dialog::{DialogKind, DialogOutcome, NO_DIALOG};
+use super::dialog::{DialogKind, DialogOutcome};
 use super::explorer::{Explorer, Imported, MaskViews};
+use super::messages::Topic;
 use super::settings::MaskSource;
 use crate::io::{read_mask, write_mask, Format, RunRecord, Sidecar};
 use crate::mask::{GenerateSpec, Mask};
@@ -64,7 +65,7 @@ impl Explorer {
                 &sidecar,
                 self.settings.export.overwrite,
             )
-            .with_context(|| format!("could not export to {}", path.display()))?;
+            .map_err(|e| file_error("export to", &path, e))?;
             written.push(path);
         }
         Ok(written)
@@ -72,8 +73,7 @@ impl Explorer {
 
     /// Reads a mask written by this or another tool and selects it in every view.
     pub fn import_from(&mut self, path: &Path) -> anyhow::Result<()> {
-        let mask =
-            read_mask(path).with_context(|| format!("could not import {}", path.display()))?;
+        let mask = read_mask(path).map_err(|e| file_error("import", path, e))?;
         self.imported = Some(Imported {
             path: path.to_owned(),
             views: MaskViews {
@@ -93,18 +93,24 @@ impl Explorer {
         match self.export_to(base) {
             Ok(files) => {
                 let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
-                self.notices.push(format!("wrote {}", names.join(", ")));
+                self.say(Topic::Export, format!("wrote {}", names.join(", ")), false);
             }
-            Err(e) => self.report(format!("{e:#}")),
+            Err(e) => self.say(Topic::Export, format!("{e:#}"), true),
         }
     }
 
-    /// Runs [`Self::import_from`] and shows an error in the UI if it fails.
-    pub fn import_and_report(&mut self, path: &Path) {
-        if let Err(e) = self.import_from(path) {
-            self.report(format!("{e:#}"));
-        } else {
-            self.notices.push(format!("imported {}", path.display()));
+    /// Runs [`Self::import_from`] and shows its outcome (success or error) in the UI, in place
+    /// of what the last import said; true if it imported.
+    pub fn import_and_report(&mut self, path: &Path) -> bool {
+        match self.import_from(path) {
+            Ok(()) => {
+                self.say(Topic::Import, format!("imported {}", path.display()), false);
+                true
+            }
+            Err(e) => {
+                self.say(Topic::Import, format!("{e:#}"), true);
+                false
+            }
         }
     }
 
@@ -163,7 +169,11 @@ impl Explorer {
     pub fn open_dialog(&mut self, kind: DialogKind) {
         let ctx = self.ctx.clone();
         if let Err(e) = self.dialog.open(kind, move || ctx.request_repaint()) {
-            self.report(format!("could not open a file dialog: {e:#}"));
+            self.say(
+                topic(kind),
+                format!("could not open a file dialog: {e:#}"),
+                true,
+            );
         }
     }
 
@@ -172,14 +182,20 @@ impl Explorer {
         let answer = match self.dialog.poll() {
             None => return,
             Some(Ok(answer)) => answer,
-            Some(Err(why)) => {
-                self.report(format!("the file dialog closed without an answer: {why}"));
+            Some(Err((kind, why))) => {
+                self.say(
+                    topic(kind),
+                    format!("the file dialog closed without an answer: {why}"),
+                    true,
+                );
                 return;
             }
         };
         match (answer.kind, answer.outcome) {
             (_, DialogOutcome::Cancelled) => {}
-            (_, DialogOutcome::Unavailable) => self.report(NO_DIALOG.to_owned()),
+            (kind, DialogOutcome::Unavailable) => {
+                self.say(topic(kind), kind.no_dialog_message(), true)
+            }
             (DialogKind::Export, DialogOutcome::Chosen(path)) => {
                 self.settings.export.path = path.with_extension("").display().to_string();
                 self.export_and_report(&path);
@@ -197,8 +213,7 @@ impl Explorer {
         let Some((first, rest)) = paths.split_first() else {
             return;
         };
-        self.import_and_report(first);
-        if !rest.is_empty() {
+        if self.import_and_report(first) && !rest.is_empty() {
             let names: Vec<String> = rest
                 .iter()
                 .map(|p| {
@@ -210,11 +225,36 @@ impl Explorer {
                 .collect();
             let n = rest.len();
             let files = if n == 1 { "file" } else { "files" };
-            self.notices.push(format!(
-                "imported only {}: {n} more dropped {files} ignored ({})",
-                first.display(),
-                names.join(", ")
-            ));
+            self.say(
+                Topic::Import,
+                format!(
+                    "imported only {}: {n} more dropped {files} ignored ({})",
+                    first.display(),
+                    names.join(", ")
+                ),
+                false,
+            );
+        }
+    }
+}
+
+/// The topic a dialog's messages belong to.
+fn topic(kind: DialogKind) -> Topic {
+    match kind {
+        DialogKind::Export => Topic::Export,
+        DialogKind::Import => Topic::Import,
+    }
+}
+
+/// A file error worded once: "could not import PATH: problem" (the library's file errors
+/// already name their path; other errors get it as context).
+fn file_error(action: &str, path: &Path, e: crate::Error) -> anyhow::Error {
+    match e {
+        crate::Error::File { path: p, problem } if p == path => {
+            anyhow::anyhow!("could not {action} {}: {problem}", path.display())
+        }
+        other => {
+            anyhow::Error::new(other).context(format!("could not {action} {}", path.display()))
         }
     }
 }

@@ -44,6 +44,28 @@ pub struct ErrorSpectrum {
     pub profile: RadialProfile,
     /// Its mean power below 1/8 cycle per pixel (white noise = 1).
     pub low_frequency: f64,
+    /// How many test integrands' error spectra it averages (the first of the table's).
+    pub integrands: usize,
+    /// How many test integrands the table was optimised on.
+    pub of: usize,
+}
+
+impl ErrorSpectrum {
+    /// The caption: what the spectrum averages, read from the run it was made of.
+    pub fn caption(&self) -> String {
+        if self.integrands == self.of {
+            format!(
+                "Power spectrum of the pixels' errors (mean over the table's {} test integrands)",
+                self.of
+            )
+        } else {
+            format!(
+                "Power spectrum of the pixels' errors (mean over the first {} of the table's {} \
+                 test integrands)",
+                self.integrands, self.of
+            )
+        }
+    }
 }
 
 /// Where a run stands.
@@ -109,6 +131,8 @@ pub fn error_spectrum(opt: &KeyOptimiser) -> ErrorSpectrum {
         profile: radial_profile(&mean),
         low_frequency: low_frequency_power(&mean),
         power: mean.power,
+        integrands: count,
+        of: opt.integrands(),
     }
 }
 

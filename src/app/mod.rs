@@ -20,6 +20,7 @@ mod images;
 mod key_worker;
 mod keys;
 mod measure;
+mod messages;
 mod panels;
 mod preview_state;
 mod render_worker;
@@ -31,13 +32,13 @@ mod ui_tests;
 mod worker;
 
 pub use anneal_worker::{AnnealSnapshot, RunState};
-pub use dialog::NO_DIALOG;
+pub use dialog::{DialogKind, NO_DIALOG};
 pub use explorer::{Explorer, Series};
 pub use keys::KeyRun;
 pub use render_worker::ErrorSample;
 pub use settings::{
-    Channel, MaskSource, MethodChoice, OffsetMode, ProposalChoice, ScheduleChoice, Settings, Tab,
-    TARGET_SPP,
+    Channel, ImageZoom, MaskSource, MethodChoice, OffsetMode, ProposalChoice, ScheduleChoice,
+    Settings, Tab, TARGET_SPP,
 };
 
 /// The window icon: a 64×64 d = 3 blue-noise mask made by the project's generator

@@ -62,6 +62,10 @@ pub struct PreviewState {
     pub(super) mask_sent: Option<Instant>,
     /// The mask the blue accumulation uses (the one last handed to the preview).
     pub(super) mask: Option<Arc<Mask>>,
+    /// The generation the scene and size were configured at.
+    config_generation: u64,
+    /// The reference image of the configured scene and size exists (rendered or cached).
+    pub reference_ready: bool,
 }
 
 impl PreviewState {
@@ -79,6 +83,8 @@ impl PreviewState {
             return false;
         }
         self.generation += 1;
+        self.config_generation = self.generation;
+        self.reference_ready = false;
         self.config = Some(config.clone());
         self.slots = Default::default();
         self.clear_curves();
@@ -158,7 +164,11 @@ impl PreviewState {
                     self.take_round(ctx, round);
                 }
                 PreviewEvent::Frame(_) => {}
-                PreviewEvent::Reference { generation, cached } if generation == self.generation => {
+                PreviewEvent::Reference { generation, cached }
+                    if generation >= self.config_generation =>
+                {
+                    // Later generations of one configuration (a new mask) share its reference.
+                    self.reference_ready = true;
                     let how = if cached {
                         "loaded from the cache"
                     } else {

@@ -20,7 +20,7 @@ use crate::render::{
     DEFAULT_LOWPASS_SIGMA,
 };
 use crate::rng::derive_seed;
-use crate::sampling::{Heitz2019, Offsets, Sampler, SobolKeys};
+use crate::sampling::{Heitz2019, Offsets, Sampler, SobolKeys, HEITZ_SAMPLES};
 
 /// Most image updates per second.
 pub const FRAME_RATE_HZ: f64 = 15.0;
@@ -533,6 +533,10 @@ impl Preview {
         }
         for (mode, slot) in OffsetMode::ALL.into_iter().zip(&mut self.modes) {
             let Some(acc) = slot else { continue };
+            if mode == OffsetMode::Heitz2019 && acc.spp as usize >= HEITZ_SAMPLES {
+                // Its table holds 256 samples a pixel; the CLI refuses more, and so does this.
+                continue;
+            }
             let stats = acc.renderer.add_pass();
             acc.spp = stats.passes.min(u32::MAX as u64) as u32;
             acc.last_pass = stats.seconds;

@@ -334,8 +334,8 @@ pub struct ViewSettings {
     pub source: MaskSource,
     /// Colour or one dimension.
     pub channel: Channel,
-    /// Screen pixels per mask pixel.
-    pub zoom: f32,
+    /// Screen pixels per mask pixel: an integer, so that no mask pixel is dropped or repeated.
+    pub mask_zoom: ImageZoom,
     /// Show the mask tiled 2×2 (its seams should be invisible).
     pub tiled: bool,
     /// Threshold level of the single layer view, in (0, 1).
@@ -350,10 +350,60 @@ impl Default for ViewSettings {
             tab: Tab::Overview,
             source: MaskSource::Annealed,
             channel: Channel::Colour,
-            zoom: 2.0,
+            mask_zoom: ImageZoom::Times(2),
             tiled: false,
             level: 0.5,
             spectrum_dim: 0,
+        }
+    }
+}
+
+/// How many screen pixels an image pixel takes: always a whole number, so that a
+/// nearest-filtered texture neither drops nor repeats pixels of the noise it shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ImageZoom {
+    /// The largest whole zoom that fits the space (1× and a crop that pans if even that does
+    /// not).
+    #[default]
+    Fit,
+    /// This many screen pixels per image pixel (1 to 8).
+    Times(u8),
+}
+
+impl ImageZoom {
+    /// The choices offered.
+    pub const CHOICES: [ImageZoom; 7] = [
+        ImageZoom::Fit,
+        ImageZoom::Times(1),
+        ImageZoom::Times(2),
+        ImageZoom::Times(3),
+        ImageZoom::Times(4),
+        ImageZoom::Times(6),
+        ImageZoom::Times(8),
+    ];
+
+    /// Its name on the control.
+    pub fn label(self) -> String {
+        match self {
+            ImageZoom::Fit => "Fit".to_owned(),
+            ImageZoom::Times(k) => format!("{k}×"),
+        }
+    }
+
+    /// Screen pixels per image pixel for an image of `texels` (width, height) in `space`
+    /// screen pixels: the fixed zoom, or the largest whole one that fits (at least 1).
+    pub fn factor(self, texels: [usize; 2], space: [f32; 2]) -> u32 {
+        match self {
+            ImageZoom::Times(k) => u32::from(k.clamp(1, 8)),
+            ImageZoom::Fit => {
+                let fit = |space: f32, n: usize| (space / n.max(1) as f32).floor();
+                let z = fit(space[0], texels[0]).min(fit(space[1], texels[1]));
+                if z.is_finite() {
+                    z.clamp(1.0, 64.0) as u32
+                } else {
+                    1
+                }
+            }
         }
     }
 }
@@ -462,6 +512,8 @@ pub struct PreviewSettings {
     pub reference_dir: Option<String>,
     /// Samples per pixel of the reference image.
     pub reference_spp: usize,
+    /// Screen pixels per rendered pixel (whole numbers only; side-by-side images share it).
+    pub zoom: ImageZoom,
 }
 
 impl Default for PreviewSettings {
@@ -483,6 +535,7 @@ impl Default for PreviewSettings {
             reference: true,
             reference_dir: None,
             reference_spp: crate::render::DEFAULT_REFERENCE_SPP,
+            zoom: ImageZoom::Fit,
         }
     }
 }

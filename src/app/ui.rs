@@ -28,8 +28,7 @@ impl Explorer {
 
     fn status_bar(&mut self) -> StatusBar<'_> {
         StatusBar {
-            errors: &mut self.errors,
-            notice: self.notices.last().map(String::as_str),
+            messages: &mut self.messages,
             analysis_seconds: self.anneal.views.analysis.as_ref().map(|a| a.seconds),
             frames: &self.frames,
         }
@@ -134,7 +133,9 @@ impl Explorer {
                 Action::SetTargetSpp(spp) => self.set_target_spp(spp),
                 Action::OptimiseKeys => self.optimise_keys(),
                 Action::Export(path) => self.export_and_report(&path),
-                Action::Import(path) => self.import_and_report(&path),
+                Action::Import(path) => {
+                    self.import_and_report(&path);
+                }
                 Action::OpenDialog(kind) => self.open_dialog(kind),
             }
         }
@@ -176,7 +177,9 @@ impl Explorer {
                 let mut preview = self.preview_panel(&mut actions);
                 preview.controls(ui);
                 // The controls take three rows, the caption one.
-                preview.images().ui(ui, (half_h - 150.0).max(120.0));
+                preview
+                    .images()
+                    .ui(ui, egui::vec2(half_w, (half_h - 130.0).max(120.0)));
             });
         });
         self.apply(actions);

@@ -6,8 +6,9 @@ use egui::text::LayoutJob;
 use egui::{Align, Color32, FontSelection, RichText, Ui};
 
 use super::super::anneal_worker::{AnnealSnapshot, RunState};
+use super::super::messages::Messages;
 use super::super::stats::FrameStats;
-use super::convergence_view::format_count;
+use super::convergence_view::{format_count, rate_words};
 use super::Action;
 use crate::mask::EnergyParams;
 
@@ -32,10 +33,10 @@ impl TopBar<'_> {
             ui.separator();
             match self.status {
                 Some(s) => ui.label(format!(
-                    "{} · {} swaps · {} swaps/s · acceptance {:.2} % · drift {:.0e}",
+                    "{} · {} swaps · {} · acceptance {:.2} % · drift {:.0e}",
                     s.state.label(),
                     format_count(s.swaps_tried as f64),
-                    format_count(s.swaps_per_second),
+                    rate_words(s),
                     s.acceptance * 100.0,
                     s.drift
                 )),
@@ -93,10 +94,8 @@ impl TopBar<'_> {
 /// The status bar: every error (each dismissible, which removes it), the last notice, the
 /// latest analysis time and the UI's own work per frame.
 pub struct StatusBar<'a> {
-    /// Errors shown; a dismissed one is removed.
-    pub errors: &'a mut Vec<String>,
-    /// The newest notice.
-    pub notice: Option<&'a str>,
+    /// The messages: every error (a dismissed one is removed) and the newest notice.
+    pub messages: &'a mut Messages,
     /// Seconds of the annealed mask's latest analysis.
     pub analysis_seconds: Option<f64>,
     /// The frame times.
@@ -107,7 +106,7 @@ impl StatusBar<'_> {
     /// Draws the bar.
     pub fn ui(&mut self, ui: &mut Ui) {
         let mut dismiss = None;
-        for (i, e) in self.errors.iter().enumerate() {
+        for (i, e) in self.messages.errors().iter().enumerate() {
             ui.horizontal(|ui| {
                 ui.label(RichText::new(format!("Error: {e}")).color(ui.visuals().error_fg_color));
                 if ui.small_button("Dismiss").clicked() {
@@ -116,8 +115,9 @@ impl StatusBar<'_> {
             });
         }
         if let Some(i) = dismiss {
-            self.errors.remove(i);
+            self.messages.dismiss_error(i);
         }
+        let notice = self.messages.notices().pop();
         ui.horizontal(|ui| {
             // The notice and the analysis time share one label, so that the bar keeps its
             // widgets when they appear (a new separator makes egui paint two more frames).
@@ -126,11 +126,11 @@ impl StatusBar<'_> {
             let mut append = |part: RichText| {
                 part.append_to(&mut text, &style, FontSelection::Default, Align::Center);
             };
-            if let Some(n) = self.notice {
+            if let Some(n) = &notice {
                 append(RichText::new(n).color(Color32::from_rgb(120, 190, 120)));
             }
             if let Some(seconds) = self.analysis_seconds {
-                if self.notice.is_some() {
+                if notice.is_some() {
                     append(RichText::new("  ·  "));
                 }
                 append(RichText::new(format!("analysis {:.1} ms", seconds * 1e3)));

@@ -10,6 +10,7 @@ use super::super::keys::KeyRun;
 use super::super::preview_state::PreviewState;
 use super::super::settings::{OffsetMode, PreviewSettings, TARGET_SPP};
 use super::convergence_view::format_count;
+use super::pixels::factor;
 use super::plots::{dim_colour, legend, log_points, plot, Entry};
 use super::preview_view::{mode_colour, stop_controls, PreviewImages};
 use super::Action;
@@ -52,13 +53,17 @@ impl SamplersPanel<'_> {
             let side = ((width * 0.55) / 2.0 - 12.0)
                 .min(height - 80.0)
                 .clamp(96.0, 420.0);
+            let cell = egui::vec2(side, side);
+            let r = self.settings.resolution;
+            let z = factor(ui, self.settings.zoom, [r, r], cell);
             ui.vertical(|ui| {
                 ui.label("The preview scene at the same spp (Preview tab: scene and size)");
                 ui.horizontal_top(|ui| {
-                    images.image(ui, OffsetMode::Optimised, side);
-                    images.image(ui, OffsetMode::Heitz2019, side);
+                    images.image(ui, OffsetMode::Optimised, z, cell);
+                    images.image(ui, OffsetMode::Heitz2019, z, cell);
                 });
-                error_ratio(self.preview, ui);
+                let table_spp = self.settings.target_spp;
+                error_ratio(self.preview, table_spp, self.settings.max_spp, ui);
             });
             ui.vertical(|ui| {
                 let plot_height = ((height - 120.0) / 3.0).clamp(90.0, 220.0);
@@ -175,7 +180,8 @@ fn key_plots(keys: &KeyRun, ui: &mut Ui, height: f32) {
     ui.label("Energy of the keys against optimisation time (white noise = 1; log-log)");
     legend(ui, [&energy, &lf]);
     plot("key-energy", height, true, true)
-        .x_axis_label("seconds")
+        .x_axis_label("optimisation seconds")
+        .y_axis_label("ratio to white")
         .show(ui, |p| {
             p.line(energy.line(log_points(&keys.energy_history.points, true, true)));
             p.line(lf.line(log_points(&keys.lf_history.points, true, true)));
@@ -184,7 +190,13 @@ fn key_plots(keys: &KeyRun, ui: &mut Ui, height: f32) {
 
 /// The mean error spectrum and its radial average.
 fn key_spectrum(keys: &KeyRun, ui: &mut Ui, side: f32) {
-    ui.label("Power spectrum of the pixels' errors (mean over 16 test integrands)");
+    ui.label(
+        keys.progress
+            .as_ref()
+            .and_then(|p| p.spectrum.as_ref())
+            .map(|s| s.caption())
+            .unwrap_or_else(|| "Power spectrum of the pixels' errors".to_owned()),
+    );
     match &keys.spectrum_texture {
         Some(t) => {
             ui.add(
@@ -211,36 +223,76 @@ fn key_spectrum(keys: &KeyRun, ui: &mut Ui, side: f32) {
         .collect();
     plot("key-radial", side * 0.6, false, true)
         .x_axis_label("cycles / pixel")
+        .y_axis_label("power (white = 1)")
         .show(ui, |p| {
             p.line(radial.line(log_points(&points, false, true)))
         });
 }
 
-/// The latest low-pass RMSE of the optimised keys against Heitz's, when both are measured.
-fn error_ratio(preview: &PreviewState, ui: &mut Ui) {
-    let last = |m: OffsetMode| preview.errors[m.index()].last().copied();
-    let (Some(o), Some(h)) = (last(OffsetMode::Optimised), last(OffsetMode::Heitz2019)) else {
-        ui.small("Errors appear once the scene's reference image exists.");
+/// The optimised keys' errors against Heitz's at the spp both tables were made for (not at
+/// wherever the preview stands), with three significant digits and what the ratio says.
+fn error_ratio(preview: &PreviewState, table_spp: u32, stop: Option<u32>, ui: &mut Ui) {
+    let at = |m: OffsetMode| {
+        preview.errors[m.index()]
+            .iter()
+            .rev()
+            .find(|e| e.spp == table_spp)
+            .copied()
+    };
+    let (Some(o), Some(h)) = (at(OffsetMode::Optimised), at(OffsetMode::Heitz2019)) else {
+        ui.small(match stop {
+            Some(s) if s < table_spp => format!(
+                "The tables are compared at their {table_spp} spp: the preview stops at {s} \
+                 spp (Stop at)."
+            ),
+            _ if !preview.reference_ready => {
+                "Errors appear once the scene's reference image exists.".to_owned()
+            }
+            _ => format!("The tables are compared once both reach their {table_spp} spp."),
+        });
         return;
     };
-    if o.spp != h.spp || h.lowpass_rmse <= 0.0 || h.rmse <= 0.0 {
+    if h.lowpass_rmse <= 0.0 || h.rmse <= 0.0 {
         return;
     }
     ui.horizontal_wrapped(|ui| {
-        ui.label(format!("At {} spp: low-pass RMSE", o.spp));
+        ui.label(format!("At the tables' {table_spp} spp: low-pass RMSE"));
         ui.colored_label(
             mode_colour(OffsetMode::Optimised),
-            format!("{:.4}", o.lowpass_rmse),
+            format!("{:.3e}", o.lowpass_rmse),
         );
-        ui.label("against");
+        ui.label("(optimised) against");
         ui.colored_label(
             mode_colour(OffsetMode::Heitz2019),
-            format!("{:.4}", h.lowpass_rmse),
+            format!("{:.3e}", h.lowpass_rmse),
         );
         ui.label(format!(
-            "({:.3}×); RMSE {:.3}×",
-            o.lowpass_rmse / h.lowpass_rmse,
-            o.rmse / h.rmse
+            "(Heitz 2019): {} of Heitz's low-pass error (below 1: bluer), RMSE {}",
+            three_digits(o.lowpass_rmse / h.lowpass_rmse),
+            three_digits(o.rmse / h.rmse)
         ));
     });
+}
+
+/// A ratio with three significant digits: 0.981×, 1.02×, 12.3×.
+pub fn three_digits(x: f64) -> String {
+    if !x.is_finite() || x <= 0.0 {
+        return "–".to_owned();
+    }
+    let decimals = (2 - x.log10().floor() as i32).clamp(0, 6) as usize;
+    format!("{x:.decimals$}×")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::three_digits;
+
+    #[test]
+    fn ratios_have_three_significant_digits() {
+        assert_eq!(three_digits(0.98123), "0.981×");
+        assert_eq!(three_digits(1.0234), "1.02×");
+        assert_eq!(three_digits(12.34), "12.3×");
+        assert_eq!(three_digits(0.0401), "0.0401×");
+        assert_eq!(three_digits(f64::NAN), "–");
+    }
 }

@@ -2,11 +2,12 @@
 //! Annealed / Imported selector every mask view shares.
 
 use eframe::egui;
-use egui::{Rect, Slider, TextureHandle, TextureOptions, Ui};
+use egui::{Slider, TextureHandle, TextureOptions, Ui};
 
 use super::super::explorer::MaskViews;
 use super::super::images;
-use super::super::settings::{Channel, MaskSource, ViewSettings};
+use super::super::settings::{Channel, ImageZoom, MaskSource, ViewSettings};
+use super::pixels::{factor, zoom_control, ExactImage};
 use super::Action;
 
 /// Annealed / Imported, shared by every view: writes which mask the views show and asks for
@@ -60,10 +61,11 @@ impl MaskPanel<'_> {
         let d = self.dim();
         self.view_controls(ui, d);
         self.refresh_images(ui);
-        let (zoom, tiled) = (self.view.zoom, self.view.tiled);
+        let (zoom, tiled) = (self.view.mask_zoom, self.view.tiled);
         egui::ScrollArea::both().show(ui, |ui| {
             if let Some(t) = &self.views.mask_texture {
-                draw_tiled(ui, t, zoom, tiled);
+                let space = ui.available_size().max(egui::vec2(160.0, 160.0));
+                draw_exact(ui, t, "mask", zoom, tiled, space);
             } else {
                 ui.label("Waiting for the first mask…");
             }
@@ -79,8 +81,14 @@ impl MaskPanel<'_> {
         self.refresh_images(ui);
         let tiled = self.view.tiled;
         if let Some(t) = &self.views.mask_texture {
-            let side = t.size_vec2().max_elem() * if tiled { 2.0 } else { 1.0 };
-            draw_tiled(ui, t, fit_zoom(side, space), tiled);
+            draw_exact(
+                ui,
+                t,
+                "mask",
+                ImageZoom::Fit,
+                tiled,
+                egui::vec2(space, space),
+            );
         } else {
             ui.label("Waiting for the first mask…");
         }
@@ -145,11 +153,7 @@ impl MaskPanel<'_> {
             for k in 0..d {
                 ui.selectable_value(&mut v.channel, Channel::Dim(k), format!("dim {k}"));
             }
-            ui.add(
-                Slider::new(&mut v.zoom, 0.5..=16.0)
-                    .logarithmic(true)
-                    .text("Zoom"),
-            );
+            zoom_control(ui, "mask-zoom", &mut v.mask_zoom);
             ui.checkbox(&mut v.tiled, "Tile 2×2");
         });
         if let Channel::Dim(k) = v.channel {
@@ -175,13 +179,9 @@ impl MaskPanel<'_> {
         });
         v.spectrum_dim = v.spectrum_dim.min(d - 1);
         let views = &*self.views;
-        let side = views
-            .mask
-            .as_ref()
-            .map_or(64, |m| m.width().max(m.height())) as f32;
-        let zoom = fit_zoom(side, 160.0);
         if let Some(t) = &views.layer_texture {
-            draw_tiled(ui, t, zoom, false);
+            let space = egui::vec2(ui.available_width().max(160.0), 320.0);
+            draw_exact(ui, t, "layer", ImageZoom::Fit, false, space);
         }
         let Some(analysis) = &views.analysis else {
             return;
@@ -190,10 +190,24 @@ impl MaskPanel<'_> {
             "Strip (dim {} < t; LF = low-frequency power):",
             analysis.layer_dim
         ));
+        // At 1×: a strip of thumbnails that wraps rather than shrinking the layers.
         ui.horizontal_wrapped(|ui| {
-            for ((t, _, lf), texture) in analysis.layers.iter().zip(&views.strip_textures) {
+            for (i, ((t, _, lf), texture)) in analysis
+                .layers
+                .iter()
+                .zip(&views.strip_textures)
+                .enumerate()
+            {
                 ui.vertical(|ui| {
-                    draw_tiled(ui, texture, fit_zoom(side, 96.0), false);
+                    let name = format!("layer strip {i}");
+                    draw_exact(
+                        ui,
+                        texture,
+                        &name,
+                        ImageZoom::Times(1),
+                        false,
+                        egui::Vec2::INFINITY,
+                    );
                     ui.small(format!("t = {t} · LF {lf:.3}"));
                 });
             }
@@ -201,21 +215,22 @@ impl MaskPanel<'_> {
     }
 }
 
-/// Draws a mask-sized texture at `zoom`, tiled 2×2 if asked.
-pub fn draw_tiled(ui: &mut Ui, texture: &TextureHandle, zoom: f32, tiled: bool) {
-    let reps = if tiled { 2.0 } else { 1.0 };
-    let size = texture.size_vec2() * zoom * reps;
-    ui.add(
-        egui::Image::new((texture.id(), size))
-            .uv(Rect::from_min_max(
-                egui::pos2(0.0, 0.0),
-                egui::pos2(reps, reps),
-            ))
-            .fit_to_exact_size(size),
-    );
-}
-
-/// The zoom that makes a `side`-pixel mask fit `space` points.
-pub fn fit_zoom(side: f32, space: f32) -> f32 {
-    (space / side.max(1.0)).clamp(0.25, 16.0)
+/// Draws a mask-sized texture pixel for pixel at `zoom` in `space` points, tiled 2×2 if asked
+/// (both copies at the same whole zoom).
+pub fn draw_exact(
+    ui: &mut Ui,
+    texture: &TextureHandle,
+    name: &str,
+    zoom: ImageZoom,
+    tiled: bool,
+    space: egui::Vec2,
+) {
+    let image = ExactImage {
+        texture: texture.id(),
+        texels: texture.size(),
+        repeat: if tiled { 2 } else { 1 },
+        name,
+    };
+    let z = factor(ui, zoom, image.shown_texels(), space);
+    image.show(ui, z, space);
 }

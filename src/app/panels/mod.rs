@@ -30,6 +30,7 @@ pub mod controls;
 pub mod convergence_view;
 pub mod keys_view;
 pub mod mask_view;
+pub mod pixels;
 pub mod plots;
 pub mod preview_view;
 pub mod spectrum_view;

@@ -3,7 +3,7 @@
 //! with the values themselves. Legends are a row of labels above the plot, never over the
 //! data.
 
-use eframe::egui::{Color32, RichText, Ui};
+use eframe::egui::{self, Color32, RichText, Ui};
 use egui_plot::{GridInput, GridMark, Line, LineStyle, Plot, PlotPoints};
 
 /// log10 of each point's coordinates where asked; points that cannot be shown (≤ 0 on a log
@@ -182,8 +182,11 @@ pub fn legend<'e>(ui: &mut Ui, entries: impl IntoIterator<Item = &'e Entry>) {
     ui.horizontal_wrapped(|ui| {
         for e in entries {
             let mark = if e.dashed { "- -" } else { "——" };
-            ui.label(RichText::new(mark).color(e.colour).strong());
-            ui.label(&e.name);
+            // One unit per entry: the row wraps between entries, never inside one.
+            ui.horizontal(|ui| {
+                ui.label(RichText::new(mark).color(e.colour).strong());
+                ui.add(egui::Label::new(&e.name).extend());
+            });
             ui.add_space(6.0);
         }
     });

@@ -3,12 +3,13 @@
 //! each image, and error against time once a reference exists.
 
 use eframe::egui;
-use egui::{ComboBox, Ui};
+use egui::{ComboBox, TextureHandle, Ui, Vec2};
 
 use super::super::keys::KeyRun;
 use super::super::preview_state::PreviewState;
 use super::super::render_worker::{scene_dims, scene_list, KEPT_SPP};
 use super::super::settings::{OffsetMode, PreviewSettings};
+use super::pixels::{factor, zoom_control, ExactImage};
 use super::plots::{legend, log_points, plot, Entry};
 use super::Action;
 
@@ -38,6 +39,33 @@ pub struct PreviewPanel<'a> {
 
 /// Height of the error plot on the preview tab, in points.
 const ERROR_PLOT_HEIGHT: f32 = 220.0;
+/// Space between side-by-side images, in points.
+const IMAGE_GAP: f32 = 8.0;
+/// Height kept under each image for its caption, in points.
+const CAPTION_HEIGHT: f32 = 24.0;
+
+/// How a table's sampler goes on past the spp it was made for, for the caption ("" within it).
+fn beyond_table(mode: OffsetMode, spp: u32, keys_spp: u32, heitz_spp: u32) -> String {
+    match mode {
+        OffsetMode::Optimised if spp > keys_spp => format!(
+            " (past its {keys_spp}-sample block each pixel goes on in the aligned group of \
+             blocks around it: unbiased, blue only within the block)"
+        ),
+        OffsetMode::Heitz2019 if spp as usize >= crate::sampling::HEITZ_SAMPLES => format!(
+            " (stopped: the table holds {} samples a pixel)",
+            crate::sampling::HEITZ_SAMPLES
+        ),
+        OffsetMode::Heitz2019 if spp > heitz_spp => {
+            format!(" (the table is blue for its first {heitz_spp} samples; unbiased past them)")
+        }
+        _ => String::new(),
+    }
+}
+
+/// The accessible name of an accumulation's image (tests find it by this).
+pub fn image_name(mode: OffsetMode) -> String {
+    format!("{} image", mode.label())
+}
 
 impl PreviewPanel<'_> {
     /// The tab: the images sized so that they and the error plot fit without scrolling
@@ -46,25 +74,10 @@ impl PreviewPanel<'_> {
         self.controls(ui);
         let images = self.images();
         egui::ScrollArea::vertical().show(ui, |ui| {
-            // Height the images may take: the rest goes to captions, the plot and its legend.
-            let captions = if images.settings.paper_figure {
-                2.0
-            } else {
-                1.0
-            } * 24.0;
-            let image_height = ui.available_height() - ERROR_PLOT_HEIGHT - 90.0 - captions;
-            // `space` is the images' total width: split shows two squares side by side, the
-            // paper's figure two rows of two.
-            let per_height = if images.settings.split && !images.settings.paper_figure {
-                2.0
-            } else {
-                1.0
-            };
-            let space = ui
-                .available_width()
-                .min(image_height * per_height)
-                .clamp(128.0, 768.0);
-            images.ui(ui, space);
+            // The space the images and their captions may take: the rest goes to the error
+            // plot and its legend.
+            let height = (ui.available_height() - ERROR_PLOT_HEIGHT - 90.0).max(120.0);
+            images.ui(ui, egui::vec2(ui.available_width(), height));
             images.error_plot(ui, ERROR_PLOT_HEIGHT);
         });
     }
@@ -88,15 +101,20 @@ impl PreviewPanel<'_> {
                 ui.selectable_value(&mut p.mode, mode, mode.label())
                     .on_hover_text(format!("Show the image made with {}", mode.description()));
             }
-            ui.checkbox(&mut p.split, "Split view")
-                .on_hover_text("The shown accumulation and another side by side, at the same spp");
-            ComboBox::from_label("against")
-                .selected_text(p.compare.label())
-                .show_ui(ui, |ui| {
-                    for mode in OffsetMode::ALL {
-                        ui.selectable_value(&mut p.compare, mode, mode.label());
-                    }
-                });
+            // One unit, so that "against" never wraps away from its dropdown.
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut p.split, "Split view").on_hover_text(
+                    "The shown accumulation and another side by side, at the same spp",
+                );
+                ComboBox::from_label("against")
+                    .selected_text(p.compare.label())
+                    .show_ui(ui, |ui| {
+                        for mode in OffsetMode::ALL {
+                            ui.selectable_value(&mut p.compare, mode, mode.label());
+                        }
+                    });
+            });
+            zoom_control(ui, "preview-zoom", &mut p.zoom);
             ComboBox::from_label("Scene")
                 .selected_text(p.scene.clone())
                 .show_ui(ui, |ui| {
@@ -217,8 +235,9 @@ impl PreviewImages<'_> {
             }
         };
         if let Some(s) = &self.preview.slots[mode.index()] {
+            let past = beyond_table(mode, s.spp, keys_spp as u32, self.settings.target_spp);
             return format!(
-                "{name} · {} spp · pass {:.1} ms · {:.2} s",
+                "{name} · {} spp{past} · pass {:.1} ms · {:.2} s",
                 s.spp,
                 s.pass_seconds * 1e3,
                 s.total_seconds
@@ -248,74 +267,96 @@ impl PreviewImages<'_> {
         }
     }
 
-    /// One accumulation's latest image, `side` points square, with its caption.
-    pub fn image(&self, ui: &mut Ui, mode: OffsetMode, side: f32) {
-        ui.vertical(|ui| {
-            if let Some(s) = &self.preview.slots[mode.index()] {
-                ui.add(
-                    egui::Image::new((s.texture.id(), egui::vec2(side, side)))
-                        .fit_to_exact_size(egui::vec2(side, side)),
-                );
-            } else {
-                let (rect, _) =
-                    ui.allocate_exact_size(egui::vec2(side, side), egui::Sense::hover());
+    /// A render pixel for pixel at `factor` screen pixels per pixel, cropped to `cell` (it
+    /// pans where larger), or an empty square of that size while there is none.
+    fn exact(&self, ui: &mut Ui, texture: Option<&TextureHandle>, name: &str, z: u32, cell: Vec2) {
+        let texels = [self.settings.resolution, self.settings.resolution];
+        match texture {
+            Some(t) => {
+                ExactImage {
+                    texture: t.id(),
+                    texels: t.size(),
+                    repeat: 1,
+                    name,
+                }
+                .show(ui, z, cell);
+            }
+            None => {
+                let ppp = ui.ctx().pixels_per_point();
+                let size = (egui::vec2(texels[0] as f32, texels[1] as f32) * z as f32 / ppp)
+                    .min(cell.max(egui::vec2(16.0, 16.0)));
+                let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
                 ui.painter()
                     .rect_filled(rect, 0.0, ui.visuals().extreme_bg_color);
             }
-            ui.label(self.caption(mode));
+        }
+    }
+
+    /// One accumulation's latest image at `z` in `cell`, with its caption.
+    pub fn image(&self, ui: &mut Ui, mode: OffsetMode, z: u32, cell: Vec2) {
+        ui.vertical(|ui| {
+            let texture = self.preview.slots[mode.index()]
+                .as_ref()
+                .map(|s| &s.texture);
+            self.exact(ui, texture, &image_name(mode), z, cell);
+            ui.add(egui::Label::new(self.caption(mode)).wrap());
         });
     }
 
-    /// Blue and white at each of [`KEPT_SPP`]: the paper's figure, sized to `space` points.
-    fn paper_figure(&self, ui: &mut Ui, space: f32) {
-        let side = (space / 2.0 - 10.0).max(48.0);
-        egui::Grid::new("paper-figure")
-            .num_columns(2)
-            .spacing([8.0, 4.0])
-            .show(ui, |ui| {
-                for spp in KEPT_SPP {
-                    for mode in [OffsetMode::Blue, OffsetMode::White] {
-                        ui.vertical(|ui| {
-                            match self.preview.kept(mode, spp) {
-                                Some(t) => {
-                                    ui.add(
-                                        egui::Image::new((t.id(), egui::vec2(side, side)))
-                                            .fit_to_exact_size(egui::vec2(side, side)),
-                                    );
-                                }
-                                None => {
-                                    let (rect, _) = ui.allocate_exact_size(
-                                        egui::vec2(side, side),
-                                        egui::Sense::hover(),
-                                    );
-                                    ui.painter().rect_filled(
-                                        rect,
-                                        0.0,
-                                        ui.visuals().extreme_bg_color,
-                                    );
-                                }
-                            }
-                            ui.label(format!("{} offsets at {spp} spp", mode.label()));
+    /// Blue and white at each of [`KEPT_SPP`]: the paper's figure, every image at `z`.
+    fn paper_figure(&self, ui: &mut Ui, z: u32, cell: Vec2) {
+        let stop = self.settings.max_spp;
+        for spp in KEPT_SPP {
+            ui.horizontal_top(|ui| {
+                for mode in [OffsetMode::Blue, OffsetMode::White] {
+                    ui.vertical(|ui| {
+                        let name = format!("{} at {spp} spp", mode.label());
+                        self.exact(ui, self.preview.kept(mode, spp), &name, z, cell);
+                        ui.label(match stop {
+                            Some(s) if s < spp => format!(
+                                "{} offsets at {spp} spp: not rendered, the preview stops at \
+                                 {s} spp",
+                                mode.label()
+                            ),
+                            _ => format!("{} offsets at {spp} spp", mode.label()),
                         });
-                    }
-                    ui.end_row();
+                    });
+                    ui.add_space(IMAGE_GAP);
                 }
             });
+        }
     }
 
-    /// The image(s), sized to `space` points.
-    pub fn ui(&self, ui: &mut Ui, space: f32) {
+    /// The image(s) in `space` points (captions included), every one at the same whole zoom.
+    pub fn ui(&self, ui: &mut Ui, space: Vec2) {
         let p = self.settings;
+        let texels = [p.resolution, p.resolution];
+        let (columns, rows) = match (p.paper_figure, p.split) {
+            (true, _) => (2.0, KEPT_SPP.len() as f32),
+            (false, true) => (2.0, 1.0),
+            (false, false) => (1.0, 1.0),
+        };
+        let cell = egui::vec2(
+            (space.x - IMAGE_GAP * (columns - 1.0)) / columns,
+            space.y / rows - CAPTION_HEIGHT,
+        )
+        .max(egui::vec2(32.0, 32.0));
+        let z = factor(ui, p.zoom, texels, cell);
         if p.paper_figure {
-            self.paper_figure(ui, space);
+            self.paper_figure(ui, z, cell);
         } else if p.split {
-            let side = (space / 2.0 - 8.0).max(64.0);
+            if p.mode == p.compare {
+                ui.small(
+                    "Both sides show the same accumulation: choose another after \"against\".",
+                );
+            }
             ui.horizontal_top(|ui| {
-                self.image(ui, p.mode, side);
-                self.image(ui, p.compare, side);
+                self.image(ui, p.mode, z, cell);
+                ui.add_space(IMAGE_GAP);
+                self.image(ui, p.compare, z, cell);
             });
         } else {
-            self.image(ui, p.mode, space.max(64.0));
+            self.image(ui, p.mode, z, cell);
         }
     }
 
@@ -324,7 +365,11 @@ impl PreviewImages<'_> {
     pub fn error_plot(&self, ui: &mut Ui, height: f32) {
         let all = &self.preview.errors;
         if all.iter().all(Vec::is_empty) {
-            ui.small("Error against time appears once the scene's reference image exists.");
+            ui.small(if self.preview.reference_ready {
+                "Error against time appears after the next passes."
+            } else {
+                "Error against time appears once the scene's reference image exists."
+            });
             return;
         }
         ui.label("Error against render time (log-log)");
@@ -344,7 +389,8 @@ impl PreviewImages<'_> {
             })
             .collect();
         plot("preview-error", height, true, true)
-            .x_axis_label("seconds")
+            .x_axis_label("render seconds")
+            .y_axis_label("error")
             .show(ui, |p| {
                 for (mode, rmse_entry, low_entry) in &entries {
                     let errors = &all[mode.index()];

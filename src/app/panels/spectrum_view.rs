@@ -6,7 +6,8 @@ use egui_plot::HLine;
 
 use super::super::explorer::MaskViews;
 use super::super::images::{LOG_POWER_MAX, LOG_POWER_MIN};
-use super::mask_view::{draw_tiled, fit_zoom};
+use super::super::settings::ImageZoom;
+use super::mask_view::draw_exact;
 use super::plots::{dim_colour, legend, log_points, plot, Entry};
 
 /// The Spectrum tab (below its [`super::mask_view::SourceSelector`]) and the overview's
@@ -35,12 +36,15 @@ impl SpectrumPanel<'_> {
         ui.horizontal_wrapped(|ui| {
             for (k, (dim, texture)) in a.dims.iter().zip(&views.spectrum_textures).enumerate() {
                 ui.vertical(|ui| {
-                    let side = texture.size_vec2().max_elem();
-                    draw_tiled(
+                    let each = space / a.dims.len().clamp(1, 2) as f32;
+                    let name = format!("spectrum dim {k}");
+                    draw_exact(
                         ui,
                         texture,
-                        fit_zoom(side, space / a.dims.len().min(2) as f32),
+                        &name,
+                        ImageZoom::Fit,
                         false,
+                        egui::vec2(each, each),
                     );
                     match dim.label {
                         Some(label) => ui.small(format!("dim {k}: {label}")),
@@ -73,6 +77,7 @@ impl SpectrumPanel<'_> {
         legend(ui, &entries);
         plot("radial", height, false, true)
             .x_axis_label("frequency (cycles / pixel)")
+            .y_axis_label("power (white = 1)")
             .show(ui, |p| {
                 p.hline(HLine::new("white noise", 0.0).color(egui::Color32::GRAY));
                 for (dim, entry) in a.dims.iter().zip(&entries) {
@@ -82,6 +87,7 @@ impl SpectrumPanel<'_> {
         ui.label("Anisotropy (dB)");
         plot("anisotropy", height * 0.6, false, false)
             .x_axis_label("frequency (cycles / pixel)")
+            .y_axis_label("anisotropy (dB)")
             .show(ui, |p| {
                 for (dim, entry) in a.dims.iter().zip(&entries) {
                     p.line(entry.line(log_points(&dim.anisotropy, false, false)));

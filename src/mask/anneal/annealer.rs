@@ -129,6 +129,28 @@ impl Annealer {
         self.state.energy
     }
 
+    /// The energy another mask of the same shape has as this annealer measures it (its
+    /// parameters, kernel and tolerance), e.g. the start mask's after σ changed mid-run, so
+    /// that a ratio to the running energy compares like with like.
+    pub fn energy_of(&self, mask: &Mask) -> Result<f64> {
+        let own = &self.state.mask;
+        if (mask.width(), mask.height(), mask.dim()) != (own.width(), own.height(), own.dim()) {
+            return Err(Error::invalid(
+                "mask",
+                format!("{}x{} with d = {}", mask.width(), mask.height(), mask.dim()),
+                format!(
+                    "the annealer's mask is {}x{} with d = {}",
+                    own.width(),
+                    own.height(),
+                    own.dim()
+                ),
+            ));
+        }
+        let c = &self.state.config;
+        let model = Model::new(mask, &c.params, c.tolerance, c.proposal, self.pool.as_ref())?;
+        Ok(model.energy(mask.dim()))
+    }
+
     /// The running energy with the bounds of its difference from the exact energy.
     pub fn estimate(&self) -> EnergyEstimate {
         estimate(
