@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::io::read_mask;
+use crate::io::{read_mask, read_volume};
 use crate::mask::{energy_fast, EnergyParams};
 use crate::spectrum::SpectrumAnalyzer;
 use crate::tooling::converge::random_energy;
@@ -21,6 +21,13 @@ pub struct Args {
     /// Random permutations averaged for E_random (0 skips it).
     #[arg(long, default_value_t = 4)]
     pub permutations: usize,
+    /// Analyse a volume: FILE is a .npy of shape (T, H, W, d) (found without this flag too) or
+    /// one slice of a set `prefix_0.png … prefix_{T-1}.png` (the whole set is read).
+    #[arg(long)]
+    pub volume: bool,
+    /// The number of slices the volume must have (a set with a slice missing is refused).
+    #[arg(long)]
+    pub frames: Option<usize>,
 }
 
 /// The figures `analyze` prints.
@@ -58,6 +65,27 @@ pub struct Analysis {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let params = args.energy.params();
     params.validate()?;
+    let is_npy = args
+        .file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npy"));
+    let volume = if args.volume || args.frames.is_some() {
+        Some(read_volume(&args.file, args.frames)?)
+    } else if is_npy {
+        read_volume(&args.file, None).ok()
+    } else {
+        None
+    };
+    if let Some(volume) = volume {
+        let name = args.file.display().to_string();
+        let a = super::analyze_volume::analyze_volume(&name, &volume, &params, args.permutations)?;
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&a)?);
+        } else {
+            print!("{}", super::analyze_volume::text(&a));
+        }
+        return Ok(());
+    }
     let mask = read_mask(&args.file)?;
     let energy = energy_fast(&mask, &params)?;
     let energy_random = match args.permutations {

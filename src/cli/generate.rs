@@ -13,7 +13,7 @@ use crate::mask::{
 };
 
 /// The flags that describe a run, refused beside `--from` (the sidecar describes the run).
-const RUN_FLAGS: [&str; 19] = [
+const RUN_FLAGS: [&str; 25] = [
     "size",
     "width",
     "height",
@@ -33,6 +33,12 @@ const RUN_FLAGS: [&str; 19] = [
     "value_fraction",
     "value_neighbours",
     "value_candidates",
+    "frames",
+    "volume_energy",
+    "sigma_t",
+    "spatial",
+    "temporal",
+    "combine",
 ];
 
 /// Arguments of `bluenoise generate`.
@@ -98,10 +104,18 @@ pub struct Args {
     /// The value moves.
     #[command(flatten)]
     pub value_moves: ValueMoveArgs,
-    /// Output file: .npy (float32, shape (H, W, d)), .png (16-bit) or .exr; the sidecar goes
-    /// beside it with the extension .json.
+    /// The volume flags (--frames and its energy).
+    #[command(flatten)]
+    pub volume: super::generate_volume::VolumeArgs,
+    /// Output file: .npy (float32, shape (H, W, d); a volume's (T, H, W, d)), .png (16-bit
+    /// unless --bits 8; a volume's slices as name_0.png … name_{T-1}.png) or .exr; the sidecar
+    /// goes beside it with the extension .json.
     #[arg(long, default_value = "mask.npy")]
     pub out: PathBuf,
+    /// Bits per channel of PNG output: 16 (the default) or 8 (like the published sets; loses
+    /// ranks beyond 256 values).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
+    pub bits: Option<String>,
     /// Replace existing files (`--force` is the same flag, as in `render`).
     #[arg(long, visible_alias = "force")]
     pub overwrite: bool,
@@ -251,8 +265,11 @@ pub fn spec_from(path: &std::path::Path) -> anyhow::Result<GenerateSpec> {
 
 /// Runs `bluenoise generate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(volume) = super::generate_volume::volume_run(&args)? {
+        return super::generate_volume::run(&args, volume);
+    }
     let spec = args.spec()?;
-    let format = Format::from_path(&args.out)?;
+    let format = out_format(&args)?;
     let bar = progress_bar(args.quiet);
     let generated = generate_with_progress(&spec, |s: &StepStats| {
         bar.set_position((s.progress * 1000.0) as u64);
@@ -282,6 +299,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The output format: the extension's, with 8-bit PNG when --bits 8 asks for it.
+pub(crate) fn out_format(args: &Args) -> anyhow::Result<Format> {
+    let format = Format::from_path(&args.out)?;
+    Ok(match (format, args.bits.as_deref()) {
+        (Format::Png16, Some("8")) => Format::Png8,
+        (Format::Png16, _) | (_, None) => format,
+        (_, Some(bits)) => anyhow::bail!(
+            "--bits {bits} is for PNG output; {} is {}",
+            args.out.display(),
+            format.name()
+        ),
+    })
 }
 
 /// A bar on a terminal, nothing otherwise (or with --quiet).

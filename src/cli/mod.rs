@@ -6,8 +6,10 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub mod analyze;
+pub mod analyze_volume;
 pub mod bench;
 pub mod generate;
+pub mod generate_volume;
 pub mod render;
 pub mod report;
 pub mod samplers;

@@ -24,6 +24,7 @@ mod run_sidecar;
 mod sidecar;
 pub mod values;
 mod volume;
+mod volume_files;
 
 use std::path::Path;
 
@@ -32,6 +33,7 @@ pub use npy::{encode_npy, read_npy, write_npy};
 pub use run_sidecar::RunRecord;
 pub use sidecar::{read_sidecar, sidecar_path, Sidecar, VERSION};
 pub use volume::{encode_volume_npy, read_volume_npy, write_volume_npy};
+pub use volume_files::{read_volume, slice_set, volume_paths, write_volume, VolumeSidecar};
 
 use crate::error::{Error, Result};
 use crate::mask::Mask;

@@ -13,6 +13,7 @@ mod generate;
 mod sample_mask;
 pub(crate) mod starts;
 mod volume;
+mod volume_anneal;
 
 #[cfg(test)]
 mod golden;
@@ -32,5 +33,11 @@ pub use energy::total::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};
 pub use generate::{generate, generate_with_progress, GenerateSpec, Generated, Generation, Method};
 pub(crate) use sample_mask::{check_shape, unit_f32};
 pub use sample_mask::{Mask, BELOW_ONE, MAX_DIM, MAX_SIDE};
-pub use volume::{check_frames, Volume, DEFAULT_FRAMES, MAX_FRAMES};
 pub use starts::{grid_shape, void_and_cluster, Init, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};
+pub use volume::{check_frames, Volume, DEFAULT_FRAMES, MAX_FRAMES};
+pub use volume_anneal::{
+    check_sigma_time, generate_volume, generate_volume_with_progress, Combine, Filter,
+    GeneratedVolume, VolumeAnnealer, VolumeEnergy, VolumeSpec, VolumeStats,
+    AUTOCORRELATION_TOLERANCE, DEFAULT_SIGMA_TIME, MAX_BINOMIAL_ORDER, MAX_FILTER_WIDTH,
+    MAX_SIGMA_TIME,
+};

@@ -5,11 +5,11 @@
 mod annealer;
 pub(crate) mod config;
 pub(crate) mod metropolis;
-mod model;
-mod proposals;
+pub(crate) mod model;
+pub(crate) mod proposals;
 mod sequential;
 mod state;
-mod steering;
+pub(crate) mod steering;
 mod tiled;
 mod tiling;
 pub(crate) mod value_moves;

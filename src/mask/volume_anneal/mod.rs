@@ -1,0 +1,28 @@
+//! Annealing spatiotemporal masks ([`crate::mask::Volume`]): T frames, each a blue 2-D mask,
+//! every pixel's sequence over the frames blue as well (or adapted to a temporal filter).
+//!
+//! Two energies ([`VolumeEnergy`]): the paper's carried to volumes (`paper`: the 2-D energy in
+//! every frame plus a temporal term over each pixel's frames, `temporal`), and the
+//! filter-adapted one of Donnelly et al. 2024 (`filtered`: the squared response to a spatial and
+//! a temporal filter, `filters`). Swaps stay within a frame, so every frame keeps its start's
+//! histogram (stratified by default). A one-frame volume of the paper's energy is the 2-D mask
+//! of the same settings, made by the 2-D annealer.
+
+mod annealer;
+mod filtered;
+mod filters;
+mod paper;
+mod spec;
+mod temporal;
+
+#[cfg(test)]
+mod tests;
+
+pub use annealer::{
+    generate_volume, generate_volume_with_progress, GeneratedVolume, VolumeAnnealer, VolumeStats,
+};
+pub use filters::{
+    Combine, Filter, AUTOCORRELATION_TOLERANCE, MAX_BINOMIAL_ORDER, MAX_FILTER_WIDTH,
+};
+pub use spec::{VolumeEnergy, VolumeSpec, DEFAULT_SIGMA_TIME};
+pub use temporal::{check_sigma_time, MAX_SIGMA_TIME};
