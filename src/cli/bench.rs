@@ -19,7 +19,7 @@ use crate::tooling::research::{set_simd_max, simd_level, swap_delta_scalar, Simd
 /// Arguments of `bluenoise bench`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// What to measure: `throughput`, `converge`, `spectrum`, `render` or `all`.
+    /// What to measure: `throughput`, `converge`, `spectrum`, `render`, `frames` or `all`.
     #[arg(long, default_value = "all")]
     pub only: String,
     /// Mask sides for the throughput table.
@@ -76,12 +76,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "converge" => converge(&args),
         "spectrum" => spectrum(&args),
         "render" => render(&args),
+        "frames" => super::frames::bench(args.repeats),
         "all" => throughput(&args)
             .and_then(|_| spectrum(&args))
             .and_then(|_| render(&args))
+            .and_then(|_| super::frames::bench(args.repeats))
             .and_then(|_| converge(&args)),
         other => anyhow::bail!(
-            "only = {other} is invalid: must be throughput, converge, spectrum, render or all"
+            "only = {other} is invalid: must be throughput, converge, spectrum, render, frames or all"
         ),
     }
 }
@@ -105,7 +107,7 @@ fn machine() -> String {
     )
 }
 
-fn median(mut xs: Vec<f64>) -> f64 {
+pub(super) fn median(mut xs: Vec<f64>) -> f64 {
     xs.sort_by(f64::total_cmp);
     let n = xs.len();
     if n % 2 == 1 {

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 pub mod analyze;
 pub mod analyze_volume;
 pub mod bench;
+pub mod frames;
 pub mod generate;
 pub mod generate_volume;
 pub mod render;

@@ -19,9 +19,10 @@ pub struct Args {
     /// heitz2019, white, none, or a mask file whose d is the scene's.
     #[arg(long, visible_alias = "sampler", default_value = "blue")]
     pub mask: String,
-    /// Samples per pixel (one stratified pattern of this many points).
-    #[arg(long, default_value_t = 4)]
-    pub spp: usize,
+    /// Samples per pixel (one stratified pattern of this many points); with --frames, per
+    /// frame [default: 4; with --frames: 1].
+    #[arg(long)]
+    pub spp: Option<usize>,
     /// Image width in pixels.
     #[arg(long, default_value_t = 512)]
     pub width: usize,
@@ -46,6 +47,17 @@ pub struct Args {
     /// The key optimiser's settings.
     #[command(flatten)]
     pub keys: KeyArgs,
+    /// A frame sequence instead of a still image.
+    #[command(flatten)]
+    pub sequence: super::frames::FrameArgs,
+    /// With --frames: the per-frame method (white, static, golden, volume, optimised,
+    /// progressive, heitz2019, sobol-white, paper) [default: golden]. --mask then gives the
+    /// static and golden methods' mask file (a blue one is generated otherwise).
+    #[arg(long, requires = "frames")]
+    pub method: Option<String>,
+    /// With --frames: also write every accumulated frame as OUT-NNNN.png beside --out.
+    #[arg(long, requires = "frames")]
+    pub every_frame: bool,
 }
 
 /// A built-in scene by name, or a scene JSON file.
@@ -65,7 +77,10 @@ pub(crate) fn load_scene(text: &str) -> anyhow::Result<Scene> {
 
 /// Runs `bluenoise render`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.spp == 0 {
+    let spp = args
+        .spp
+        .unwrap_or(if args.sequence.frames.is_some() { 1 } else { 4 });
+    if spp == 0 {
         bail!("--spp 0: at least 1 sample per pixel is needed");
     }
     if args.out.exists() && !args.force {
@@ -75,18 +90,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let scene = load_scene(&args.scene)?;
+    if let Some(frames) = args.sequence.frames {
+        return render_frames(&args, &scene, frames, spp);
+    }
     let choice = SamplerChoice::parse(&args.mask);
     let sampler = choice.sampler(
         scene.dim(),
-        args.spp,
+        spp,
         args.mask_size,
         args.seed,
         &args.cache,
         &args.keys,
     )?;
     let mut renderer = Renderer::with_sampler(&scene, args.width, args.height, sampler, args.seed)?
-        .with_pattern_size(args.spp)?;
-    let stats = renderer.add_passes(args.spp as u64);
+        .with_pattern_size(spp)?;
+    let stats = renderer.add_passes(spp as u64);
     let seconds = stats.map_or(0.0, |s| s.total_seconds);
     renderer
         .image_srgb()
@@ -100,8 +118,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.height,
         scene.dim(),
         choice.label(),
-        args.spp,
+        spp,
         seconds
     );
     Ok(())
+}
+
+/// `render --frames N`: the sequence's flags checked, then rendered by `frames::render`.
+fn render_frames(args: &Args, scene: &Scene, frames: usize, spp: usize) -> anyhow::Result<()> {
+    use super::frames::{mask_flag, MethodChoice, MethodContext, RenderFrames};
+    let mut plan = args.sequence.plan(frames, scene.dim())?;
+    let volume = plan.volume.take();
+    let method = MethodChoice::parse(args.method.as_deref().unwrap_or("golden"))?;
+    let mask = mask_flag(&args.mask)?;
+    let ctx = MethodContext {
+        dim: scene.dim(),
+        total_spp: frames.saturating_mul(spp),
+        tile: args.mask_size,
+        cache: &args.cache,
+        keys: &args.keys,
+        mask: mask.as_ref(),
+        volume: volume.as_ref(),
+    };
+    let job = RenderFrames {
+        scene,
+        width: args.width,
+        height: args.height,
+        spp,
+        seed: args.seed,
+        plan,
+        method,
+        out: &args.out,
+        every_frame: args.every_frame,
+    };
+    super::frames::render(job, &ctx)
 }

@@ -4,6 +4,7 @@
 //! `error_vs_spp.png`, and `images.png` (renders side by side, reference last).
 
 mod font;
+mod frames;
 mod plot;
 
 use std::fmt::Write as _;
@@ -28,8 +29,9 @@ pub struct Args {
     /// A built-in scene or a scene JSON file.
     #[arg(long, default_value = "soft-shadows")]
     pub scene: String,
-    /// Samples per pixel to measure, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "1,2,4,9,16,64")]
+    /// Samples per pixel to measure, comma-separated; with --frames, per frame [default:
+    /// 1,2,4,9,16,64; with --frames: 1].
+    #[arg(long, value_delimiter = ',')]
     pub spp: Vec<usize>,
     /// Samplers to compare, comma-separated: blue (or paper: the paper's pattern shifted by a
     /// blue mask), optimised (Sobol keys optimised for each spp), progressive, heitz2019,
@@ -78,7 +80,23 @@ pub struct Args {
     /// The key optimiser's settings.
     #[command(flatten)]
     pub keys: KeyArgs,
+    /// Frame sequences instead of still images (see `report/frames.rs`).
+    #[command(flatten)]
+    pub sequence: super::frames::FrameArgs,
+    /// With --frames: the per-frame methods, comma-separated (white, static, golden, volume,
+    /// optimised, progressive, heitz2019, sobol-white, paper) [default:
+    /// white,static,golden,progressive,heitz2019, and volume with --volume]. --mask then gives
+    /// the static and golden methods' mask (a blue one is generated per repeat otherwise).
+    #[arg(long, value_delimiter = ',', requires = "frames")]
+    pub methods: Vec<String>,
+    /// With --frames: the summary covers frames FROM..N (0-based; the earlier ones are the
+    /// filter's warm-up).
+    #[arg(long, default_value_t = 16)]
+    pub from: usize,
 }
+
+/// The spp measured when `--spp` is not given (still images).
+const DEFAULT_SPP: [usize; 6] = [1, 2, 4, 9, 16, 64];
 
 /// One sampler at one spp, measured over the repeats.
 struct Row {
@@ -125,12 +143,21 @@ const COLORS: [Rgb<u8>; 6] = [
 ];
 
 /// Runs `bluenoise report`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(mut args: Args) -> anyhow::Result<()> {
+    if args.spp.is_empty() {
+        args.spp = match args.sequence.frames {
+            Some(_) => vec![1],
+            None => DEFAULT_SPP.to_vec(),
+        };
+    }
     if args.spp.is_empty() || args.spp.contains(&0) {
         bail!("--spp {:?}: every value must be at least 1", args.spp);
     }
     if args.repeats == 0 || args.repeats > 1000 {
         bail!("--repeats {}: must be between 1 and 1000", args.repeats);
+    }
+    if let Some(n) = args.sequence.frames {
+        return frames::run(&args, n);
     }
     let scene = load_scene(&args.scene)?;
     let mut choices: Vec<SamplerChoice> =

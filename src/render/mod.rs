@@ -11,6 +11,7 @@
 //! assert_eq!(r.image_srgb().dimensions(), (32, 24));
 //! ```
 
+mod frames;
 mod geometry;
 mod image;
 mod integrator;
@@ -23,6 +24,11 @@ mod scene;
 mod scene_json;
 mod scenes;
 
+pub use frames::{
+    check_sequence_frames, flicker, generalised_golden, measure_frames, rd_alpha, Accumulate,
+    FrameMeter, FrameMethod, FrameRecord, FrameRenderer, FrameStats, MAX_FRAME_SPP,
+    MAX_SEQUENCE_FRAMES,
+};
 pub use geometry::{concentric_disk, cosine_hemisphere, tangent_basis, Ray, Shape};
 pub use image::{encode_srgb, LinearImage};
 pub use masks::{blue_mask, blue_mask_path, blue_mask_spec, DEFAULT_MASK_SIDE};
