@@ -46,8 +46,10 @@
 //! egui explorer, feature `gui`) and [`cli`] drive them; [`tooling`] holds the benchmark and
 //! sweep tooling behind `bluenoise bench` and `bluenoise stability`.
 #![warn(missing_docs)]
-// `unsafe` appears only in `mask::energy::simd`: the calls of the AVX2 and AVX-512 builds of a hot
-// loop, each made only after the CPU check (see that module).
+// `unsafe` appears in two places, each allowed where it stands with a SAFETY comment:
+// `mask::energy::simd` (the calls of the AVX2 and AVX-512 builds of a hot loop, each made only
+// after the CPU check) and, in the explorer, `app::worker::lower_this_threads_priority` (one
+// `sched_setscheduler` call on Linux).
 #![deny(unsafe_code)]
 
 pub mod error;

@@ -397,6 +397,9 @@ fn samples_writes_every_sampler_in_the_stated_shape_with_values_in_the_unit_cube
         ("paper", "16", "3", "2"),
         ("white", "8", "1", "3"),
         ("heitz2019", "128", "4", "2"),
+        ("zsobol", "16", "3", "4"),
+        ("openqmc-latticebn", "16", "5", "3"),
+        ("none", "8", "2", "2"),
     ] {
         let out = format!("{sampler}.npy");
         let o = bluenoise(

@@ -1,9 +1,12 @@
 //! The samplers beyond the paper: optimised Sobol keys are unbiased and beat the paper's
-//! shifted pattern on the default scene; Heitz et al. 2019's table renders.
+//! shifted pattern on the default scene; Heitz et al. 2019's table renders; zsobol and
+//! OpenQMC's samplers are unbiased over seeds, reproducible and refused where they cannot
+//! serve; every kind of the registry renders every built-in scene it can.
 
 use bluenoise::render::{blue_mask, blue_mask_spec, measure, render_reference, Renderer, SceneId};
 use bluenoise::sampling::{
-    Heitz2019, KeyOptimiser, KeySpec, Offsets, PixelSamples, Sampler, SobolKeys,
+    Heitz2019, KeyOptimiser, KeySpec, Offsets, OpenQmc, OpenQmcVariant, PixelSamples, Sampler,
+    SamplerInputs, SamplerKind, SamplerNeeds, SobolKeys, ZSobol,
 };
 
 /// The heaviside 1[x + y < 0.7] on the unit square; its integral is 0.7² / 2.
@@ -205,4 +208,128 @@ fn a_shifted_sampler_reads_its_neighbour_pixels_samples() {
         r.image()
     };
     assert_ne!(render((0, 0)), render((3, 0)));
+}
+
+/// Per-pixel z-scores of S estimates (one per seed) of `EDGE_INTEGRAL`: (mean − I) / (s / √S).
+/// Unbiased ⇒ each is t-distributed with S − 1 degrees of freedom (see
+/// `optimised_keys_are_unbiased_over_seeds` for the bounds).
+fn assert_unbiased(name: &str, estimates: &[Vec<f64>]) {
+    let z: Vec<f64> = estimates
+        .iter()
+        .map(|e| {
+            let n = e.len() as f64;
+            let m = e.iter().sum::<f64>() / n;
+            let var = e.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m - EDGE_INTEGRAL) / (var / n).sqrt().max(1e-12)
+        })
+        .collect();
+    let mean_z2 = z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64;
+    let max_z = z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(mean_z2 < 1.8, "{name}: mean z² {mean_z2}");
+    assert!(max_z < 4.5, "{name}: max |z| {max_z}");
+}
+
+/// Each pixel's `spp`-sample estimate of the heaviside, over seeds 0..64, from `make(seed)`
+/// on an 8 × 8 image.
+fn estimates(make: impl Fn(u64) -> Sampler, spp: usize) -> Vec<Vec<f64>> {
+    const S: u64 = 64;
+    let (w, h) = (8, 8);
+    let mut out = vec![Vec::new(); w * h];
+    for seed in 0..S {
+        let mut samples = PixelSamples::new(make(seed), w, h, 2, spp, seed).unwrap();
+        let table = samples.table(spp);
+        for (p, pixel) in table.chunks(spp * 2).enumerate() {
+            let mean = pixel.chunks(2).map(edge).sum::<f64>() / spp as f64;
+            out[p].push(mean);
+        }
+    }
+    out
+}
+
+/// zsobol and OpenQMC's four samplers: over 64 seeds every pixel's 1- and 4-sample estimates
+/// of a heaviside are unbiased (the same z bounds as the optimised keys').
+#[test]
+fn zsobol_and_openqmc_are_unbiased_over_seeds() {
+    for spp in [1, 4] {
+        let zsobol = estimates(|seed| Sampler::ZSobol(ZSobol::new(spp, seed).unwrap()), spp);
+        assert_unbiased(&format!("zsobol at {spp} spp"), &zsobol);
+        for v in [
+            OpenQmcVariant::Sobol,
+            OpenQmcVariant::SobolBn,
+            OpenQmcVariant::LatticeBn,
+            OpenQmcVariant::PmjBn,
+        ] {
+            let e = estimates(|seed| Sampler::OpenQmc(OpenQmc::new(v, seed)), spp);
+            assert_unbiased(&format!("{v:?} at {spp} spp"), &e);
+        }
+    }
+}
+
+/// The same seed gives the same samples, another seed others; zsobol and OpenQMC are refused
+/// by name at 9 dimensions, zsobol at 0 spp and where the image times the spp needs more than
+/// 2^32 points of its sequence.
+#[test]
+fn zsobol_and_openqmc_are_reproducible_and_refused_where_they_cannot_serve() {
+    for kind in [
+        SamplerKind::ZSobol,
+        SamplerKind::OpenQmcSobol,
+        SamplerKind::OpenQmcSobolBn,
+        SamplerKind::OpenQmcLatticeBn,
+        SamplerKind::OpenQmcPmjBn,
+    ] {
+        let table = |seed| {
+            let s = kind.build(SamplerInputs::new(3, 8, 16, seed)).unwrap();
+            PixelSamples::new(s, 12, 10, 3, 8, seed).unwrap().table(8)
+        };
+        assert_eq!(table(3), table(3), "{kind:?}");
+        assert_ne!(table(3), table(4), "{kind:?}");
+        let e = kind
+            .build(SamplerInputs::new(9, 8, 16, 1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("dims = 9") && e.contains(kind.name()), "{e}");
+        let built = kind.build(SamplerInputs::new(2, 8, 16, 1)).unwrap();
+        let e = PixelSamples::new(built, 4, 4, 9, 1, 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("dims = 9"), "{e}");
+    }
+    let e = SamplerKind::ZSobol
+        .build(SamplerInputs::new(2, 0, 16, 1))
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("spp = 0"), "{e}");
+    let big = Sampler::ZSobol(ZSobol::new(1 << 16, 1).unwrap());
+    let e = Renderer::with_sampler(&SceneId::SoftShadows.scene(), 4096, 4096, big, 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2^32"), "{e}");
+}
+
+/// Every kind of the registry that needs no mask or keys renders every built-in scene it can
+/// serve, to a finite image, and is refused by the registry's check (by
+/// name) on the others: the check and the renderer agree.
+#[test]
+fn every_registry_kind_renders_the_scenes_it_can_serve() {
+    for id in SceneId::ALL {
+        let scene = id.scene();
+        let d = scene.dim();
+        for kind in SamplerKind::ALL {
+            if kind.needs() != SamplerNeeds::Nothing {
+                continue;
+            }
+            let built = kind.build(SamplerInputs::new(d, 4, 16, 2));
+            if kind.check(d, 4).is_err() {
+                assert!(built.is_err(), "{kind:?} on {id:?}");
+                continue;
+            }
+            let mut r = Renderer::with_sampler(&scene, 16, 16, built.unwrap(), 2).unwrap();
+            r.add_passes(4);
+            let image = r.image();
+            assert!(
+                image.data.iter().all(|v| v.is_finite()),
+                "{kind:?} on {id:?}"
+            );
+        }
+    }
 }

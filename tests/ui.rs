@@ -8,9 +8,9 @@
 use std::time::Duration;
 
 use bluenoise::app::{
-    AnnealSnapshot, Explorer, ImageZoom, MaskSource, OffsetMode, RunState, ScheduleChoice,
-    Settings, Tab,
+    AnnealSnapshot, Explorer, ImageZoom, MaskSource, RunState, ScheduleChoice, Settings, Tab,
 };
+use bluenoise::sampling::SamplerKind;
 use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
@@ -200,7 +200,7 @@ fn the_preview_toggle_switches_between_blue_and_white() {
         &mut h,
         "a blue preview image",
         this,
-        |a| matches!(a.preview_shown(), (OffsetMode::Blue, Some(spp)) if spp > 0),
+        |a| matches!(a.preview_shown(), (SamplerKind::Blue, Some(spp)) if spp > 0),
     );
     h.get_by_label_contains("Blue offsets ·");
 
@@ -209,7 +209,7 @@ fn the_preview_toggle_switches_between_blue_and_white() {
         &mut h,
         "the white preview",
         this,
-        |a| matches!(a.preview_shown(), (OffsetMode::White, Some(spp)) if spp > 0),
+        |a| matches!(a.preview_shown(), (SamplerKind::White, Some(spp)) if spp > 0),
     );
     h.step();
     h.get_by_label_contains("White offsets ·");
@@ -221,14 +221,14 @@ fn the_preview_toggle_switches_between_blue_and_white() {
     // Back to blue: its accumulation was kept, so an image is there at once.
     h.get_by_label("Blue").click();
     h.step();
-    assert!(matches!(h.state().preview_shown(), (OffsetMode::Blue, Some(spp)) if spp > 0));
+    assert!(matches!(h.state().preview_shown(), (SamplerKind::Blue, Some(spp)) if spp > 0));
 }
 
 /// The spp of the blue and the white images shown, when both have one.
 fn blue_and_white_spp(a: &Explorer) -> Option<(u32, u32)> {
     Some((
-        a.preview_spp(OffsetMode::Blue)?,
-        a.preview_spp(OffsetMode::White)?,
+        a.preview_spp(SamplerKind::Blue)?,
+        a.preview_spp(SamplerKind::White)?,
     ))
 }
 
@@ -306,7 +306,7 @@ fn the_preview_stops_at_the_chosen_spp_and_steps_one_pass() {
         !h.state().settings.preview.render,
         "stepping pauses the passes"
     );
-    assert_eq!(h.state().preview_spp(OffsetMode::None), Some(10));
+    assert_eq!(h.state().preview_spp(SamplerKind::None), Some(10));
     // Run on, rendering again: past the old stop.
     h.get_by_label("Run on").click();
     h.get_by_label("Render passes").click();
@@ -328,7 +328,7 @@ fn the_papers_blue_vs_white_figure_is_two_clicks_away() {
     // The stop (8 spp in these settings) moved up to 9 so that both rows exist.
     assert_eq!(h.state().settings.preview.max_spp, Some(9));
     drive(&mut h, "blue and white kept at 1 and 9 spp", this, |a| {
-        [OffsetMode::Blue, OffsetMode::White]
+        [SamplerKind::Blue, SamplerKind::White]
             .into_iter()
             .all(|m| a.preview_kept(m, 1).is_some() && a.preview_kept(m, 9).is_some())
     });
@@ -356,8 +356,8 @@ fn at_1400x900_the_preview_tab_shows_the_images_and_the_error_plot_without_scrol
         .with_size([1400.0, 900.0])
         .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings));
     drive(&mut h, "error curves of blue and white", this, |a| {
-        !a.preview_errors()[OffsetMode::Blue.index()].is_empty()
-            && !a.preview_errors()[OffsetMode::White.index()].is_empty()
+        !a.preview_errors()[SamplerKind::Blue.index()].is_empty()
+            && !a.preview_errors()[SamplerKind::White.index()].is_empty()
     });
     for (split, paper, caption) in [
         (false, false, "Blue offsets ·"),
@@ -540,7 +540,7 @@ fn assert_imported_everywhere(
         a.views_show(MaskSource::Imported)
             && a.preview_mask()
                 .is_some_and(|m| m.values() == mask.values())
-            && a.preview_spp(OffsetMode::Blue).is_some_and(|spp| spp > 0)
+            && a.preview_spp(SamplerKind::Blue).is_some_and(|spp| spp > 0)
     });
     let a = h.state();
     assert_eq!(a.settings.view.source, MaskSource::Imported);
@@ -658,14 +658,14 @@ fn a_bad_dropped_file_shows_the_clis_error_and_leaves_the_annealed_mask_alone() 
 fn settings_persist_through_eframe_storage() {
     let mut settings = small_settings();
     settings.run.sigma_sample = 0.5;
-    settings.preview.mode = OffsetMode::White;
+    settings.preview.mode = SamplerKind::White;
     let mut h = app_harness(settings.clone());
     h.step();
     let mut storage = MemoryStorage::default();
     eframe::App::save(h.state_mut(), &mut storage);
     let back: Settings = eframe::get_value(&storage, eframe::APP_KEY).expect("settings were saved");
     assert_eq!(back.run.sigma_sample, 0.5);
-    assert_eq!(back.preview.mode, OffsetMode::White);
+    assert_eq!(back.preview.mode, SamplerKind::White);
 }
 
 #[derive(Default)]
@@ -830,12 +830,12 @@ fn screenshots() {
         "a converged mask and a finished preview",
         this,
         |a| {
-            let done = |m: OffsetMode| a.preview_spp(m) == Some(64);
+            let done = |m: SamplerKind| a.preview_spp(m) == Some(64);
             a.status().is_some_and(|s| s.state == RunState::Converged)
                 && a.analysis_is_current()
-                && done(OffsetMode::Blue)
-                && done(OffsetMode::White)
-                && !a.preview_errors()[OffsetMode::Blue.index()].is_empty()
+                && done(SamplerKind::Blue)
+                && done(SamplerKind::White)
+                && !a.preview_errors()[SamplerKind::Blue.index()].is_empty()
         },
     );
     std::fs::create_dir_all("screenshots").unwrap();
@@ -857,8 +857,8 @@ fn screenshots() {
     h.get_by_label("Optimise keys").click();
     drive_for(100_000, &mut h, "optimised keys at 64 spp", this, |a| {
         a.keys.keys.is_some()
-            && a.preview_spp(OffsetMode::Optimised) == Some(64)
-            && a.preview_spp(OffsetMode::Heitz2019) == Some(64)
+            && a.preview_spp(SamplerKind::Optimised) == Some(64)
+            && a.preview_spp(SamplerKind::Heitz2019) == Some(64)
     });
     h.run_steps(4);
     let image = h.render().expect("rendering the window");
@@ -965,8 +965,8 @@ fn the_samplers_tab_optimises_keys_and_compares_them_with_heitz_at_equal_spp() {
     // Both samplers reach the stop together.
     let both = |a: &Explorer| {
         (
-            a.preview_spp(OffsetMode::Optimised),
-            a.preview_spp(OffsetMode::Heitz2019),
+            a.preview_spp(SamplerKind::Optimised),
+            a.preview_spp(SamplerKind::Heitz2019),
         )
     };
     drive(&mut h, "optimised and Heitz at 4 spp", this, |a| {
@@ -1086,14 +1086,14 @@ fn images_are_drawn_at_whole_zooms() {
             settings.preview.resolution = 128;
             settings.preview.max_spp = Some(2);
             settings.preview.split = true;
-            settings.preview.compare = OffsetMode::White;
+            settings.preview.compare = SamplerKind::White;
             settings.view.tab = tab;
             let mut h = Harness::builder()
                 .with_size(size)
                 .build_eframe(move |cc| Explorer::with_settings(&cc.egui_ctx, settings));
             drive(&mut h, "both sides of the split", this, |a| {
-                a.preview_spp(OffsetMode::Blue).is_some_and(|s| s > 0)
-                    && a.preview_spp(OffsetMode::White).is_some_and(|s| s > 0)
+                a.preview_spp(SamplerKind::Blue).is_some_and(|s| s > 0)
+                    && a.preview_spp(SamplerKind::White).is_some_and(|s| s > 0)
             });
             h.run_steps(2);
             let blue = whole_zoom_of(&h, "Blue image", 128.0);

@@ -493,7 +493,10 @@ impl Annealing {
         // the next attempt carries newer data. A stopped run's snapshot finds room (stepping
         // ones leave a slot), unless several come between two frames: then the UI is woken
         // to drain and the loop tries again.
-        let sent = self.tx.try_send(AnnealEvent::Snapshot(Box::new(snapshot))).is_ok();
+        let sent = self
+            .tx
+            .try_send(AnnealEvent::Snapshot(Box::new(snapshot)))
+            .is_ok();
         if !sent && !stepping {
             (self.wake_end)();
         }

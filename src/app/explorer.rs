@@ -17,9 +17,10 @@ use super::keys::KeyRun;
 use super::messages::{Messages, Topic};
 use super::preview_state::{PreviewNote, PreviewState};
 use super::render_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
-use super::settings::{MaskSource, OffsetMode, Settings};
+use super::settings::{MaskSource, Settings};
 use super::stats::FrameStats;
 use crate::mask::{EnergyParams, GenerateSpec, Mask};
+use crate::sampling::SamplerKind;
 
 /// Most points kept per history line; older points are thinned by half when it is reached.
 const MAX_HISTORY: usize = 4000;
@@ -257,8 +258,8 @@ impl Explorer {
     }
 
     /// Error against time of each offset mode's accumulation (indexed by
-    /// [`OffsetMode::index`]).
-    pub fn preview_errors(&self) -> &[Vec<ErrorSample>; OffsetMode::COUNT] {
+    /// [`SamplerKind::index`]).
+    pub fn preview_errors(&self) -> &[Vec<ErrorSample>; SamplerKind::COUNT] {
         &self.preview.errors
     }
 
@@ -515,17 +516,17 @@ impl Explorer {
     }
 
     /// The image of `mode` kept at `spp` (one of `render_worker::KEPT_SPP`), if reached.
-    pub fn preview_kept(&self, mode: OffsetMode, spp: u32) -> Option<&TextureHandle> {
+    pub fn preview_kept(&self, mode: SamplerKind, spp: u32) -> Option<&TextureHandle> {
         self.preview.kept(mode, spp)
     }
 
     /// Samples per pixel of a mode's latest image, if it has one.
-    pub fn preview_spp(&self, mode: OffsetMode) -> Option<u32> {
+    pub fn preview_spp(&self, mode: SamplerKind) -> Option<u32> {
         self.preview.spp(mode)
     }
 
     /// The preview mode shown (the toggle), with its spp if an image exists.
-    pub fn preview_shown(&self) -> (OffsetMode, Option<u32>) {
+    pub fn preview_shown(&self) -> (SamplerKind, Option<u32>) {
         let mode = self.settings.preview.mode;
         (mode, self.preview.spp(mode))
     }

@@ -37,8 +37,8 @@ pub use explorer::{Explorer, Series};
 pub use keys::KeyRun;
 pub use render_worker::ErrorSample;
 pub use settings::{
-    Channel, ImageZoom, MaskSource, MethodChoice, OffsetMode, ProposalChoice, ScheduleChoice,
-    Settings, Tab, TARGET_SPP,
+    Channel, ImageZoom, MaskSource, MethodChoice, ProposalChoice, ScheduleChoice, Settings, Tab,
+    TARGET_SPP,
 };
 
 /// The window icon: a 64×64 d = 3 blue-noise mask made by the project's generator

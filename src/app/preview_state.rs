@@ -10,8 +10,8 @@ use egui::{TextureHandle, TextureOptions};
 use super::render_worker::{
     ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewRound, PreviewWorker,
 };
-use super::settings::OffsetMode;
 use crate::mask::Mask;
+use crate::sampling::SamplerKind;
 
 /// The latest image of one preview accumulation.
 pub struct PreviewSlot {
@@ -28,7 +28,7 @@ pub struct PreviewSlot {
 /// An image kept at one spp (for the paper's figure).
 pub struct KeptImage {
     /// Which accumulation.
-    pub mode: OffsetMode,
+    pub mode: SamplerKind,
     /// Its samples per pixel.
     pub spp: u32,
     /// The image.
@@ -51,11 +51,11 @@ pub struct PreviewState {
     /// Tag of the accumulations shown; older frames are ignored.
     generation: u64,
     /// The latest image per offset mode.
-    pub(super) slots: [Option<PreviewSlot>; OffsetMode::COUNT],
+    pub(super) slots: [Option<PreviewSlot>; SamplerKind::COUNT],
     /// Images kept at `render_worker::KEPT_SPP` since the accumulations last started.
     kept: Vec<KeptImage>,
     /// Error against time per offset mode.
-    pub errors: [Vec<ErrorSample>; OffsetMode::COUNT],
+    pub errors: [Vec<ErrorSample>; SamplerKind::COUNT],
     /// The scene and size rendered.
     config: Option<PreviewConfig>,
     /// When the mask was last handed over.
@@ -101,7 +101,7 @@ impl PreviewState {
     pub fn set_mask(&mut self, mask: Option<Arc<Mask>>) {
         self.generation += 1;
         if mask.is_none() {
-            self.slots[OffsetMode::Blue.index()] = None;
+            self.slots[SamplerKind::Blue.index()] = None;
         }
         self.clear_curves();
         self.mask_sent = Some(Instant::now());
@@ -115,7 +115,7 @@ impl PreviewState {
     pub fn set_keys(&mut self, keys: Option<Arc<crate::sampling::SobolKeys>>) {
         self.generation += 1;
         if keys.is_none() {
-            self.slots[OffsetMode::Optimised.index()] = None;
+            self.slots[SamplerKind::Optimised.index()] = None;
         }
         self.clear_curves();
         let generation = self.generation;
@@ -135,7 +135,7 @@ impl PreviewState {
     }
 
     /// The image of `mode` kept at `spp`, if reached.
-    pub fn kept(&self, mode: OffsetMode, spp: u32) -> Option<&TextureHandle> {
+    pub fn kept(&self, mode: SamplerKind, spp: u32) -> Option<&TextureHandle> {
         self.kept
             .iter()
             .find(|k| k.mode == mode && k.spp == spp)
@@ -143,7 +143,7 @@ impl PreviewState {
     }
 
     /// Samples per pixel of a mode's latest image, if it has one.
-    pub fn spp(&self, mode: OffsetMode) -> Option<u32> {
+    pub fn spp(&self, mode: SamplerKind) -> Option<u32> {
         self.slots[mode.index()].as_ref().map(|s| s.spp)
     }
 
@@ -201,7 +201,7 @@ impl PreviewState {
             );
             self.kept.push(KeptImage { mode, spp, texture });
         }
-        let mut shown = [false; OffsetMode::COUNT];
+        let mut shown = [false; SamplerKind::COUNT];
         for m in round.images {
             let i = m.mode.index();
             shown[i] = true;

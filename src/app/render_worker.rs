@@ -1,5 +1,6 @@
-//! The progressive preview on the `preview` thread: one accumulation per offset mode (blue,
-//! white, none), advanced in lock-step so that switching between them is instant and they are
+//! The progressive preview on the `preview` thread: one accumulation per sampler of the
+//! registry that the explorer shows ([`SamplerKind::in_explorer`]), built by
+//! [`SamplerKind::build`] and advanced in lock-step so that switching between them is instant and they are
 //! always compared at the same samples per pixel: they start again together (a new mask
 //! restarts white and none too), every pass adds one sample per pixel to each, and their
 //! images reach the UI together in one [`PreviewRound`]. The images at [`KEPT_SPP`] are kept
@@ -12,15 +13,13 @@ use std::time::{Duration, Instant};
 
 use egui::ColorImage;
 
-use super::settings::OffsetMode;
 use super::worker::Worker;
 use crate::mask::Mask;
 use crate::render::{
     measure, reference_renderer, scenes, LinearImage, ReferenceCache, Renderer, Scene,
     DEFAULT_LOWPASS_SIGMA,
 };
-use crate::rng::derive_seed;
-use crate::sampling::{Heitz2019, Offsets, Sampler, SobolKeys, HEITZ_SAMPLES};
+use crate::sampling::{SamplerInputs, SamplerKind, SamplerNeeds, SobolKeys, HEITZ_SAMPLES};
 
 /// Most image updates per second.
 pub const FRAME_RATE_HZ: f64 = 15.0;
@@ -109,7 +108,7 @@ pub struct ErrorSample {
 #[derive(Clone, Debug)]
 pub struct ModeImage {
     /// Which accumulation.
-    pub mode: OffsetMode,
+    pub mode: SamplerKind,
     /// Seconds of its last pass.
     pub pass_seconds: f64,
     /// Seconds of all its passes.
@@ -133,7 +132,7 @@ pub struct PreviewRound {
     /// One image per accumulation (blue is missing without a mask of the scene's d).
     pub images: Vec<ModeImage>,
     /// Images at one of [`KEPT_SPP`] reached since the previous round: (mode, spp, image).
-    pub kept: Vec<(OffsetMode, u32, ColorImage)>,
+    pub kept: Vec<(SamplerKind, u32, ColorImage)>,
 }
 
 /// Messages from the preview.
@@ -214,13 +213,13 @@ struct Preview {
     mask: Option<Arc<Mask>>,
     keys: Option<Arc<SobolKeys>>,
     target_spp: u32,
-    modes: [Option<Accumulation>; OffsetMode::COUNT],
+    modes: [Option<Accumulation>; SamplerKind::COUNT],
     /// Samples per pixel of every accumulation (they move in lock-step).
     spp: u32,
     /// The spp of the last round sent; `None`: none sent since they started again.
     sent_spp: Option<u32>,
     last_sent: Option<Instant>,
-    kept: Vec<(OffsetMode, u32, ColorImage)>,
+    kept: Vec<(SamplerKind, u32, ColorImage)>,
     stop_at: Option<u32>,
     paused: bool,
     reference: Option<LinearImage>,
@@ -458,40 +457,39 @@ impl Preview {
         self.spp = 0;
         self.sent_spp = None;
         self.kept.clear();
-        for mode in OffsetMode::ALL {
+        for mode in SamplerKind::ALL.into_iter().filter(|k| k.in_explorer()) {
             self.rebuild(mode);
         }
     }
 
-    fn rebuild(&mut self, mode: OffsetMode) {
+    fn rebuild(&mut self, mode: SamplerKind) {
         self.modes[mode.index()] = None;
         let (Some(scene), Some(config)) = (&self.scene, &self.config) else {
             return;
         };
-        let sampler = match mode {
-            OffsetMode::Blue => match &self.mask {
-                Some(mask) if mask.dim() == scene.dim() => {
-                    Sampler::Shifted(Offsets::Blue((**mask).clone()))
-                }
+        // What the registry builds the sampler from: the annealed mask, the optimised keys
+        // (the Samplers tab's), the target spp of the per-spp tables.
+        let dim = scene.dim();
+        let mut inputs = SamplerInputs::new(
+            dim,
+            self.target_spp as usize,
+            config.resolution,
+            config.seed,
+        );
+        match mode.needs() {
+            SamplerNeeds::Nothing => {}
+            SamplerNeeds::Mask => match &self.mask {
+                Some(mask) if mask.dim() == dim => inputs.mask = Some((**mask).clone()),
                 _ => return,
             },
-            OffsetMode::White => Sampler::Shifted(Offsets::White {
-                seed: derive_seed(config.seed, 1),
-            }),
-            OffsetMode::None => Sampler::Shifted(Offsets::None),
-            OffsetMode::Optimised => match &self.keys {
-                Some(keys) if keys.dim() == scene.dim() => Sampler::Sobol((**keys).clone()),
+            SamplerNeeds::Keys { .. } => match &self.keys {
+                Some(keys) if keys.dim() == dim => inputs.keys = Some((**keys).clone()),
                 _ => return,
             },
-            OffsetMode::Heitz2019 => {
-                // Not rendered where the tables cannot serve the scene (captions say why).
-                match Heitz2019::check_dim(scene.dim())
-                    .and_then(|()| Heitz2019::new(self.target_spp as usize))
-                {
-                    Ok(table) => Sampler::Heitz2019(table),
-                    Err(_) => return,
-                }
-            }
+        }
+        // Not rendered where the sampler cannot serve the scene (captions say why).
+        let Ok(sampler) = mode.build(inputs) else {
+            return;
         };
         match Renderer::with_sampler(
             scene,
@@ -531,9 +529,9 @@ impl Preview {
         if self.modes.iter().all(Option::is_none) {
             return;
         }
-        for (mode, slot) in OffsetMode::ALL.into_iter().zip(&mut self.modes) {
+        for (mode, slot) in SamplerKind::ALL.into_iter().zip(&mut self.modes) {
             let Some(acc) = slot else { continue };
-            if mode == OffsetMode::Heitz2019 && acc.spp as usize >= HEITZ_SAMPLES {
+            if mode == SamplerKind::Heitz2019 && acc.spp as usize >= HEITZ_SAMPLES {
                 // Its table holds 256 samples a pixel; the CLI refuses more, and so does this.
                 continue;
             }
@@ -584,7 +582,7 @@ impl Preview {
     }
 
     fn send_round(&mut self) {
-        let images = OffsetMode::ALL
+        let images = SamplerKind::ALL
             .into_iter()
             .zip(&self.modes)
             .filter_map(|(mode, slot)| {

@@ -1,6 +1,7 @@
 //! The explorer's persisted settings. Every struct is `#[serde(default)]`, so settings saved by
 //! an older version (missing fields) still load; runtime handles live elsewhere.
 
+use crate::sampling::SamplerKind;
 use serde::{Deserialize, Serialize};
 
 use crate::mask::{
@@ -408,70 +409,6 @@ impl ImageZoom {
     }
 }
 
-/// Which per-pixel offsets the preview shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum OffsetMode {
-    /// Offsets from the blue-noise mask, tiled.
-    #[default]
-    Blue,
-    /// Independent random offsets per pixel.
-    White,
-    /// No offset: every pixel uses the same pattern.
-    None,
-    /// Per-pixel Owen-scrambled Sobol keys optimised for the target spp (made on demand by
-    /// "Optimise keys").
-    Optimised,
-    /// Heitz et al. 2019's published table for the target spp.
-    Heitz2019,
-}
-
-impl OffsetMode {
-    /// How many modes there are (the length of per-mode arrays).
-    pub const COUNT: usize = 5;
-
-    /// All modes, in toggle order.
-    pub const ALL: [OffsetMode; Self::COUNT] = [
-        OffsetMode::Blue,
-        OffsetMode::White,
-        OffsetMode::None,
-        OffsetMode::Optimised,
-        OffsetMode::Heitz2019,
-    ];
-
-    /// The name shown in the UI.
-    pub fn label(self) -> &'static str {
-        match self {
-            OffsetMode::Blue => "Blue",
-            OffsetMode::White => "White",
-            OffsetMode::None => "None",
-            OffsetMode::Optimised => "Optimised",
-            OffsetMode::Heitz2019 => "Heitz 2019",
-        }
-    }
-
-    /// What the mode's images are made with, for captions and hover texts.
-    pub fn description(self) -> &'static str {
-        match self {
-            OffsetMode::Blue => "blue offsets (the paper's mask shifting a shared pattern)",
-            OffsetMode::White => "white offsets (independent random shifts)",
-            OffsetMode::None => "no offsets (one pattern for every pixel)",
-            OffsetMode::Optimised => "optimised Sobol keys (error-optimised for the target spp)",
-            OffsetMode::Heitz2019 => "Heitz et al. 2019's table for the target spp",
-        }
-    }
-
-    /// Index into per-mode arrays.
-    pub fn index(self) -> usize {
-        match self {
-            OffsetMode::Blue => 0,
-            OffsetMode::White => 1,
-            OffsetMode::None => 2,
-            OffsetMode::Optimised => 3,
-            OffsetMode::Heitz2019 => 4,
-        }
-    }
-}
-
 /// Samples per pixel that optimised keys and Heitz's tables can be made for.
 pub const TARGET_SPP: [u32; 9] = [1, 2, 4, 8, 16, 32, 64, 128, 256];
 
@@ -481,12 +418,12 @@ pub const TARGET_SPP: [u32; 9] = [1, 2, 4, 8, 16, 32, 64, 128, 256];
 pub struct PreviewSettings {
     /// Scene name (from the render registry).
     pub scene: String,
-    /// Which offsets are shown.
-    pub mode: OffsetMode,
+    /// Which sampler is shown.
+    pub mode: SamplerKind,
     /// Show the shown mode and [`PreviewSettings::compare`] side by side.
     pub split: bool,
-    /// The mode on the right of the split view.
-    pub compare: OffsetMode,
+    /// The sampler on the right of the split view.
+    pub compare: SamplerKind,
     /// Samples per pixel the optimised keys and Heitz's table are made for.
     pub target_spp: u32,
     /// Side of the optimised key table, pixels.
@@ -520,9 +457,9 @@ impl Default for PreviewSettings {
     fn default() -> Self {
         PreviewSettings {
             scene: String::new(),
-            mode: OffsetMode::Blue,
+            mode: SamplerKind::Blue,
             split: false,
-            compare: OffsetMode::White,
+            compare: SamplerKind::White,
             target_spp: 4,
             key_size: 128,
             key_attempts: 256.0,
@@ -599,7 +536,7 @@ mod tests {
     fn settings_round_trip_and_missing_fields_default() {
         let mut s = Settings::default();
         s.run.sigma_image = 3.5;
-        s.preview.mode = OffsetMode::White;
+        s.preview.mode = SamplerKind::White;
         let text = serde_json::to_string(&s).unwrap();
         let back: Settings = serde_json::from_str(&text).unwrap();
         assert_eq!(back, s);

@@ -13,6 +13,7 @@ use crate::render::{
     check_sequence_frames, Accumulate, FrameMethod, FrameRenderer, Scene, SceneId,
 };
 use crate::rng::derive_seed;
+use crate::sampling::{SamplerFamily, SamplerKind};
 
 /// The flags of a frame sequence (render and report).
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -80,14 +81,29 @@ pub(crate) enum MethodChoice {
     Golden,
     /// The `--volume`, slice t mod T at frame t.
     Volume,
-    /// A per-pixel sampler's sequence (optimised, progressive, heitz2019, sobol-white, paper).
+    /// A per-pixel sampler's sequence (any of the registry's), or `paper`'s passes.
     Sampler(SamplerChoice),
 }
 
-/// The names `--method` and `--methods` accept.
-pub(crate) const METHOD_NAMES: &str =
-    "white, static, golden (or r1, r2, rd), volume, optimised, progressive, heitz2019, \
-     sobol-white, paper";
+/// The names `--method` and `--methods` accept: the four offset methods, then `paper` (the
+/// still renderer's shifted pattern, pass t at frame t) and every per-pixel sampler of the
+/// registry.
+pub(crate) fn method_names() -> String {
+    let mut names = vec![
+        "white",
+        "static",
+        "golden (or r1, r2, rd)",
+        "volume",
+        "paper",
+    ];
+    names.extend(
+        SamplerKind::ALL
+            .into_iter()
+            .filter(|k| k.family() == SamplerFamily::PerPixel)
+            .map(SamplerKind::name),
+    );
+    names.join(", ")
+}
 
 impl MethodChoice {
     /// Parses a method name, naming a bad one.
@@ -97,9 +113,16 @@ impl MethodChoice {
             "static" => MethodChoice::Static,
             "golden" | "r1" | "r2" | "rd" => MethodChoice::Golden,
             "volume" => MethodChoice::Volume,
-            "optimised" | "optimized" | "progressive" | "heitz2019" | "heitz" | "sobol-white"
-            | "paper" => MethodChoice::Sampler(SamplerChoice::parse(text)),
-            other => bail!("method = {other} is invalid: must be one of {METHOD_NAMES}"),
+            _ if SamplerKind::parse(text).is_some_and(|k| {
+                k == SamplerKind::Blue || k.family() == SamplerFamily::PerPixel
+            }) =>
+            {
+                MethodChoice::Sampler(SamplerChoice::parse(text))
+            }
+            other => bail!(
+                "method = {other} is invalid: must be one of {}",
+                method_names()
+            ),
         })
     }
 
@@ -178,11 +201,12 @@ impl MethodContext<'_> {
 /// is generated), the file's mask for a path; any other sampler name is refused.
 pub(crate) fn mask_flag(text: &str) -> anyhow::Result<Option<Mask>> {
     match SamplerChoice::parse(text) {
-        SamplerChoice::Paper(_) => Ok(None),
+        SamplerChoice::Kind(SamplerKind::Blue, _) => Ok(None),
         SamplerChoice::File(path) if path.exists() => Ok(Some(crate::io::read_mask(&path)?)),
         _ => bail!(
             "--mask {text} with --frames: --mask takes a mask file for the static and golden \
-             methods; name the method with --method or --methods ({METHOD_NAMES})"
+             methods; name the method with --method or --methods ({})",
+            method_names()
         ),
     }
 }

@@ -11,6 +11,7 @@ pub mod bench;
 pub mod frames;
 pub mod generate;
 pub mod generate_volume;
+pub mod licences;
 pub mod render;
 pub mod report;
 pub mod samplers;
@@ -54,6 +55,9 @@ impl EnergyArgs {
     about = "Blue-noise dithered sampling: masks, analysis, rendering"
 )]
 pub struct Cli {
+    /// Print the licences and the third-party notices of what the binary contains, and exit.
+    #[arg(long, visible_alias = "licenses")]
+    pub licences: bool,
     /// What to do; the explorer opens when none is given.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -82,6 +86,10 @@ pub enum Command {
 
 /// Parses the arguments and runs the chosen subcommand.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    if cli.licences {
+        print!("{}", licences::text());
+        return Ok(());
+    }
     match cli.command {
         Some(Command::Generate(a)) => generate::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),

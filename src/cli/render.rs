@@ -16,7 +16,9 @@ pub struct Args {
     pub scene: String,
     /// Sampler: blue or paper (the paper's pattern shifted by a mask of the scene's d,
     /// generated and cached), optimised (per-pixel Sobol keys optimised for --spp, cached),
-    /// heitz2019, white, none, or a mask file whose d is the scene's.
+    /// any other of the registry (white, none, progressive, sobol-white, heitz2019, zsobol,
+    /// openqmc-sobol, openqmc-sobolbn, openqmc-latticebn, openqmc-pmjbn), or a mask file whose
+    /// d is the scene's.
     #[arg(long, visible_alias = "sampler", default_value = "blue")]
     pub mask: String,
     /// Samples per pixel (one stratified pattern of this many points); with --frames, per

@@ -34,9 +34,11 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub spp: Vec<usize>,
     /// Samplers to compare, comma-separated: blue (or paper: the paper's pattern shifted by a
-    /// blue mask), optimised (Sobol keys optimised for each spp), progressive, heitz2019,
-    /// sobol-white, white, none, or oracle (keys arranged with this scene's own errors: a
-    /// bound for screen-space samplers, no sampler a renderer could use).
+    /// blue mask), optimised (Sobol keys optimised for each spp), any other of the registry
+    /// (progressive, heitz2019, sobol-white, white, none, zsobol, openqmc-sobol,
+    /// openqmc-sobolbn, openqmc-latticebn, openqmc-pmjbn), or oracle (keys arranged with this
+    /// scene's own errors: a bound for screen-space samplers, no sampler a renderer could
+    /// use).
     #[arg(
         long,
         visible_alias = "samplers",

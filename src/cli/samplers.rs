@@ -1,6 +1,7 @@
-//! The samplers the subcommands name: `paper` (alias `blue`: the paper's pattern shifted by a
-//! blue mask), `optimised` (per-pixel Sobol keys optimised for the spp), `heitz2019`, `white`
-//! (iid offsets of the paper's pattern), `none`, or a mask file.
+//! The samplers the subcommands name: any of the registry's ([`SamplerKind`]: `paper`, alias
+//! `blue`, `white`, `none`, `optimised`, `progressive`, `sobol-white`, `heitz2019`, `zsobol`,
+//! `openqmc-sobol`, `openqmc-sobolbn`, `openqmc-latticebn`, `openqmc-pmjbn`), `oracle`
+//! (`report` only) or a mask file; generated masks and key tables are cached.
 
 use std::path::{Path, PathBuf};
 
@@ -9,8 +10,9 @@ use anyhow::Context;
 use super::generate::progress_bar;
 use crate::io::arrays::{encode_u32_array, read_u32_array};
 use crate::mask::Mask;
-use crate::rng::derive_seed;
-use crate::sampling::{Heitz2019, KeyOptimiser, KeySpec, Offsets, Sampler, SobolKeys};
+use crate::sampling::{
+    KeyOptimiser, KeySpec, Offsets, Sampler, SamplerInputs, SamplerKind, SamplerNeeds, SobolKeys,
+};
 
 /// The key optimiser's settings on the command line (unset: [`KeySpec::default`]).
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -68,60 +70,43 @@ impl KeyArgs {
     }
 }
 
-/// A sampler as named on the command line.
+/// A sampler as named on the command line: a registry kind, a mask file, or the oracle.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum SamplerChoice {
-    /// The paper's: a blue mask of the scene's d shifting a shared pattern (`paper` or
-    /// `blue`, kept as typed for labels).
-    Paper(&'static str),
-    /// Sobol keys optimised for the spp.
-    Optimised,
-    /// One table of Sobol keys optimised for every power-of-two prefix up to the largest spp
-    /// asked for, used at every spp.
-    Progressive,
-    /// Heitz et al. 2019's table for the spp.
-    Heitz2019,
-    /// The optimised sampler's sequences with keys in random order (its own white noise).
-    SobolWhite,
+    /// A sampler of the registry, with the label it is reported under (`paper` or `blue` kept
+    /// as typed, the registry's name otherwise).
+    Kind(SamplerKind, &'static str),
     /// Keys arranged with the scene's own errors against its reference (`render::oracle_keys`):
     /// a bound for screen-space samplers, measured by `report` only.
     Oracle,
-    /// White offsets of the paper's pattern.
-    White,
-    /// No offsets.
-    None,
     /// A mask file shifting the paper's pattern.
     File(PathBuf),
 }
 
 impl SamplerChoice {
-    /// Parses a name or a path.
+    /// Parses a registry name, `oracle`, or a path.
     pub(crate) fn parse(text: &str) -> Self {
-        match text {
-            "paper" => SamplerChoice::Paper("paper"),
-            "blue" => SamplerChoice::Paper("blue"),
-            "optimised" | "optimized" => SamplerChoice::Optimised,
-            "progressive" => SamplerChoice::Progressive,
-            "heitz2019" | "heitz" => SamplerChoice::Heitz2019,
-            "sobol-white" => SamplerChoice::SobolWhite,
-            "oracle" => SamplerChoice::Oracle,
-            "white" => SamplerChoice::White,
-            "none" => SamplerChoice::None,
-            path => SamplerChoice::File(PathBuf::from(path)),
+        match (text, SamplerKind::parse(text)) {
+            ("blue", Some(kind)) => SamplerChoice::Kind(kind, "blue"),
+            (_, Some(kind)) => SamplerChoice::Kind(kind, kind.name()),
+            ("oracle", None) => SamplerChoice::Oracle,
+            (path, None) => SamplerChoice::File(PathBuf::from(path)),
+        }
+    }
+
+    /// The registry kind, if it is one.
+    pub(crate) fn kind(&self) -> Option<SamplerKind> {
+        match self {
+            SamplerChoice::Kind(kind, _) => Some(*kind),
+            _ => None,
         }
     }
 
     /// The label used in reports and messages.
     pub(crate) fn label(&self) -> String {
         match self {
-            SamplerChoice::Paper(name) => (*name).into(),
-            SamplerChoice::Optimised => "optimised".into(),
-            SamplerChoice::Progressive => "progressive".into(),
-            SamplerChoice::Heitz2019 => "heitz2019".into(),
-            SamplerChoice::SobolWhite => "sobol-white".into(),
+            SamplerChoice::Kind(_, label) => (*label).into(),
             SamplerChoice::Oracle => "oracle".into(),
-            SamplerChoice::White => "white".into(),
-            SamplerChoice::None => "none".into(),
             SamplerChoice::File(p) => p
                 .file_stem()
                 .map_or("file".into(), |s| s.to_string_lossy().into_owned()),
@@ -130,18 +115,18 @@ impl SamplerChoice {
 
     /// Whether the sampler depends on the spp (a table per spp).
     pub(crate) fn per_spp(&self) -> bool {
-        matches!(
-            self,
-            SamplerChoice::Optimised
-                | SamplerChoice::Heitz2019
-                | SamplerChoice::SobolWhite
-                | SamplerChoice::Oracle
-        )
+        match self {
+            SamplerChoice::Kind(kind, _) => kind.per_spp(),
+            SamplerChoice::Oracle => true,
+            SamplerChoice::File(_) => false,
+        }
     }
 
     /// The sampler for `dim` dimensions at `spp` samples per pixel, with a `tile`-sided mask
     /// or key table; generated ones are cached under `cache`. For a sampler that serves every
-    /// spp (not [`SamplerChoice::per_spp`]) pass the largest spp it will render.
+    /// spp (not [`SamplerChoice::per_spp`]) pass the largest spp it will render. The registry
+    /// checks the dimensions and spp (the renderer checks the dimensions again only for a
+    /// mask file).
     pub(crate) fn sampler(
         &self,
         dim: usize,
@@ -151,40 +136,35 @@ impl SamplerChoice {
         cache: &Path,
         keys: &KeyArgs,
     ) -> anyhow::Result<Sampler> {
-        Ok(match self {
-            SamplerChoice::Paper(_) => {
-                Sampler::Shifted(Offsets::Blue(blue_mask(dim, tile, seed, cache)?))
-            }
-            SamplerChoice::Optimised => {
-                let spec = keys.spec(tile, dim, spp, seed);
-                Sampler::Sobol(optimised_keys(&spec, Some(&cache.join("keys")), false)?)
-            }
-            SamplerChoice::Progressive => {
-                let spec = KeySpec {
-                    progressive: true,
-                    ..keys.spec(tile, dim, spp, seed)
-                };
-                Sampler::Sobol(optimised_keys(&spec, Some(&cache.join("keys")), false)?)
-            }
-            SamplerChoice::SobolWhite => {
-                Sampler::Sobol(SobolKeys::new(tile, tile, dim, spp, seed)?)
-            }
+        let kind = match self {
+            SamplerChoice::Kind(kind, _) => *kind,
             SamplerChoice::Oracle => anyhow::bail!(
                 "the oracle arranges keys with a scene's reference image: only `report` measures it"
             ),
-            SamplerChoice::Heitz2019 => {
-                Heitz2019::check_dim(dim)?;
-                Sampler::Heitz2019(Heitz2019::new(spp)?)
-            }
-            SamplerChoice::White => Sampler::Shifted(Offsets::White {
-                seed: derive_seed(seed, 0x0FF5),
-            }),
-            SamplerChoice::None => Sampler::Shifted(Offsets::None),
             SamplerChoice::File(path) => {
-                Sampler::Shifted(Offsets::Blue(crate::io::read_mask(path)?))
+                return Ok(Sampler::Shifted(Offsets::Blue(crate::io::read_mask(path)?)))
             }
-        })
+        };
+        kind.check(dim, spp)?;
+        let mut inputs = SamplerInputs::new(dim, spp, tile, seed);
+        match kind.needs() {
+            SamplerNeeds::Nothing => {}
+            SamplerNeeds::Mask => inputs.mask = Some(blue_mask(dim, tile, seed, cache)?),
+            SamplerNeeds::Keys { progressive } => {
+                let spec = KeySpec {
+                    progressive: progressive || keys.key_progressive,
+                    ..keys.spec(tile, dim, spp, seed)
+                };
+                inputs.keys = Some(optimised_keys(&spec, Some(&cache.join("keys")), false)?);
+            }
+        }
+        Ok(kind.build(inputs)?)
     }
+}
+
+/// The registry's names, for help and error messages: `paper, white, none, ...`.
+pub(crate) fn sampler_names() -> String {
+    SamplerKind::ALL.map(SamplerKind::name).join(", ")
 }
 
 /// A blue mask of dimension `dim`, generated once and cached in `cache/masks`.

@@ -6,17 +6,19 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 
-use super::samplers::{optimised_keys, KeyArgs, SamplerChoice};
+use super::samplers::{optimised_keys, sampler_names, KeyArgs, SamplerChoice};
 use crate::io::arrays::encode_f32_array;
-use crate::sampling::{Heitz2019, PixelSamples, Sampler, HEITZ_TILE};
+use crate::sampling::{PixelSamples, SamplerInputs, SamplerNeeds};
 
 /// Arguments of `bluenoise samples`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// paper (the paper's pattern shifted by a blue mask), optimised (per-pixel Sobol keys
-    /// optimised for the spp), progressive (keys optimised for every power-of-two prefix up to
-    /// the spp), heitz2019 (Heitz et al. 2019's table) or white (iid offsets of the paper's
-    /// pattern).
+    /// Any sampler of the registry: paper (the paper's pattern shifted by a blue mask), white
+    /// or none (iid or no offsets of that pattern), optimised (per-pixel Sobol keys optimised
+    /// for the spp), progressive (keys optimised for every power-of-two prefix up to the spp),
+    /// sobol-white (keys in random order), heitz2019 (Heitz et al. 2019's table), zsobol
+    /// (Ahmed & Wonka 2020, pbrt-v4's default), openqmc-sobol, openqmc-sobolbn,
+    /// openqmc-latticebn or openqmc-pmjbn (OpenQMC's).
     #[arg(long, default_value = "optimised")]
     pub sampler: String,
     /// Side of the tile in pixels (heitz2019: 128 only).
@@ -57,19 +59,13 @@ const MAX_VALUES: usize = 1 << 28;
 /// Runs `bluenoise samples`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let choice = SamplerChoice::parse(&args.sampler);
-    if !matches!(
-        choice,
-        SamplerChoice::Paper(_)
-            | SamplerChoice::Optimised
-            | SamplerChoice::Progressive
-            | SamplerChoice::Heitz2019
-            | SamplerChoice::White
-    ) {
+    let Some(kind) = choice.kind() else {
         bail!(
-            "--sampler {}: must be paper, optimised, progressive, heitz2019 or white",
-            args.sampler
+            "--sampler {}: must be one of {}",
+            args.sampler,
+            sampler_names()
         );
-    }
+    };
     if args.spp == 0 {
         bail!("--spp 0: at least 1 sample per pixel is needed");
     }
@@ -98,30 +94,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let start = std::time::Instant::now();
     let mut details = serde_json::Map::new();
-    let sampler = match &choice {
-        SamplerChoice::Heitz2019 => {
-            if args.size != HEITZ_TILE {
-                bail!(
-                    "--size {}: Heitz et al. 2019's tables are {HEITZ_TILE}x{HEITZ_TILE}",
-                    args.size
-                );
-            }
-            Heitz2019::check_dim(args.dims)?;
-            Sampler::Heitz2019(Heitz2019::new(args.spp)?)
-        }
-        SamplerChoice::Optimised | SamplerChoice::Progressive => {
+    if let Some(tile) = kind.fixed_tile().filter(|&t| t != args.size) {
+        bail!(
+            "--size {}: {}'s table is {tile}x{tile}",
+            args.size,
+            kind.name()
+        );
+    }
+    let sampler = match kind.needs() {
+        SamplerNeeds::Keys { progressive } => {
             let spp = args.optimise_for.unwrap_or(args.spp);
+            kind.check(args.dims, spp)?;
             let mut spec = args.keys.spec(args.size, args.dims, spp, args.seed);
-            spec.progressive |= choice == SamplerChoice::Progressive;
+            spec.progressive |= progressive;
             let keys = optimised_keys(&spec, None, args.quiet)?;
             details.insert("key_spec".into(), serde_json::to_value(&spec)?);
-            Sampler::Sobol(keys)
+            kind.build(SamplerInputs {
+                keys: Some(keys),
+                ..SamplerInputs::new(args.dims, spp, args.size, args.seed)
+            })?
         }
-        other => {
+        _ => {
             if args.optimise_for.is_some() {
                 bail!("--optimise-for applies to --sampler optimised or progressive only");
             }
-            other.sampler(
+            choice.sampler(
                 args.dims,
                 args.spp,
                 args.size,

@@ -132,11 +132,7 @@ impl Renderer {
 
     /// The same renderer with patterns of `size` points (N), restarted.
     pub fn with_pattern_size(mut self, size: usize) -> Result<Self> {
-        let sampler = self.samples.sampler().clone();
-        let (dx, dy) = self.samples.shift();
-        self.samples =
-            PixelSamples::new(sampler, self.width, self.height, self.dim, size, self.seed)?
-                .with_shift(dx, dy);
+        self.samples = self.samples.with_pattern_size(size)?;
         self.reset();
         Ok(self)
     }

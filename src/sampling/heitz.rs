@@ -10,6 +10,8 @@
 
 use blue_noise_sampler as bns;
 
+use super::registry::SamplerKind;
+use super::sobol::{fraction_to_f32, hash3};
 use crate::error::{Error, Result};
 
 /// Side of the published tiles.
@@ -104,16 +106,28 @@ impl Heitz2019 {
         self.spp
     }
 
-    /// Checks that `dim` dimensions fit in the tables.
+    /// Checks that `dim` dimensions fit in the tables (the registry's check of
+    /// [`SamplerKind::Heitz2019`], kept under this name).
     pub fn check_dim(dim: usize) -> Result<()> {
-        if dim == 0 || dim > HEITZ_DIMS {
-            return Err(Error::invalid(
-                "dims",
-                dim,
-                format!("Heitz et al. 2019's tables hold 1 to {HEITZ_DIMS} dimensions"),
-            ));
+        SamplerKind::Heitz2019.check_dim(dim)
+    }
+
+    /// Sample `pass` of pixel (x, y), written to `out` (one value per dimension): the table's
+    /// values for the first 256 passes; each further block of 256 is shifted toroidally by a
+    /// vector derived from `seed`, shared by all pixels.
+    #[inline]
+    pub fn sample(&self, seed: u64, x: usize, y: usize, pass: u64, out: &mut [f32]) {
+        let block = pass / HEITZ_SAMPLES as u64;
+        let index = (pass % HEITZ_SAMPLES as u64) as usize;
+        for (d, v) in out.iter_mut().enumerate() {
+            let value = self.value(x, y, index, d);
+            *v = if block == 0 {
+                value
+            } else {
+                let shift = fraction_to_f32(hash3(seed, block, d as u64));
+                super::wrap_add(value, shift)
+            };
         }
-        Ok(())
     }
 
     /// The table's value for pixel (x, y) (wrapped on the 128 × 128 tile), sample `index`

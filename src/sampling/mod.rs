@@ -10,8 +10,11 @@
 //!   the [`KeyOptimiser`] arranges so that the errors the pixels make on test integrands
 //!   ([`TestIntegrands`]) are blue noise at a target spp.
 //! - Heitz et al. 2019's published tables ([`Heitz2019`]), as a comparison.
+//! - Ahmed & Wonka 2020's Morton-ordered Sobol ([`ZSobol`], pbrt-v4's default) and OpenQMC's
+//!   production samplers ([`OpenQmc`]), the bar a studio renderer sets.
 //!
-//! [`Sampler`] names the choice.
+//! [`SamplerKind`] is the one list of samplers (names, labels, limits, how to build each);
+//! [`Sampler`] is a built one and [`PixelSamples`] its per-pixel, per-pass values.
 
 mod heitz;
 mod integrands;
@@ -19,10 +22,12 @@ mod key_spec;
 mod keys;
 mod offsets;
 mod optimise;
+mod oqmc;
 mod pattern;
-mod sampler;
+mod registry;
 pub mod sobol;
 mod stream;
+mod zsobol;
 
 pub use heitz::{Heitz2019, HEITZ_DIMS, HEITZ_SAMPLES, HEITZ_TILE};
 pub use integrands::TestIntegrands;
@@ -30,6 +35,8 @@ pub use key_spec::KeySpec;
 pub use keys::{SobolKeys, MAX_KEY_SPP};
 pub use offsets::Offsets;
 pub use optimise::{KeyOptimiser, KeyStats, KEY_OPTIMISER_VERSION};
+pub use oqmc::{OpenQmc, OpenQmcVariant, OPENQMC_TILE};
 pub use pattern::{grid_shape, wrap_add, Pattern, MAX_PATTERN_SIZE};
-pub use sampler::Sampler;
+pub use registry::{Sampler, SamplerFamily, SamplerInputs, SamplerKind, SamplerNeeds, SppRule};
 pub use stream::PixelSamples;
+pub use zsobol::ZSobol;

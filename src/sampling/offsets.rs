@@ -60,6 +60,15 @@ impl Offsets {
     }
 }
 
+/// The sample of a pixel under a shifted sampler: the pattern's `point` toroidally shifted by
+/// the pixel's `offset`, written to `out`.
+#[inline]
+pub(crate) fn shifted_sample(point: &[f32], offset: &[f32], out: &mut [f32]) {
+    for ((o, &p), &s) in out.iter_mut().zip(point).zip(offset) {
+        *o = super::wrap_add(p, s);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,9 +1,9 @@
 //! The samples every pixel of an image gets at every pass, for any [`Sampler`]: what the
 //! renderer consumes and what `bluenoise samples` writes.
 
-use super::offsets::Offsets;
-use super::pattern::{wrap_add, Pattern};
-use super::sampler::{heitz_sample, Sampler};
+use super::offsets::{shifted_sample, Offsets};
+use super::pattern::Pattern;
+use super::registry::Sampler;
 use crate::error::Result;
 use crate::mask::{check_shape, MAX_DIM};
 use crate::rng::derive_seed;
@@ -44,6 +44,7 @@ impl PixelSamples {
         // The tile's sides obey the masks' limits (dim 1 is always valid there).
         check_shape(width, height, 1)?;
         sampler.check_dim(dim)?;
+        let sampler = sampler.for_image(width, height)?;
         let pattern = Pattern::new(pattern_size, dim, derive_seed(seed, 0))?;
         let offset_table = match &sampler {
             Sampler::Shifted(offsets) => offsets.table(width, height, dim)?,
@@ -60,6 +61,13 @@ impl PixelSamples {
             pattern_block: 0,
             shift: (0, 0),
         })
+    }
+
+    /// The same samples with patterns of `size` points (shifted samplers), from pass 0.
+    pub fn with_pattern_size(mut self, size: usize) -> Result<Self> {
+        self.pattern = Pattern::new(size, self.dim, derive_seed(self.seed, 0))?;
+        self.pattern_block = 0;
+        Ok(self)
     }
 
     /// The same samples moved by (dx, dy) pixels: pixel (x, y) gets what pixel (x + dx,
@@ -125,12 +133,9 @@ impl PixelSamples {
                     .point((pass % self.pattern.size() as u64) as usize);
                 let i = (y % self.height) * self.width + x % self.width;
                 let offset = &self.offset_table[i * dim..(i + 1) * dim];
-                for k in 0..dim {
-                    out[k] = wrap_add(point[k], offset[k]);
-                }
+                shifted_sample(point, offset, &mut out[..dim]);
             }
-            Sampler::Sobol(keys) => keys.sample(x, y, pass, &mut out[..dim]),
-            Sampler::Heitz2019(t) => heitz_sample(t, self.seed, x, y, pass, &mut out[..dim]),
+            per_pixel => per_pixel.sample_per_pixel(self.seed, x, y, pass, &mut out[..dim]),
         }
     }
 

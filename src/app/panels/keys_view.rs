@@ -8,12 +8,13 @@ use egui::{ComboBox, Ui};
 
 use super::super::keys::KeyRun;
 use super::super::preview_state::PreviewState;
-use super::super::settings::{OffsetMode, PreviewSettings, TARGET_SPP};
+use super::super::settings::{PreviewSettings, TARGET_SPP};
 use super::convergence_view::format_count;
 use super::pixels::factor;
 use super::plots::{dim_colour, legend, log_points, plot, Entry};
 use super::preview_view::{mode_colour, stop_controls, PreviewImages};
 use super::Action;
+use crate::sampling::SamplerKind;
 
 /// The button that starts the key optimiser (a table of the size and schedule chosen beside
 /// it, for the preview scene's d and the target spp).
@@ -59,8 +60,8 @@ impl SamplersPanel<'_> {
             ui.vertical(|ui| {
                 ui.label("The preview scene at the same spp (Preview tab: scene and size)");
                 ui.horizontal_top(|ui| {
-                    images.image(ui, OffsetMode::Optimised, z, cell);
-                    images.image(ui, OffsetMode::Heitz2019, z, cell);
+                    images.image(ui, SamplerKind::Optimised, z, cell);
+                    images.image(ui, SamplerKind::Heitz2019, z, cell);
                 });
                 let table_spp = self.settings.target_spp;
                 error_ratio(self.preview, table_spp, self.settings.max_spp, ui);
@@ -232,14 +233,14 @@ fn key_spectrum(keys: &KeyRun, ui: &mut Ui, side: f32) {
 /// The optimised keys' errors against Heitz's at the spp both tables were made for (not at
 /// wherever the preview stands), with three significant digits and what the ratio says.
 fn error_ratio(preview: &PreviewState, table_spp: u32, stop: Option<u32>, ui: &mut Ui) {
-    let at = |m: OffsetMode| {
+    let at = |m: SamplerKind| {
         preview.errors[m.index()]
             .iter()
             .rev()
             .find(|e| e.spp == table_spp)
             .copied()
     };
-    let (Some(o), Some(h)) = (at(OffsetMode::Optimised), at(OffsetMode::Heitz2019)) else {
+    let (Some(o), Some(h)) = (at(SamplerKind::Optimised), at(SamplerKind::Heitz2019)) else {
         ui.small(match stop {
             Some(s) if s < table_spp => format!(
                 "The tables are compared at their {table_spp} spp: the preview stops at {s} \
@@ -258,12 +259,12 @@ fn error_ratio(preview: &PreviewState, table_spp: u32, stop: Option<u32>, ui: &m
     ui.horizontal_wrapped(|ui| {
         ui.label(format!("At the tables' {table_spp} spp: low-pass RMSE"));
         ui.colored_label(
-            mode_colour(OffsetMode::Optimised),
+            mode_colour(SamplerKind::Optimised),
             format!("{:.3e}", o.lowpass_rmse),
         );
         ui.label("(optimised) against");
         ui.colored_label(
-            mode_colour(OffsetMode::Heitz2019),
+            mode_colour(SamplerKind::Heitz2019),
             format!("{:.3e}", h.lowpass_rmse),
         );
         ui.label(format!(

@@ -1,4 +1,5 @@
-//! The progressive preview: Blue / White / None / Optimised / Heitz 2019 toggle, split view, where to stop (spp) and
+//! The progressive preview: a toggle over the registry's samplers (Blue / White / None /
+//! Optimised / Heitz 2019 / ZSobol / OpenQMC's), split view, where to stop (spp) and
 //! one pass at a time, the paper's blue-vs-white figure at 1 and 9 spp, spp and pass time of
 //! each image, and error against time once a reference exists.
 
@@ -8,10 +9,11 @@ use egui::{ComboBox, TextureHandle, Ui, Vec2};
 use super::super::keys::KeyRun;
 use super::super::preview_state::PreviewState;
 use super::super::render_worker::{scene_dims, scene_list, KEPT_SPP};
-use super::super::settings::{OffsetMode, PreviewSettings};
+use super::super::settings::PreviewSettings;
 use super::pixels::{factor, zoom_control, ExactImage};
 use super::plots::{legend, log_points, plot, Entry};
 use super::Action;
+use crate::sampling::SamplerKind;
 
 const RESOLUTIONS: [usize; 4] = [128, 256, 384, 512];
 
@@ -45,17 +47,17 @@ const IMAGE_GAP: f32 = 8.0;
 const CAPTION_HEIGHT: f32 = 24.0;
 
 /// How a table's sampler goes on past the spp it was made for, for the caption ("" within it).
-fn beyond_table(mode: OffsetMode, spp: u32, keys_spp: u32, heitz_spp: u32) -> String {
+fn beyond_table(mode: SamplerKind, spp: u32, keys_spp: u32, heitz_spp: u32) -> String {
     match mode {
-        OffsetMode::Optimised if spp > keys_spp => format!(
+        SamplerKind::Optimised if spp > keys_spp => format!(
             " (past its {keys_spp}-sample block each pixel goes on in the aligned group of \
              blocks around it: unbiased, blue only within the block)"
         ),
-        OffsetMode::Heitz2019 if spp as usize >= crate::sampling::HEITZ_SAMPLES => format!(
+        SamplerKind::Heitz2019 if spp as usize >= crate::sampling::HEITZ_SAMPLES => format!(
             " (stopped: the table holds {} samples a pixel)",
             crate::sampling::HEITZ_SAMPLES
         ),
-        OffsetMode::Heitz2019 if spp > heitz_spp => {
+        SamplerKind::Heitz2019 if spp > heitz_spp => {
             format!(" (the table is blue for its first {heitz_spp} samples; unbiased past them)")
         }
         _ => String::new(),
@@ -63,7 +65,7 @@ fn beyond_table(mode: OffsetMode, spp: u32, keys_spp: u32, heitz_spp: u32) -> St
 }
 
 /// The accessible name of an accumulation's image (tests find it by this).
-pub fn image_name(mode: OffsetMode) -> String {
+pub fn image_name(mode: SamplerKind) -> String {
     format!("{} image", mode.label())
 }
 
@@ -97,7 +99,7 @@ impl PreviewPanel<'_> {
         let before = self.settings.clone();
         ui.horizontal_wrapped(|ui| {
             let p = &mut *self.settings;
-            for mode in OffsetMode::ALL {
+            for mode in explorer_kinds() {
                 ui.selectable_value(&mut p.mode, mode, mode.label())
                     .on_hover_text(format!("Show the image made with {}", mode.description()));
             }
@@ -109,7 +111,7 @@ impl PreviewPanel<'_> {
                 ComboBox::from_label("against")
                     .selected_text(p.compare.label())
                     .show_ui(ui, |ui| {
-                        for mode in OffsetMode::ALL {
+                        for mode in explorer_kinds() {
                             ui.selectable_value(&mut p.compare, mode, mode.label());
                         }
                     });
@@ -219,20 +221,24 @@ pub struct PreviewImages<'a> {
 
 impl PreviewImages<'_> {
     /// Words about one accumulation.
-    fn caption(&self, mode: OffsetMode) -> String {
+    fn caption(&self, mode: SamplerKind) -> String {
         let keys = self.keys;
         let keys_spp = keys.target_spp(self.settings.target_spp);
         let name = match mode {
-            OffsetMode::Blue | OffsetMode::White | OffsetMode::None => {
+            SamplerKind::Blue | SamplerKind::White | SamplerKind::None => {
                 format!("{} offsets", mode.label())
             }
-            OffsetMode::Optimised if keys.keys.is_some() && keys.keys_progressive => {
+            SamplerKind::Optimised if keys.keys.is_some() && keys.keys_progressive => {
                 format!("Progressive keys (≤ {keys_spp} spp)")
             }
-            OffsetMode::Optimised => format!("Optimised keys ({keys_spp} spp)"),
-            OffsetMode::Heitz2019 => {
+            SamplerKind::Optimised => format!("Optimised keys ({keys_spp} spp)"),
+            SamplerKind::Heitz2019 => {
                 format!("Heitz 2019 ({} spp table)", self.settings.target_spp)
             }
+            other if other.per_spp() => {
+                format!("{} ({} spp)", other.label(), self.settings.target_spp)
+            }
+            other => other.label().to_owned(),
         };
         if let Some(s) = &self.preview.slots[mode.index()] {
             let past = beyond_table(mode, s.spp, keys_spp as u32, self.settings.target_spp);
@@ -245,13 +251,13 @@ impl PreviewImages<'_> {
         }
         let d = scene_dims(&self.settings.scene).unwrap_or(0);
         match mode {
-            OffsetMode::Blue => match self.mask_dim {
+            SamplerKind::Blue => match self.mask_dim {
                 Some(m) if m != d => {
                     format!("Blue needs a mask with d = {d}; this one has d = {m}")
                 }
                 _ => "Blue offsets · waiting for a mask".to_owned(),
             },
-            OffsetMode::Optimised => match (&keys.keys, keys.running()) {
+            SamplerKind::Optimised => match (&keys.keys, keys.running()) {
                 (_, true) => "Optimised keys · optimising (Samplers tab)".to_owned(),
                 (Some(k), false) if k.dim() != d => format!(
                     "Optimised keys have d = {}; the scene needs d = {d}: optimise again",
@@ -259,11 +265,11 @@ impl PreviewImages<'_> {
                 ),
                 _ => "Optimised keys · none yet: \"Optimise keys\" on the Samplers tab".to_owned(),
             },
-            OffsetMode::Heitz2019 if d > crate::sampling::HEITZ_DIMS => format!(
-                "Heitz 2019's tables have {} dimensions; the scene needs {d}",
-                crate::sampling::HEITZ_DIMS
-            ),
-            _ => format!("{name} · starting"),
+            // The registry's limits say why a sampler cannot serve the scene.
+            other => match other.check(d.max(1), self.settings.target_spp as usize) {
+                Err(why) => format!("{name} cannot render this scene: {why}"),
+                Ok(()) => format!("{name} · starting"),
+            },
         }
     }
 
@@ -293,7 +299,7 @@ impl PreviewImages<'_> {
     }
 
     /// One accumulation's latest image at `z` in `cell`, with its caption.
-    pub fn image(&self, ui: &mut Ui, mode: OffsetMode, z: u32, cell: Vec2) {
+    pub fn image(&self, ui: &mut Ui, mode: SamplerKind, z: u32, cell: Vec2) {
         ui.vertical(|ui| {
             let texture = self.preview.slots[mode.index()]
                 .as_ref()
@@ -308,7 +314,7 @@ impl PreviewImages<'_> {
         let stop = self.settings.max_spp;
         for spp in KEPT_SPP {
             ui.horizontal_top(|ui| {
-                for mode in [OffsetMode::Blue, OffsetMode::White] {
+                for mode in [SamplerKind::Blue, SamplerKind::White] {
                     ui.vertical(|ui| {
                         let name = format!("{} at {spp} spp", mode.label());
                         self.exact(ui, self.preview.kept(mode, spp), &name, z, cell);
@@ -373,11 +379,10 @@ impl PreviewImages<'_> {
             return;
         }
         ui.label("Error against render time (log-log)");
-        let modes: Vec<OffsetMode> = OffsetMode::ALL
-            .into_iter()
+        let modes: Vec<SamplerKind> = explorer_kinds()
             .filter(|m| !all[m.index()].is_empty())
             .collect();
-        let entries: Vec<(OffsetMode, Entry, Entry)> = modes
+        let entries: Vec<(SamplerKind, Entry, Entry)> = modes
             .iter()
             .map(|&m| {
                 let c = mode_colour(m);
@@ -405,13 +410,30 @@ impl PreviewImages<'_> {
     }
 }
 
-/// The colour of a mode's lines in the error plot.
-pub fn mode_colour(mode: OffsetMode) -> egui::Color32 {
+/// The samplers the explorer shows, in toggle order (the registry's).
+pub fn explorer_kinds() -> impl Iterator<Item = SamplerKind> {
+    SamplerKind::ALL.into_iter().filter(|k| k.in_explorer())
+}
+
+/// Colours of the samplers that have none of their own, by registry index.
+const PALETTE: [egui::Color32; 6] = [
+    egui::Color32::from_rgb(240, 90, 90),
+    egui::Color32::from_rgb(170, 140, 110),
+    egui::Color32::from_rgb(60, 200, 200),
+    egui::Color32::from_rgb(240, 220, 80),
+    egui::Color32::from_rgb(250, 140, 190),
+    egui::Color32::from_rgb(150, 150, 150),
+];
+
+/// The colour of a sampler's lines in the error plot: the first five keep theirs, the others
+/// take one of [`PALETTE`] by their place in the registry.
+pub fn mode_colour(mode: SamplerKind) -> egui::Color32 {
     match mode {
-        OffsetMode::Blue => egui::Color32::from_rgb(90, 150, 240),
-        OffsetMode::White => egui::Color32::from_rgb(225, 225, 225),
-        OffsetMode::None => egui::Color32::from_rgb(230, 160, 60),
-        OffsetMode::Optimised => egui::Color32::from_rgb(110, 200, 90),
-        OffsetMode::Heitz2019 => egui::Color32::from_rgb(200, 110, 220),
+        SamplerKind::Blue => egui::Color32::from_rgb(90, 150, 240),
+        SamplerKind::White => egui::Color32::from_rgb(225, 225, 225),
+        SamplerKind::None => egui::Color32::from_rgb(230, 160, 60),
+        SamplerKind::Optimised => egui::Color32::from_rgb(110, 200, 90),
+        SamplerKind::Heitz2019 => egui::Color32::from_rgb(200, 110, 220),
+        other => PALETTE[other.index() % PALETTE.len()],
     }
 }
