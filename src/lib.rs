@@ -55,6 +55,7 @@
 pub mod error;
 pub mod io;
 pub mod mask;
+pub(crate) mod metropolis;
 pub mod render;
 pub mod rng;
 pub mod sampling;

@@ -264,12 +264,11 @@ fn anneal(img: &Image, spec: &OracleSpec) -> (Vec<u32>, Vec<[f64; 3]>, Vec<[f64;
     let t0 = uphill.get(uphill.len() / 2).copied().unwrap_or(0.0) * 0.1;
     let total = (spec.attempts_per_pixel * pixels as f64).round() as u64;
     for i in 0..total {
-        let t = t0 * (1e-3f64).powf(i as f64 / total.max(1) as f64);
+        let t = crate::metropolis::geometric_temperature(i, total, t0, 1e-3);
         let p = rng.index(pixels);
         let (q, dx, dy) = partner(&mut rng, p);
         let (de, ep, eq, dp, dq) = delta(p, q, dx, dy, &perm, &err, &field);
-        let accept = de < 0.0 || (t > 0.0 && rng.next_f64() < (-de / t).exp());
-        if !accept {
+        if !crate::metropolis::accepts(&mut rng, de, t) {
             continue;
         }
         perm.swap(p, q);

@@ -32,8 +32,10 @@ use crate::mask::energy::simd::{run_widest, WideLoop};
 use crate::rng::{derive_seed, Rng};
 
 /// Versions the keys a [`KeySpec`] gives: caches of key tables hold it in their names. Bump it
-/// when a change makes a spec's swaps differ.
-pub const KEY_OPTIMISER_VERSION: u32 = 2;
+/// when a change makes a spec's swaps differ (3: the crate's one annealing rule, whose
+/// temperature is held per block of attempts and whose cut-off rejects hopeless uphill swaps
+/// without a draw).
+pub const KEY_OPTIMISER_VERSION: u32 = 3;
 
 /// Lanes of the error vectors (their length is padded to a multiple of it).
 const LANES: usize = 8;
@@ -283,9 +285,7 @@ impl<'a> BandShared<'a> {
                 continue;
             }
             let d = self.delta_energy(band, a, b);
-            let accept = d < 0.0
-                || (self.temperature > 0.0 && rng.next_f64() < (-d / self.temperature).exp());
-            if accept {
+            if crate::metropolis::accepts(&mut rng, d, self.temperature) {
                 self.apply(band, a, b, &mut delta);
                 change += d;
                 accepted += 1;
@@ -538,11 +538,8 @@ impl KeyOptimiser {
                 }
             }
         }
-        self.start_temperature = if count > 0 {
-            (sum / count as f64) / (1.0 / self.spec.start_acceptance).ln()
-        } else {
-            0.0
-        };
+        self.start_temperature =
+            crate::metropolis::start_temperature(sum, count, self.spec.start_acceptance);
     }
 
     /// ΔE of swapping the keys of pixels a and b (indices of the rotated frame).
@@ -561,11 +558,12 @@ impl KeyOptimiser {
     }
 
     fn temperature_at(&self, attempt: u64) -> f64 {
-        let total = self.spec.total_attempts();
-        if attempt >= total || self.start_temperature <= 0.0 {
-            return 0.0;
-        }
-        self.start_temperature * self.spec.end_ratio.powf(attempt as f64 / total as f64)
+        crate::metropolis::geometric_temperature(
+            attempt,
+            self.spec.total_attempts(),
+            self.start_temperature,
+            self.spec.end_ratio,
+        )
     }
 
     /// One phase of up to `attempts` attempts: rotate, cut into bands, anneal them in parallel.

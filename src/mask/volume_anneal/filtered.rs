@@ -363,7 +363,7 @@ impl FilterRun {
         self.start_temperature = match self.config.schedule {
             Schedule::Geometric {
                 start_acceptance, ..
-            } if count > 0 => (sum / count as f64) / (1.0 / start_acceptance).ln(),
+            } => crate::metropolis::start_temperature(sum, count, start_acceptance),
             _ => 0.0,
         };
     }
