@@ -7,8 +7,8 @@ use anyhow::Context;
 
 use crate::io::{write_volume, Format, VolumeSidecar};
 use crate::mask::{
-    generate_volume_with_progress, Combine, Filter, Method, VolumeEnergy, VolumeSpec, VolumeStats,
-    DEFAULT_SIGMA_TIME,
+    generate_volume_with_progress, Combine, Filter, Method, VolumeEnergy, VolumeSpec, VolumeStart,
+    VolumeStats, DEFAULT_SIGMA_TIME,
 };
 
 use super::generate::{out_format, progress_bar, Args};
@@ -40,6 +40,20 @@ pub struct VolumeArgs {
     /// separate:0.5 by default) or product (the filter k_s(x, y)·k_t(t)).
     #[arg(long)]
     pub combine: Option<String>,
+    /// How the volume's frames start: `frames` (each its own --init, the default) or `golden`
+    /// (the 2-D mask of the same settings shifted by the golden ratio / R2 / R_d each frame:
+    /// the golden method's offsets, which the anneal then improves for its energy).
+    #[arg(long, value_enum)]
+    pub start: Option<VolumeStartArg>,
+}
+
+/// `--start` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VolumeStartArg {
+    /// Every frame its own start.
+    Frames,
+    /// The golden-shifted 2-D mask.
+    Golden,
 }
 
 /// `--energy` values.
@@ -65,6 +79,7 @@ pub fn volume_run(args: &Args) -> anyhow::Result<Option<VolumeSpec>> {
             (v.spatial.is_some(), "--spatial"),
             (v.temporal.is_some(), "--temporal"),
             (v.combine.is_some(), "--combine"),
+            (v.start.is_some(), "--start"),
         ];
         if let Some((_, flag)) = given.iter().find(|(g, _)| *g) {
             anyhow::bail!("{flag} is a volume flag: it needs --frames T");
@@ -119,6 +134,10 @@ pub fn volume_run(args: &Args) -> anyhow::Result<Option<VolumeSpec>> {
         energy,
         seed: mask.seed,
         init: mask.init,
+        start: match v.start {
+            Some(VolumeStartArg::Golden) => VolumeStart::Golden,
+            Some(VolumeStartArg::Frames) | None => VolumeStart::Frames,
+        },
         proposal: mask.proposal,
         value_moves: mask.value_moves,
         schedule: mask.schedule,

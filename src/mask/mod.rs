@@ -10,6 +10,7 @@
 mod anneal;
 pub(crate) mod energy;
 mod generate;
+pub(crate) mod rd;
 mod sample_mask;
 pub(crate) mod starts;
 mod volume;
@@ -31,13 +32,15 @@ pub use energy::params::{
 };
 pub use energy::total::{energy_exact, energy_fast, EnergyEstimate, FastEnergy};
 pub use generate::{generate, generate_with_progress, GenerateSpec, Generated, Generation, Method};
+pub(crate) use rd::rd_point;
+pub use rd::{generalised_golden, rd_alpha, wrap_add};
 pub(crate) use sample_mask::{check_shape, unit_f32};
 pub use sample_mask::{Mask, BELOW_ONE, MAX_DIM, MAX_SIDE};
 pub use starts::{grid_shape, void_and_cluster, Init, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};
 pub use volume::{check_frames, Volume, DEFAULT_FRAMES, MAX_FRAMES};
 pub use volume_anneal::{
     check_sigma_time, generate_volume, generate_volume_with_progress, Combine, Filter,
-    GeneratedVolume, VolumeAnnealer, VolumeEnergy, VolumeSpec, VolumeStats,
+    GeneratedVolume, VolumeAnnealer, VolumeEnergy, VolumeSpec, VolumeStart, VolumeStats,
     AUTOCORRELATION_TOLERANCE, DEFAULT_SIGMA_TIME, MAX_BINOMIAL_ORDER, MAX_FILTER_WIDTH,
     MAX_SIGMA_TIME,
 };

@@ -87,18 +87,7 @@ impl Pattern {
     }
 }
 
-/// Toroidal shift (Cranley-Patterson rotation) of one coordinate: (a + b) mod 1 for a, b in
-/// [0, 1), always in [0, 1).
-#[inline]
-pub fn wrap_add(a: f32, b: f32) -> f32 {
-    let s = a + b;
-    if s >= 1.0 {
-        // a, b < 1 so s < 2; s − 1 is exact (Sterbenz) and below 1.
-        s - 1.0
-    } else {
-        s
-    }
-}
+pub use crate::mask::wrap_add;
 
 #[cfg(test)]
 mod tests {

@@ -5,14 +5,16 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
+use crate::mask::energy::params::EnergyParams;
 use crate::mask::generate::Generation;
+use crate::mask::rd::{rd_alpha, rd_point, wrap_add};
 use crate::mask::sample_mask::Mask;
 use crate::mask::volume::Volume;
 use crate::rng::derive_seed;
 
 use super::filtered::FilterRun;
 use super::paper::PaperRun;
-use super::spec::{VolumeEnergy, VolumeSpec};
+use super::spec::{VolumeEnergy, VolumeSpec, VolumeStart};
 
 /// Stream of the frames' start masks (frame t draws from (seed, stream, t)).
 const INIT_STREAM: u64 = 0x1418;
@@ -238,6 +240,9 @@ impl VolumeAnnealer {
 
 /// Every frame's start mask, each from its own seed.
 pub(super) fn starts(spec: &VolumeSpec) -> Result<Vec<Mask>> {
+    if spec.start == VolumeStart::Golden {
+        return golden_start(spec);
+    }
     let base = derive_seed(spec.seed, INIT_STREAM);
     (0..spec.frames)
         .map(|t| {
@@ -248,6 +253,24 @@ pub(super) fn starts(spec: &VolumeSpec) -> Result<Vec<Mask>> {
                 spec.dim,
                 derive_seed(base, t as u64),
             )
+        })
+        .collect()
+}
+
+/// The golden start: the 2-D mask of the spec's settings, frame t shifted by frac(t · α).
+fn golden_start(spec: &VolumeSpec) -> Result<Vec<Mask>> {
+    let base = crate::mask::generate(&spec.mask_spec(EnergyParams::default()))?;
+    let alpha = rd_alpha(spec.dim);
+    let mut shift = vec![0.0f32; spec.dim];
+    (0..spec.frames)
+        .map(|t| {
+            rd_point(t as u64, &alpha, &mut shift);
+            let values: Vec<f32> = base
+                .values()
+                .chunks_exact(spec.dim)
+                .flat_map(|v| v.iter().zip(&shift).map(|(&a, &b)| wrap_add(a, b)))
+                .collect();
+            Mask::new(spec.width, spec.height, spec.dim, values)
         })
         .collect()
 }

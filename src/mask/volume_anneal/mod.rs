@@ -24,5 +24,5 @@ pub use annealer::{
 pub use filters::{
     Combine, Filter, AUTOCORRELATION_TOLERANCE, MAX_BINOMIAL_ORDER, MAX_FILTER_WIDTH,
 };
-pub use spec::{VolumeEnergy, VolumeSpec, DEFAULT_SIGMA_TIME};
+pub use spec::{VolumeEnergy, VolumeSpec, VolumeStart, DEFAULT_SIGMA_TIME};
 pub use temporal::{check_sigma_time, MAX_SIGMA_TIME};

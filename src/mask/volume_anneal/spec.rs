@@ -15,6 +15,20 @@ use super::temporal::check_sigma_time;
 /// σ_t of the paper's energy carried to volumes unless asked otherwise, in frames.
 pub const DEFAULT_SIGMA_TIME: f64 = 1.5;
 
+/// How a volume's frames start.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VolumeStart {
+    /// Every frame its own start of `init`, with a seed of its own.
+    #[default]
+    Frames,
+    /// The golden-shifted mask: the 2-D mask of the same settings (the paper's energy at the
+    /// default σ's), shifted toroidally at frame t by frac(t · α), α the R_d generator
+    /// ([`crate::mask::rd_alpha`]): frame t is the golden method's offsets at 1 spp, which the
+    /// anneal then improves for its energy. Every frame keeps the mask's histogram shifted.
+    Golden,
+}
+
 /// The energy a volume is annealed for.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
@@ -86,8 +100,10 @@ pub struct VolumeSpec {
     pub energy: VolumeEnergy,
     /// Seed of every random choice.
     pub seed: u64,
-    /// Every frame's starting mask (each frame has its own seed).
+    /// Every frame's starting mask (each frame has its own seed), or the golden base mask's.
     pub init: Init,
+    /// Independent frames or the golden-shifted mask.
+    pub start: VolumeStart,
     /// The partner choice of swaps (within a frame).
     pub proposal: Proposal,
     /// The value moves (within a frame).
@@ -110,6 +126,7 @@ impl Default for VolumeSpec {
             energy: VolumeEnergy::default(),
             seed: 1,
             init: Init::default(),
+            start: VolumeStart::default(),
             proposal: Proposal::default(),
             value_moves: ValueMoves::default(),
             schedule: Schedule::default(),

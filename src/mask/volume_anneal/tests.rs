@@ -188,6 +188,34 @@ fn one_frame_is_exactly_the_2d_mask_of_the_same_seed() {
     }
 }
 
+/// The golden start's frame t is the 2-D mask of the same settings shifted by frac(t · α),
+/// value by value, so every frame keeps the mask's (shifted) histogram.
+#[test]
+fn the_golden_start_is_the_2d_mask_shifted_by_r_d_each_frame() {
+    let mut spec = paper(16, 16, 5, 2, 8.0);
+    spec.start = VolumeStart::Golden;
+    let frames = starts(&spec).unwrap();
+    let base = generate(&spec.mask_spec(EnergyParams::default())).unwrap();
+    let alpha = crate::mask::rd_alpha(2);
+    assert_eq!(frames[0], base);
+    for (t, f) in frames.iter().enumerate() {
+        for (p, (v, b)) in f.values().iter().zip(base.values()).enumerate() {
+            let s = (t as f64 * alpha[p % 2]).fract();
+            let expected = (*b as f64 + s).fract();
+            // Compared on the circle: a sum that rounds to 1 in f32 wraps to 0.
+            let d = (*v as f64 - expected).abs();
+            assert!(d.min(1.0 - d) < 1e-6, "t {t} value {p}");
+        }
+    }
+    // The anneal starts there: a filter volume from the golden start differs from one from
+    // independent frames, and is made again bit for bit.
+    spec.energy = filter("gauss:1", "ema:0.1", "product");
+    let golden = generate_volume(&spec).unwrap();
+    assert_eq!(generate_volume(&spec).unwrap(), golden);
+    spec.start = VolumeStart::Frames;
+    assert_ne!(generate_volume(&spec).unwrap(), golden);
+}
+
 #[test]
 fn volumes_depend_on_the_seed_not_on_the_thread_count() {
     let mut spec = paper(16, 12, 7, 1, 8.0);

@@ -21,7 +21,7 @@
 //! At k = 1 a frame's sample is the offset itself, and the golden shift adds t · α at frame t
 //! (t / φ at d = 1); at k > 1 it adds t · k · α, so that the frames continue one Kronecker
 //! sequence per pixel (frac(m(p) + n · α), n = t·k + j) instead of repeating points. The
-//! shifts frac(n · α) are computed in f64 and rounded to f32 below 1 ([`unit_f32`]).
+//! shifts frac(n · α) are computed in f64 and rounded to f32 below 1 (`unit_f32`).
 //!
 //! [`FrameMethod::Sampler`] takes a per-pixel sampler's own sequence: sample j of frame t is
 //! the pixel's sample t · k + j ([`crate::sampling::PixelSamples`] at pass t · k + j, with
@@ -33,7 +33,9 @@
 //! `Rng::new(derive_seed(seed, t))` in row-major, dimension-interleaved order.
 
 use crate::error::{Error, Result};
-use crate::mask::{unit_f32, Mask, Volume, MAX_DIM};
+pub(crate) use crate::mask::rd_point;
+pub use crate::mask::{generalised_golden, rd_alpha};
+use crate::mask::{Mask, Volume, MAX_DIM};
 use crate::sampling::{wrap_add, Sampler};
 
 /// How the samples of each frame are chosen (see the module docs for the formulas).
@@ -90,32 +92,6 @@ impl FrameMethod {
     /// [`FrameMethod::Sampler`]).
     pub fn uses_offsets(&self) -> bool {
         !matches!(self, FrameMethod::Sampler(_))
-    }
-}
-
-/// g_d, the unique positive root of x^{d+1} = x + 1: the golden ratio φ at d = 1, the plastic
-/// number at d = 2 (Roberts' generalised golden ratios).
-pub fn generalised_golden(d: usize) -> f64 {
-    // x ↦ (1 + x)^{1/(d+1)} is a contraction on [1, 2] whose fixed point is g_d; 128
-    // iterations from 2 reach it to the last bit for every d ≤ 64.
-    let mut x = 2.0f64;
-    for _ in 0..128 {
-        x = (1.0 + x).powf(1.0 / (d as f64 + 1.0));
-    }
-    x
-}
-
-/// The R_d sequence's generator α = (1/g, 1/g², …, 1/g^d), g = [`generalised_golden`]`(d)`:
-/// (1/φ) at d = 1, R2's (1/g, 1/g²) with g the plastic number at d = 2.
-pub fn rd_alpha(d: usize) -> Vec<f64> {
-    let g = generalised_golden(d);
-    (1..=d).map(|k| g.powi(-(k as i32))).collect()
-}
-
-/// frac(n · α_k) for every dimension, in f64 then rounded to f32 below 1.
-pub(crate) fn rd_point(n: u64, alpha: &[f64], out: &mut [f32]) {
-    for (o, a) in out.iter_mut().zip(alpha) {
-        o.clone_from(&unit_f32((n as f64 * a).fract()));
     }
 }
 
