@@ -335,6 +335,58 @@ fn render(args: &Args) -> anyhow::Result<()> {
             rate * (side * side) as f64 / 1e6
         );
     }
+    render_samplers(args.repeats)
+}
+
+/// One pass of the default scene at 256² under every sampler of the registry, 16 spp tables
+/// and 128² tiles (keys in random order: a pass costs the same whatever the arrangement), as
+/// the explorer's preview renders them; passes 0–15, inside every table's block.
+fn render_samplers(repeats: usize) -> anyhow::Result<()> {
+    use crate::render::{Renderer, SceneId};
+    use crate::sampling::{SamplerInputs, SamplerKind, SamplerNeeds, SobolKeys};
+    println!(
+        "\n## Preview passes by sampler (soft-shadows 256×256, 16 spp tables, 128² tiles; \
+         median of {repeats} runs of 16 passes)\n"
+    );
+    println!("| sampler | ms per pass | passes/s | against heitz2019 |\n|---|---|---|---|");
+    let scene = SceneId::SoftShadows.scene();
+    let (dim, spp, tile) = (scene.dim(), 16, 128);
+    let mut rows = Vec::new();
+    for kind in SamplerKind::ALL {
+        let mut inputs = SamplerInputs::new(dim, spp, tile, 1);
+        match kind.needs() {
+            SamplerNeeds::Mask => inputs.mask = Some(Mask::stratified(tile, tile, dim, 1)?),
+            SamplerNeeds::Keys { .. } => {
+                inputs.keys = Some(SobolKeys::new(tile, tile, dim, spp, 1)?);
+            }
+            SamplerNeeds::Nothing => {}
+        }
+        let mut r = Renderer::with_sampler(&scene, 256, 256, kind.build(inputs)?, 1)?;
+        let times: Vec<f64> = (0..repeats)
+            .map(|_| {
+                r.reset();
+                let start = Instant::now();
+                for _ in 0..spp {
+                    r.add_pass();
+                }
+                start.elapsed().as_secs_f64() / spp as f64
+            })
+            .collect();
+        rows.push((kind, median(times)));
+    }
+    let heitz = rows
+        .iter()
+        .find(|(k, _)| *k == SamplerKind::Heitz2019)
+        .map_or(f64::NAN, |r| r.1);
+    for (kind, t) in rows {
+        println!(
+            "| {} | {:.2} | {:.0} | {:.2}× |",
+            kind.name(),
+            1e3 * t,
+            1.0 / t,
+            t / heitz
+        );
+    }
     Ok(())
 }
 

@@ -17,6 +17,8 @@
 //! scramble), so every pixel's estimator is unbiased over the scrambling seeds whatever
 //! permutation the keys are. [`super::KeyOptimiser`] chooses that permutation.
 
+use std::sync::{Arc, OnceLock};
+
 use crate::error::{Error, Result};
 use crate::mask::{check_shape, MAX_DIM};
 use crate::rng::{derive_seed, Rng};
@@ -30,6 +32,22 @@ const DIM_SEED_STREAM: u64 = 0x5CA3_B1E5;
 const SHUFFLE_STREAM: u64 = 0x0B10_C4ED;
 const START_STREAM: u64 = 0x57A2_7000;
 
+/// Most floats a tile's first-block table may hold (64 MiB); larger tiles compute every sample.
+const MAX_CACHED_FLOATS: usize = 1 << 24;
+
+/// The first block's samples of every pixel of a tile, made once per key table and shared by
+/// its clones (a renderer's pass reads them instead of computing the Sobol points and their
+/// scrambles). It is a cache of what [`SobolKeys::sample_of_key`] gives: it takes no part in
+/// equality.
+#[derive(Clone, Debug, Default)]
+struct FirstBlock(Arc<OnceLock<Vec<f32>>>);
+
+impl PartialEq for FirstBlock {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// A tile of per-pixel keys into one scrambled Sobol sequence (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SobolKeys {
@@ -41,6 +59,7 @@ pub struct SobolKeys {
     dim_seeds: [u32; MAX_DIM],
     shuffle_seed: u64,
     keys: Vec<u32>,
+    first_block: FirstBlock,
 }
 
 /// Checks the parameters shared by key tables and their optimiser.
@@ -93,6 +112,7 @@ impl SobolKeys {
             dim_seeds,
             shuffle_seed: derive_seed(seed, SHUFFLE_STREAM),
             keys,
+            first_block: FirstBlock::default(),
         })
     }
 
@@ -121,6 +141,7 @@ impl SobolKeys {
             }
         }
         self.keys = keys;
+        self.first_block = FirstBlock::default();
         Ok(self)
     }
 
@@ -170,11 +191,37 @@ impl SobolKeys {
         }
     }
 
+    /// Makes the table of every pixel's first block (W·H·N·d floats, once per key table and
+    /// its clones; none beyond 64 MiB), so that [`Self::sample`] reads passes below N from
+    /// it. The samples are the same either way (tested).
+    pub fn cache_first_block(&self) {
+        let n = 1usize << self.block_bits;
+        let floats = self.keys.len().saturating_mul(n).saturating_mul(self.dim);
+        if floats > MAX_CACHED_FLOATS {
+            return;
+        }
+        self.first_block.0.get_or_init(|| {
+            let mut table = vec![0.0f32; floats];
+            for (cell, &key) in table.chunks_exact_mut(n * self.dim).zip(&self.keys) {
+                for (k, s) in cell.chunks_exact_mut(self.dim).enumerate() {
+                    self.sample_of_key(key, k as u64, s);
+                }
+            }
+            table
+        });
+    }
+
     /// Sample `pass` of pixel (x, y) of the image (the tile wraps), written to `out`.
     #[inline]
     pub fn sample(&self, x: usize, y: usize, pass: u64, out: &mut [f32]) {
-        let key = self.keys[(y % self.height) * self.width + x % self.width];
-        self.sample_of_key(key, pass, out);
+        let p = (y % self.height) * self.width + x % self.width;
+        let n = 1u64 << self.block_bits;
+        if let (true, Some(table)) = (pass < n, self.first_block.0.get()) {
+            let i = (p * n as usize + pass as usize) * self.dim;
+            out[..self.dim].copy_from_slice(&table[i..i + self.dim]);
+            return;
+        }
+        self.sample_of_key(self.keys[p], pass, out);
     }
 }
 
@@ -248,6 +295,36 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("spp"));
+    }
+
+    /// The first-block table gives exactly the computed samples, below the block and past it
+    /// (where it is not used), and is dropped with new keys.
+    #[test]
+    fn the_cached_first_block_gives_the_computed_samples() {
+        let keys = SobolKeys::new(8, 4, 3, 8, 5).unwrap();
+        let cached = keys.clone();
+        cached.cache_first_block();
+        assert!(cached.first_block.0.get().is_some() && keys.first_block.0.get().is_some());
+        let fresh = SobolKeys::new(8, 4, 3, 8, 5).unwrap();
+        let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
+        for (x, y) in [(0, 0), (7, 3), (9, 6)] {
+            for pass in 0..20 {
+                cached.sample(x, y, pass, &mut a);
+                fresh.sample(x, y, pass, &mut b);
+                assert_eq!(a, b, "pixel {x},{y} pass {pass}");
+            }
+        }
+        let mut order: Vec<u32> = (0..32).collect();
+        order.reverse();
+        let moved = cached.clone().with_keys(order.clone()).unwrap();
+        assert!(moved.first_block.0.get().is_none());
+        let refreshed = fresh.with_keys(order).unwrap();
+        moved.cache_first_block();
+        for pass in 0..8 {
+            moved.sample(3, 1, pass, &mut a);
+            refreshed.sample(3, 1, pass, &mut b);
+            assert_eq!(a, b, "pass {pass}");
+        }
     }
 
     #[test]

@@ -48,6 +48,10 @@ impl PixelSamples {
         let pattern = Pattern::new(pattern_size, dim, derive_seed(seed, 0))?;
         let offset_table = match &sampler {
             Sampler::Shifted(offsets) => offsets.table(width, height, dim)?,
+            Sampler::Sobol(keys) => {
+                keys.cache_first_block();
+                Vec::new()
+            }
             _ => Vec::new(),
         };
         Ok(PixelSamples {
