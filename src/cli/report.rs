@@ -18,7 +18,7 @@ use self::plot::{log_log_plot, Series};
 use super::render::load_scene;
 use super::samplers::{KeyArgs, SamplerChoice};
 use crate::render::{
-    error_spectrum, measure, oracle_keys, OracleSpec, ReferenceCache, Renderer,
+    error_spectrum, measure, oracle_keys, LinearImage, OracleSpec, ReferenceCache, Renderer, Scene,
     DEFAULT_REFERENCE_SPP,
 };
 use crate::rng::{derive_seed, Rng};
@@ -146,18 +146,7 @@ const COLORS: [Rgb<u8>; 6] = [
 
 /// Runs `bluenoise report`.
 pub fn run(mut args: Args) -> anyhow::Result<()> {
-    if args.spp.is_empty() {
-        args.spp = match args.sequence.frames {
-            Some(_) => vec![1],
-            None => DEFAULT_SPP.to_vec(),
-        };
-    }
-    if args.spp.is_empty() || args.spp.contains(&0) {
-        bail!("--spp {:?}: every value must be at least 1", args.spp);
-    }
-    if args.repeats == 0 || args.repeats > 1000 {
-        bail!("--repeats {}: must be between 1 and 1000", args.repeats);
-    }
+    check_args(&mut args)?;
     if let Some(n) = args.sequence.frames {
         return frames::run(&args, n);
     }
@@ -196,87 +185,148 @@ pub fn run(mut args: Args) -> anyhow::Result<()> {
         "mask", "spp", "seconds", "rmse", "lowpass_rmse"
     );
     for choice in &choices {
-        // A sampler for every spp is made once per repeat, for the largest spp.
-        let mut shared: Vec<Option<crate::sampling::Sampler>> = vec![None; args.repeats];
-        for &spp in &args.spp {
-            let mut each = Vec::with_capacity(args.repeats);
-            let mut seconds = 0.0;
-            let mut image = None;
-            for (r, slot) in shared.iter_mut().enumerate() {
-                let (seed, (dx, dy)) = repeat_setup(args.seed, r, args.width, args.height);
-                let oracle = *choice == SamplerChoice::Oracle;
-                // The oracle's keys belong to their pixels: it is not shifted.
-                let (dx, dy) = if oracle { (0, 0) } else { (dx, dy) };
-                let sampler = match slot {
-                    Some(s) => Clone::clone(s),
-                    None if oracle => {
-                        // The oracle minimises the low-pass error the report measures.
-                        let spec = OracleSpec {
-                            sigma: args.sigma,
-                            ..OracleSpec::new(spp, seed)
-                        };
-                        crate::sampling::Sampler::Sobol(
-                            oracle_keys(&scene, &reference, &spec)
-                                .with_context(|| format!("oracle at {spp} spp"))?,
-                        )
-                    }
-                    None => {
-                        let table_spp = if choice.per_spp() {
-                            spp
-                        } else {
-                            args.spp.iter().copied().max().unwrap_or(spp)
-                        };
-                        let s = choice
-                            .sampler(
-                                scene.dim(),
-                                table_spp,
-                                args.mask_size,
-                                seed,
-                                &args.cache,
-                                &args.keys,
-                            )
-                            .with_context(|| format!("{} at {spp} spp", choice.label()))?;
-                        if !choice.per_spp() {
-                            *slot = Some(s.clone());
-                        }
-                        s
-                    }
-                };
-                let mut renderer =
-                    Renderer::with_sampler(&scene, args.width, args.height, sampler, seed)?
-                        .with_pattern_size(spp)?
-                        .with_sampler_shift(dx, dy);
-                renderer.add_passes(spp as u64);
-                let rendered = renderer.image();
-                let m = measure(&rendered, &reference, args.sigma)?;
-                if r == 0 {
-                    let spectrum = error_spectrum(&rendered, &reference)?;
-                    for (f, p) in spectrum.frequency.iter().zip(&spectrum.power) {
-                        writeln!(spectra, "{},{},{spp},{f},{p:e}", scene.name, choice.label())?;
-                    }
-                    image = Some(renderer.image_srgb());
-                }
-                seconds += renderer.total_seconds();
-                each.push((m.rmse, m.lowpass_rmse));
-            }
-            let row = Row {
-                mask: choice.label(),
-                spp,
-                seconds: seconds / args.repeats as f64,
-                rmse: rms(each.iter().map(|e| e.0)),
-                lowpass_rmse: rms(each.iter().map(|e| e.1)),
-                each,
-                image: image.expect("at least one repeat"),
-            };
-            println!(
-                "{:<8} {spp:>5} {:>10.4} {:>12.6} {:>14.6}",
-                row.mask, row.seconds, row.rmse, row.lowpass_rmse
-            );
-            rows.push(row);
-        }
+        rows.extend(measure_choice(
+            &args,
+            &scene,
+            &reference,
+            choice,
+            &mut spectra,
+        )?);
     }
+    write_outputs(&args, &scene, &reference, &choices, &rows, &spectra)
+}
+
+/// Fills the default spp and checks the flags every report shares.
+fn check_args(args: &mut Args) -> anyhow::Result<()> {
+    if args.spp.is_empty() {
+        args.spp = match args.sequence.frames {
+            Some(_) => vec![1],
+            None => DEFAULT_SPP.to_vec(),
+        };
+    }
+    if args.spp.is_empty() || args.spp.contains(&0) {
+        bail!("--spp {:?}: every value must be at least 1", args.spp);
+    }
+    if args.repeats == 0 || args.repeats > 1000 {
+        bail!("--repeats {}: must be between 1 and 1000", args.repeats);
+    }
+    Ok(())
+}
+
+/// One sampler at every `--spp`, over the repeats: its rows, and repeat 0's error spectra
+/// appended to `spectra`.
+fn measure_choice(
+    args: &Args,
+    scene: &Scene,
+    reference: &LinearImage,
+    choice: &SamplerChoice,
+    spectra: &mut String,
+) -> anyhow::Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    // A sampler for every spp is made once per repeat, for the largest spp.
+    let mut shared: Vec<Option<crate::sampling::Sampler>> = vec![None; args.repeats];
+    for &spp in &args.spp {
+        let mut each = Vec::with_capacity(args.repeats);
+        let mut seconds = 0.0;
+        let mut image = None;
+        for (r, slot) in shared.iter_mut().enumerate() {
+            let (seed, (dx, dy)) = repeat_setup(args.seed, r, args.width, args.height);
+            let oracle = *choice == SamplerChoice::Oracle;
+            // The oracle's keys belong to their pixels: it is not shifted.
+            let (dx, dy) = if oracle { (0, 0) } else { (dx, dy) };
+            let sampler = match slot {
+                Some(s) => Clone::clone(s),
+                None => {
+                    let s = repeat_sampler(args, scene, reference, choice, spp, seed)?;
+                    if !oracle && !choice.per_spp() {
+                        *slot = Some(s.clone());
+                    }
+                    s
+                }
+            };
+            let mut renderer =
+                Renderer::with_sampler(scene, args.width, args.height, sampler, seed)?
+                    .with_pattern_size(spp)?
+                    .with_sampler_shift(dx, dy);
+            renderer.add_passes(spp as u64);
+            let rendered = renderer.image();
+            let m = measure(&rendered, reference, args.sigma)?;
+            if r == 0 {
+                let spectrum = error_spectrum(&rendered, reference)?;
+                for (f, p) in spectrum.frequency.iter().zip(&spectrum.power) {
+                    writeln!(spectra, "{},{},{spp},{f},{p:e}", scene.name, choice.label())?;
+                }
+                image = Some(renderer.image_srgb());
+            }
+            seconds += renderer.total_seconds();
+            each.push((m.rmse, m.lowpass_rmse));
+        }
+        let row = Row {
+            mask: choice.label(),
+            spp,
+            seconds: seconds / args.repeats as f64,
+            rmse: rms(each.iter().map(|e| e.0)),
+            lowpass_rmse: rms(each.iter().map(|e| e.1)),
+            each,
+            image: image.expect("at least one repeat"),
+        };
+        println!(
+            "{:<8} {spp:>5} {:>10.4} {:>12.6} {:>14.6}",
+            row.mask, row.seconds, row.rmse, row.lowpass_rmse
+        );
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The sampler of one repeat at `spp`: the oracle's keys for this scene, or the choice's
+/// sampler (made for the largest spp when one table serves every spp).
+fn repeat_sampler(
+    args: &Args,
+    scene: &Scene,
+    reference: &LinearImage,
+    choice: &SamplerChoice,
+    spp: usize,
+    seed: u64,
+) -> anyhow::Result<crate::sampling::Sampler> {
+    if *choice == SamplerChoice::Oracle {
+        // The oracle minimises the low-pass error the report measures.
+        let spec = OracleSpec {
+            sigma: args.sigma,
+            ..OracleSpec::new(spp, seed)
+        };
+        return Ok(crate::sampling::Sampler::Sobol(
+            oracle_keys(scene, reference, &spec).with_context(|| format!("oracle at {spp} spp"))?,
+        ));
+    }
+    let table_spp = if choice.per_spp() {
+        spp
+    } else {
+        args.spp.iter().copied().max().unwrap_or(spp)
+    };
+    choice
+        .sampler(
+            scene.dim(),
+            table_spp,
+            args.mask_size,
+            seed,
+            &args.cache,
+            &args.keys,
+        )
+        .with_context(|| format!("{} at {spp} spp", choice.label()))
+}
+
+/// Writes results.csv, summary.md, spectrum.csv, the two plots and images.png.
+fn write_outputs(
+    args: &Args,
+    scene: &Scene,
+    reference: &LinearImage,
+    choices: &[SamplerChoice],
+    rows: &[Row],
+    spectra: &str,
+) -> anyhow::Result<()> {
     let mut csv = String::from("scene,mask,spp,seconds,rmse,lowpass_rmse,repeats\n");
-    for row in &rows {
+    for row in rows {
         writeln!(
             csv,
             "{},{},{},{},{},{},{}",
@@ -295,7 +345,7 @@ pub fn run(mut args: Args) -> anyhow::Result<()> {
     };
     write("results.csv", csv.as_bytes())?;
     let labels: Vec<String> = choices.iter().map(|c| c.label()).collect();
-    let summary = comparison_table(&scene.name, &rows, &labels, &args.spp);
+    let summary = comparison_table(&scene.name, rows, &labels, &args.spp);
     print!("{summary}");
     write("summary.md", summary.as_bytes())?;
     write("spectrum.csv", spectra.as_bytes())?;
@@ -340,7 +390,7 @@ pub fn run(mut args: Args) -> anyhow::Result<()> {
         "error_vs_spp.png",
     )?;
     save(
-        side_by_side(&rows, &labels, &args.spp, reference.to_srgb(scene.exposure)),
+        side_by_side(rows, &labels, &args.spp, reference.to_srgb(scene.exposure)),
         "images.png",
     )?;
     println!(
