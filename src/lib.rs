@@ -37,13 +37,20 @@
 //! # Ok::<(), bluenoise::Error>(())
 //! ```
 //!
+//! Where to start: [`mask::generate`] (a 2-D mask from a [`mask::GenerateSpec`]) or
+//! [`mask::generate_volume`] (a spatiotemporal volume from a [`mask::VolumeSpec`]);
+//! [`sampling::SamplerKind`], the one list of samplers (the paper's offsets and the per-pixel
+//! samplers), each built into a [`sampling::Sampler`]; [`render::Renderer`] (a still image,
+//! pass by pass) and [`render::FrameRenderer`] (frames accumulated by a temporal filter).
+//!
 //! Conventions: mask values lie in [0, 1)^d, stored row-major with the dimensions interleaved;
 //! image distances wrap on the torus, so masks tile; every random choice comes from an explicit
 //! seed, and a seed gives the same mask on every machine and for any thread count ≥ 2.
 //!
 //! The core modules ([`mask`], [`spectrum`], [`sampling`], [`render`], [`io`]) are synchronous
 //! and step-wise; they never use threads of their own, channels or egui. The `app` module (the
-//! egui explorer, feature `gui`) and [`cli`] drive them; [`tooling`] holds the benchmark and
+//! egui explorer, feature `gui`) and the command line (`cli`, the binary's, hidden from these
+//! docs) drive them; [`tooling`] holds the benchmark and
 //! sweep tooling behind `bluenoise bench` and `bluenoise stability`.
 #![warn(missing_docs)]
 // `unsafe` appears in two places, each allowed where it stands with a SAFETY comment:
@@ -64,6 +71,7 @@ pub mod tooling;
 
 #[cfg(feature = "gui")]
 pub mod app;
+#[doc(hidden)]
 pub mod cli;
 
 pub use error::{Error, Result};

@@ -70,21 +70,6 @@ impl Format {
         }
     }
 
-    /// A format by name: `npy`, `png8`, `png16` (or `png`), `exr`.
-    pub fn from_name(name: &str) -> Result<Format> {
-        match name.to_ascii_lowercase().as_str() {
-            "npy" => Ok(Format::Npy),
-            "png8" => Ok(Format::Png8),
-            "png16" | "png" => Ok(Format::Png16),
-            "exr" => Ok(Format::Exr),
-            _ => Err(Error::invalid(
-                "format",
-                name,
-                "must be npy, png8, png16 or exr",
-            )),
-        }
-    }
-
     /// The format's short name, as in the sidecar.
     pub fn name(self) -> &'static str {
         match self {

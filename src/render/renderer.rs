@@ -145,11 +145,6 @@ impl Renderer {
         self
     }
 
-    /// Replaces the offsets (e.g. a new mask) and restarts.
-    pub fn set_offsets(&mut self, offsets: Offsets) -> Result<()> {
-        self.set_sampler(Sampler::Shifted(offsets))
-    }
-
     /// Replaces the sampler and restarts.
     pub fn set_sampler(&mut self, sampler: Sampler) -> Result<()> {
         let (size, (dx, dy)) = (self.samples.pattern_size(), self.samples.shift());
