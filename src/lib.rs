@@ -54,7 +54,7 @@
 //! sweep tooling behind `bluenoise bench` and `bluenoise stability`.
 #![warn(missing_docs)]
 // `unsafe` appears in two places, each allowed where it stands with a SAFETY comment:
-// `mask::energy::simd` (the calls of the AVX2 and AVX-512 builds of a hot loop, each made only
+// `simd` (the calls of the AVX2 and AVX-512 builds of a hot loop, each made only
 // after the CPU check) and, in the explorer, `app::worker::lower_this_threads_priority` (one
 // `sched_setscheduler` call on Linux).
 #![deny(unsafe_code)]
@@ -66,6 +66,7 @@ pub(crate) mod metropolis;
 pub mod render;
 pub mod rng;
 pub mod sampling;
+pub(crate) mod simd;
 pub mod spectrum;
 pub mod tooling;
 

@@ -28,8 +28,8 @@ use super::integrands::TestIntegrands;
 use super::key_spec::{KeySpec, TileKernel};
 use super::keys::SobolKeys;
 use crate::error::Result;
-use crate::mask::energy::simd::{run_widest, WideLoop};
 use crate::rng::{derive_seed, Rng};
+use crate::simd::{run_widest, WideLoop};
 
 /// Versions the keys a [`KeySpec`] gives: caches of key tables hold it in their names. Bump it
 /// when a change makes a spec's swaps differ (3: the crate's one annealing rule, whose
@@ -933,9 +933,9 @@ mod tests {
         let one = run(1);
         assert_eq!(one, run(2));
         assert_eq!(one, run(3));
-        crate::mask::energy::simd::set_simd_max(crate::mask::energy::simd::SimdLevel::Baseline);
+        crate::simd::set_simd_max(crate::simd::SimdLevel::Baseline);
         let baseline = run(2);
-        crate::mask::energy::simd::set_simd_max(crate::mask::energy::simd::SimdLevel::Avx512);
+        crate::simd::set_simd_max(crate::simd::SimdLevel::Avx512);
         assert_eq!(one, baseline);
         let mut other = banded();
         other.seed += 1;

@@ -4,5 +4,5 @@
 
 pub use crate::mask::energy::delta::swap_delta_scalar;
 pub use crate::mask::energy::kernel::sample_term_f64;
-pub use crate::mask::energy::simd::{set_simd_max, simd_level, simd_supported, SimdLevel};
 pub use crate::mask::starts::curve_key;
+pub use crate::simd::{set_simd_max, simd_level, simd_supported, SimdLevel};

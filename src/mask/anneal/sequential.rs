@@ -36,7 +36,7 @@ pub(crate) fn sample_uphill<const D: usize, const TOR: bool>(
     (up, changed)
 }
 
-crate::mask::energy::simd::with_simd! {
+crate::simd::with_simd! {
     /// Serial attempts for `count` (or until `deadline`).
     pub(crate) fn run_attempts = run_attempts_body(
         state: &mut State,
@@ -103,7 +103,7 @@ fn run_attempts_body<const D: usize, const TOR: bool>(
     (tried, accepted)
 }
 
-crate::mask::energy::simd::with_simd! {
+crate::simd::with_simd! {
     /// `count` value-move attempts at `temperature`, one after another (between the tiled
     /// phases of a mask too small for strips); returns the swaps accepted.
     pub(crate) fn run_value_batch = run_value_batch_body(

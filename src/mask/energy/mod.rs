@@ -7,6 +7,5 @@ pub(crate) mod dispatch;
 pub(crate) mod kernel;
 pub(crate) mod params;
 pub(crate) mod planes;
-pub(crate) mod simd;
 pub(crate) mod terms;
 pub(crate) mod total;

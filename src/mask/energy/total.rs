@@ -175,7 +175,7 @@ pub(crate) fn planes_energy(
     dispatch!(dim, toroidal, planes_energy_d(planes, kernel, inv_s2))
 }
 
-crate::mask::energy::simd::with_simd! {
+crate::simd::with_simd! {
     /// The truncated energy for a fixed dimension and distance.
     fn planes_energy_d = planes_energy_body(
         planes: &Planes,

@@ -354,7 +354,7 @@ fn swap_delta_d<const D: usize, const TOR: bool>(
     delta::<D, TOR>(&f.model, &mut f.scratch, &mut f.terms, a, b) + temporal
 }
 
-crate::mask::energy::simd::with_simd! {
+crate::simd::with_simd! {
     /// One visit's attempts on `frame`, its temporal partners' values in `others` (one slice of
     /// values per tap).
     fn run_visit = run_visit_body(

@@ -86,7 +86,7 @@ pub(crate) struct ValuePhaseInput<'a> {
     pub steering: Option<(usize, &'a Balance)>,
 }
 
-crate::mask::energy::simd::with_simd! {
+crate::simd::with_simd! {
     /// One strip's value moves (see the module documentation).
     pub(crate) fn run_strip = run_strip_body(
         input: &ValuePhaseInput<'_>,

@@ -56,7 +56,7 @@ impl Rows for TileBuffer {
     }
 }
 
-crate::mask::energy::simd::with_simd! {
+crate::simd::with_simd! {
     /// One tile's attempts (see the module documentation).
     pub(crate) fn run_tile = run_tile_body(
         input: &PhaseInput<'_>,
