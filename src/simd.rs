@@ -1,5 +1,7 @@
 //! Run-time choice of the instruction set for the crate's hot loops (the annealers' and the key
-//! optimiser's): one dispatch, [`run_widest`], and the only `unsafe` calls of the core.
+//! optimiser's), in one module: [`with_simd!`] for functions generic over the dimension,
+//! [`run_widest`] for loops written as a [`WideLoop`]; their calls of the AVX2 and AVX-512
+//! copies are the core's only `unsafe`.
 //!
 //! The inner loops (`terms`, `delta`) are written as plain lane loops that the compiler
 //! vectorises for whatever the build targets; the default x86-64 target only has SSE2 (4 `f32`
@@ -69,14 +71,41 @@ pub fn simd_level() -> SimdLevel {
 
 /// Defines `fn $name<const D: usize, const TOR: bool>(args) -> ret` that runs `$body` (an
 /// `#[inline(always)]` generic function with the same signature) compiled for the widest
-/// instruction set of [`simd_level`], through [`run_widest`]: the crate's one dispatch.
+/// instruction set of [`simd_level`]. It writes the three copies itself rather than handing
+/// [`run_widest`] a closure: a closure's body is not inlined into the target-feature copies, and
+/// the hot loops then ran at the baseline's speed (measured: 1.0× the SSE2 build, against 1.9×).
 macro_rules! with_simd {
     ($(#[$meta:meta])* $vis:vis fn $name:ident = $body:ident (
         $($arg:ident : $ty:ty),* $(,)?
     ) -> $ret:ty) => {
         $(#[$meta])*
         $vis fn $name<const D: usize, const TOR: bool>($($arg: $ty),*) -> $ret {
-            $crate::simd::run_widest(move || $body::<D, TOR>($($arg),*))
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                fn avx2_copy<const D: usize, const TOR: bool>($($arg: $ty),*) -> $ret {
+                    $body::<D, TOR>($($arg),*)
+                }
+                #[target_feature(enable = "avx512f")]
+                fn avx512_copy<const D: usize, const TOR: bool>($($arg: $ty),*) -> $ret {
+                    $body::<D, TOR>($($arg),*)
+                }
+                match $crate::simd::simd_level() {
+                    // SAFETY: `simd_level()` only returns Avx512 when the CPU supports
+                    // AVX-512F, the only requirement of calling a function compiled with it.
+                    #[allow(unsafe_code)]
+                    $crate::simd::SimdLevel::Avx512 => {
+                        return unsafe { avx512_copy::<D, TOR>($($arg),*) }
+                    }
+                    // SAFETY: likewise for AVX2.
+                    #[allow(unsafe_code)]
+                    $crate::simd::SimdLevel::Avx2 => {
+                        return unsafe { avx2_copy::<D, TOR>($($arg),*) }
+                    }
+                    $crate::simd::SimdLevel::Baseline => {}
+                }
+            }
+            $body::<D, TOR>($($arg),*)
         }
     };
 }
@@ -90,15 +119,6 @@ pub(crate) trait WideLoop {
     type Output;
     /// The loop.
     fn run(self) -> Self::Output;
-}
-
-/// A closure is a hot loop (what [`with_simd!`] hands [`run_widest`]).
-impl<R, F: FnOnce() -> R> WideLoop for F {
-    type Output = R;
-    #[inline(always)]
-    fn run(self) -> R {
-        self()
-    }
 }
 
 /// Runs `job` compiled for the widest instruction set of [`simd_level`] (as [`with_simd!`]
