@@ -8,7 +8,8 @@
 use std::time::Duration;
 
 use bluenoise::app::{
-    AnnealSnapshot, Explorer, ImageZoom, MaskSource, RunState, ScheduleChoice, Settings, Tab,
+    AnnealSnapshot, Explorer, FrameChoice, ImageZoom, MaskSource, PreviewMode, RunState,
+    ScheduleChoice, Settings, Tab,
 };
 use bluenoise::sampling::SamplerKind;
 use eframe::egui;
@@ -314,6 +315,109 @@ fn the_preview_stops_at_the_chosen_spp_and_steps_one_pass() {
         blue_and_white_spp(a).is_some_and(|(b, w)| b > 10 && w > 10)
     });
     assert_eq!(h.state().settings.preview.max_spp, None);
+}
+
+/// Opens the Preview tab's Frames mode by its labels.
+fn open_frames_mode(h: &mut Harness<'_, Explorer>) {
+    h.step();
+    h.get_by_label(Tab::Preview.label()).click();
+    h.step();
+    h.get_by_label("Frames").click();
+    h.step();
+    assert_eq!(h.state().settings.preview.view, PreviewMode::Frames);
+}
+
+#[test]
+fn frames_play_with_both_sides_at_the_same_frame_and_stop_at_n() {
+    let mut settings = small_settings();
+    settings.preview.frames.fps = None;
+    settings.preview.frames.stop = Some(32);
+    settings.preview.frames.left = FrameChoice::Golden;
+    settings.preview.frames.right = FrameChoice::White;
+    let mut h = app_harness(settings);
+    open_frames_mode(&mut h);
+    // Golden needs the annealed mask: wait until both sides render, paused at frame 0.
+    drive(&mut h, "both sides built", this, |a| {
+        a.frames_problems().iter().all(Option::is_none) && a.frames_shown() == [Some(0), Some(0)]
+    });
+    h.get_by_label("Play").click();
+    let mut seen = Vec::new();
+    for _ in 0..MAX_FRAMES {
+        h.step();
+        let a = h.state();
+        let [left, right] = a.frames_shown();
+        assert_eq!(left, right, "the two sides at different frames");
+        if let Some(n) = left {
+            if seen.last() != Some(&n) {
+                seen.push(n);
+            }
+        }
+        if left == Some(32) {
+            break;
+        }
+        a.wait_for_workers(Duration::from_millis(50));
+    }
+    assert_eq!(h.state().frames_shown(), [Some(32), Some(32)], "{seen:?}");
+    assert!(seen.len() > 2, "played in one jump: {seen:?}");
+    // It stays at the stop.
+    for _ in 0..10 {
+        h.step();
+        h.state().wait_for_workers(Duration::from_millis(20));
+        assert_eq!(
+            h.state().frames_shown(),
+            [Some(32), Some(32)],
+            "went past 32"
+        );
+    }
+    h.get_by_label_contains("Golden-shifted mask · frame 32");
+    h.get_by_label_contains("White · frame 32");
+    // One more frame, paused.
+    h.get_by_label("Step one frame").click();
+    drive(&mut h, "frame 33", this, |a| {
+        a.frames_shown() == [Some(33), Some(33)]
+    });
+    assert!(!h.state().settings.preview.frames.playing);
+    // Every frame's figures arrived, in order: flicker from the second frame on.
+    for figures in h.state().frames_figures() {
+        let frames: Vec<u64> = figures.iter().map(|f| f.frame).collect();
+        assert_eq!(frames, (1..=33).collect::<Vec<_>>());
+        assert!(figures[0].flicker.is_none());
+        assert!(figures[1..]
+            .iter()
+            .all(|f| f.flicker.is_some_and(|x| x > 0.0)));
+    }
+}
+
+#[test]
+fn a_bad_frames_alpha_is_refused_by_name() {
+    let mut settings = small_settings();
+    settings.preview.view = PreviewMode::Frames;
+    settings.preview.frames.alpha = 0.0;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the refusal", this, |a| {
+        a.errors().iter().any(|e| e.contains("alpha"))
+    });
+    assert_eq!(h.state().frames_shown(), [None, None]);
+}
+
+#[test]
+fn from_the_frames_mode_the_papers_figure_is_still_two_clicks_away() {
+    let mut settings = small_settings();
+    settings.preview.view = PreviewMode::Frames;
+    let mut h = app_harness(settings);
+    h.step();
+    h.get_by_label(Tab::Preview.label()).click();
+    h.step();
+    h.get_by_label("Blue vs white at 1 and 9 spp").click();
+    h.step();
+    let p = &h.state().settings.preview;
+    assert_eq!(p.view, PreviewMode::Progressive);
+    assert!(p.paper_figure);
+    drive(&mut h, "blue and white kept at 9 spp", this, |a| {
+        [SamplerKind::Blue, SamplerKind::White]
+            .into_iter()
+            .all(|m| a.preview_kept(m, 9).is_some())
+    });
 }
 
 #[test]

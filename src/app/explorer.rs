@@ -13,6 +13,8 @@ use egui::{ColorImage, TextureHandle, TextureOptions};
 use super::analysis_worker::{self, Analysis, AnalysisRequest, AnalysisWorker};
 use super::anneal_view::AnnealView;
 use super::anneal_worker::{self, AnnealCommand, AnnealSnapshot, RunState};
+use super::frames_state::FramesState;
+use super::frames_worker;
 use super::keys::KeyRun;
 use super::messages::{Messages, Topic};
 use super::preview_state::{PreviewNote, PreviewState};
@@ -111,6 +113,10 @@ pub struct Explorer {
     pub(super) anneal: AnnealView,
     /// The preview: its worker, images and error curves.
     pub(super) preview: PreviewState,
+    /// The preview's Frames mode: its worker, images and figures against frame.
+    pub(super) sequences: FramesState,
+    /// The last refusal of the Frames settings shown (said once, not every frame).
+    pub(super) frames_refusal: Option<String>,
     /// The imported mask and its views.
     pub(super) imported: Option<Imported>,
     /// The file dialog, if one is open.
@@ -123,8 +129,8 @@ pub struct Explorer {
     pub(super) messages: Messages,
     /// The optimised keys (Samplers tab, and the preview's Optimised accumulation).
     pub keys: KeyRun,
-    /// Worker failures already reported (annealer, analysis, preview).
-    pub(super) failures_seen: [bool; 3],
+    /// Worker failures already reported (annealer, analysis, preview, frames).
+    pub(super) failures_seen: [bool; 4],
     pub(super) frames: FrameStats,
     /// The window is drawn by a software renderer (repaints are then rarer while annealing).
     software_renderer: Arc<AtomicBool>,
@@ -172,13 +178,15 @@ impl Explorer {
             ctx: ctx.clone(),
             anneal: AnnealView::default(),
             preview: PreviewState::default(),
+            sequences: FramesState::default(),
+            frames_refusal: None,
             imported: None,
             dialog: super::dialog::FileDialog::default(),
             analysis: None,
             last_analysis: Instant::now(),
             messages: Messages::default(),
             keys: KeyRun::default(),
-            failures_seen: [false; 3],
+            failures_seen: [false; 4],
             frames: FrameStats::default(),
             software_renderer: Arc::default(),
             clear_paints_panels: false,
@@ -201,6 +209,10 @@ impl Explorer {
         }
         match render_worker::spawn(app.waker()) {
             Ok(w) => app.preview.worker = Some(w),
+            Err(e) => app.report(format!("{e:#}")),
+        }
+        match frames_worker::spawn(app.waker()) {
+            Ok(w) => app.sequences.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
         app.restart();
@@ -541,6 +553,7 @@ impl Explorer {
         self.poll_annealer();
         self.poll_analysis();
         self.poll_preview();
+        self.poll_frames();
         self.poll_dialog();
         if let Some(keys) = self.keys.poll(&self.ctx) {
             self.send_keys(Some(keys));
@@ -554,6 +567,10 @@ impl Explorer {
                 .as_mut()
                 .and_then(|w| w.failure().map(str::to_owned)),
             self.preview
+                .worker
+                .as_mut()
+                .and_then(|w| w.failure().map(str::to_owned)),
+            self.sequences
                 .worker
                 .as_mut()
                 .and_then(|w| w.failure().map(str::to_owned)),

@@ -12,6 +12,8 @@ pub enum Topic {
     Export,
     /// The preview's reference and accumulations.
     Preview,
+    /// The preview's Frames mode (settings it refuses).
+    Frames,
     /// Anything else: failed workers, runs that could not start. These accumulate.
     Other,
 }

@@ -3,7 +3,8 @@
 //! Named worker threads do the work, each a `Worker` (joined when dropped) driving
 //! the synchronous core step by step: `annealer` (the library's run description, stepped),
 //! `analysis` (spectra and layers), `preview` (the progressive renderer) with its `reference`
-//! (the converged image for the error plot), and `file-dialog` while a dialog is open. The UI
+//! (the converged image for the error plot), `frames` (the preview's Frames mode: two frame
+//! sequences in lock-step), and `file-dialog` while a dialog is open. The UI
 //! talks to them over bounded channels, never blocks, and repaints when one of them sends
 //! something (while the annealer runs 2.5 times a second, once a second on a software
 //! renderer, so that the drawing yields to it; at once when a run ends).
@@ -16,6 +17,9 @@ mod anneal_worker;
 mod dialog;
 mod explorer;
 mod files;
+mod frames_mode;
+mod frames_state;
+mod frames_worker;
 mod images;
 mod key_worker;
 mod keys;
@@ -34,11 +38,12 @@ mod worker;
 pub use anneal_worker::{AnnealSnapshot, RunState};
 pub use dialog::{DialogKind, NO_DIALOG};
 pub use explorer::{Explorer, Series};
+pub use frames_worker::FrameFigures;
 pub use keys::KeyRun;
 pub use render_worker::ErrorSample;
 pub use settings::{
-    Channel, ImageZoom, MaskSource, MethodChoice, ProposalChoice, ScheduleChoice, Settings, Tab,
-    TARGET_SPP,
+    Channel, FrameChoice, FrameFilter, FramesSettings, ImageZoom, MaskSource, MethodChoice,
+    PreviewMode, ProposalChoice, ScheduleChoice, Settings, Tab, TARGET_SPP,
 };
 
 /// The window icon: a 64×64 d = 3 blue-noise mask made by the project's generator

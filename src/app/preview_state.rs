@@ -66,6 +66,8 @@ pub struct PreviewState {
     config_generation: u64,
     /// The reference image of the configured scene and size exists (rendered or cached).
     pub reference_ready: bool,
+    /// That reference image (the Frames mode measures against it).
+    pub(super) reference: Option<Arc<crate::render::LinearImage>>,
 }
 
 impl PreviewState {
@@ -85,6 +87,7 @@ impl PreviewState {
         self.generation += 1;
         self.config_generation = self.generation;
         self.reference_ready = false;
+        self.reference = None;
         self.config = Some(config.clone());
         self.slots = Default::default();
         self.clear_curves();
@@ -164,11 +167,14 @@ impl PreviewState {
                     self.take_round(ctx, round);
                 }
                 PreviewEvent::Frame(_) => {}
-                PreviewEvent::Reference { generation, cached }
-                    if generation >= self.config_generation =>
-                {
+                PreviewEvent::Reference {
+                    generation,
+                    cached,
+                    image,
+                } if generation >= self.config_generation => {
                     // Later generations of one configuration (a new mask) share its reference.
                     self.reference_ready = true;
+                    self.reference = Some(image);
                     let how = if cached {
                         "loaded from the cache"
                     } else {

@@ -146,6 +146,8 @@ pub enum PreviewEvent {
         generation: u64,
         /// Loaded from the cache rather than rendered.
         cached: bool,
+        /// The image (the Frames mode measures against it too).
+        image: Arc<LinearImage>,
     },
     /// A problem, in one line.
     Error {
@@ -222,7 +224,7 @@ struct Preview {
     kept: Vec<(SamplerKind, u32, ColorImage)>,
     stop_at: Option<u32>,
     paused: bool,
-    reference: Option<LinearImage>,
+    reference: Option<Arc<LinearImage>>,
     reference_rx: Option<ReferenceWorker>,
     /// Yielding to the annealer: passes on this one-thread pool, then a rest.
     single: Option<rayon::ThreadPool>,
@@ -439,12 +441,14 @@ impl Preview {
         self.reference_rx = None;
         match result {
             Ok((image, cached)) => {
-                self.reference = Some(image);
+                let image = Arc::new(image);
+                self.reference = Some(image.clone());
                 // Start every accumulation again so that each error curve is complete.
                 self.rebuild_all();
                 let _ = self.tx.send(PreviewEvent::Reference {
                     generation: self.generation,
                     cached,
+                    image,
                 });
                 (self.wake)();
             }

@@ -96,6 +96,7 @@ impl Explorer {
         PreviewPanel {
             settings: &mut self.settings.preview,
             preview: &self.preview,
+            frames: &self.sequences,
             keys: &self.keys,
             mask_dim,
             actions,
@@ -131,6 +132,8 @@ impl Explorer {
                 Action::SetPreviewStop(stop) => self.set_preview_stop(stop),
                 Action::StepPreview => self.step_preview(),
                 Action::SetTargetSpp(spp) => self.set_target_spp(spp),
+                Action::StepFrames => self.step_frames(),
+                Action::RestartFrames => self.restart_frames(),
                 Action::OptimiseKeys => self.optimise_keys(),
                 Action::Export(path) => self.export_and_report(&path),
                 Action::Import(path) => {

@@ -11,6 +11,7 @@
 //! | [`spectrum_view::SpectrumPanel`] | the shown mask's analysis | – |
 //! | [`convergence_view::ConvergencePanel`] | the run's snapshot and histories | – |
 //! | [`preview_view::PreviewPanel`] | preview images and errors, keys | preview settings |
+//! | [`frames_view::FramesPanel`] | the frames' images and figures | preview settings |
 //! | [`keys_view::SamplersPanel`] | keys, preview images and errors | preview settings |
 //!
 //! What a panel asks the explorer to do (restart, hand a mask to the preview, export...) it
@@ -28,6 +29,7 @@ use super::dialog::DialogKind;
 pub mod bars;
 pub mod controls;
 pub mod convergence_view;
+pub mod frames_view;
 pub mod keys_view;
 pub mod mask_view;
 pub mod pixels;
@@ -58,6 +60,10 @@ pub enum Action {
     StepPreview,
     /// The spp the keys and Heitz's table are made for.
     SetTargetSpp(u32),
+    /// Pause the frames and render one more of both sides.
+    StepFrames,
+    /// Start both frame sequences again at frame 0.
+    RestartFrames,
     /// Start the key optimiser.
     OptimiseKeys,
     /// Export the selected mask next to this path.

@@ -6,10 +6,12 @@
 use eframe::egui;
 use egui::{ComboBox, TextureHandle, Ui, Vec2};
 
+use super::super::frames_state::FramesState;
 use super::super::keys::KeyRun;
 use super::super::preview_state::PreviewState;
 use super::super::render_worker::{scene_dims, scene_list, KEPT_SPP};
-use super::super::settings::PreviewSettings;
+use super::super::settings::{PreviewMode, PreviewSettings};
+use super::frames_view::FramesPanel;
 use super::pixels::{factor, zoom_control, ExactImage};
 use super::plots::{legend, log_points, plot, Entry};
 use super::Action;
@@ -31,6 +33,8 @@ pub struct PreviewPanel<'a> {
     pub settings: &'a mut PreviewSettings,
     /// The preview's images, kept images and error curves.
     pub preview: &'a PreviewState,
+    /// The Frames mode's images and figures.
+    pub frames: &'a FramesState,
     /// The optimised keys (the Optimised caption).
     pub keys: &'a KeyRun,
     /// The d of the mask the views show (the Blue caption when it cannot render).
@@ -73,6 +77,27 @@ impl PreviewPanel<'_> {
     /// The tab: the images sized so that they and the error plot fit without scrolling
     /// (the scroll area only matters in windows too small for the smallest images).
     pub fn ui(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            let view = &mut self.settings.view;
+            ui.label("Preview:");
+            ui.selectable_value(view, PreviewMode::Progressive, "Progressive")
+                .on_hover_text("One still image, one sample per pixel more every pass");
+            ui.selectable_value(view, PreviewMode::Frames, "Frames")
+                .on_hover_text(
+                    "Frame sequences as a real-time renderer makes them: k spp per frame, \
+                 accumulated by a temporal filter, two methods side by side",
+                );
+        });
+        if self.settings.view == PreviewMode::Frames {
+            ui.horizontal_wrapped(|ui| self.scene_controls(ui));
+            FramesPanel {
+                settings: self.settings,
+                frames: self.frames,
+                actions: self.actions,
+            }
+            .ui(ui);
+            return;
+        }
         self.controls(ui);
         let images = self.images();
         egui::ScrollArea::vertical().show(ui, |ui| {
@@ -96,7 +121,6 @@ impl PreviewPanel<'_> {
 
     /// Scene, resolution, mask refresh and the toggle.
     pub fn controls(&mut self, ui: &mut Ui) {
-        let before = self.settings.clone();
         ui.horizontal_wrapped(|ui| {
             let p = &mut *self.settings;
             for mode in explorer_kinds() {
@@ -116,35 +140,9 @@ impl PreviewPanel<'_> {
                         }
                     });
             });
-            zoom_control(ui, "preview-zoom", &mut p.zoom);
-            ComboBox::from_label("Scene")
-                .selected_text(p.scene.clone())
-                .show_ui(ui, |ui| {
-                    for (name, d) in scene_list() {
-                        ui.selectable_value(
-                            &mut p.scene,
-                            name.clone(),
-                            format!("{name} (d = {d})"),
-                        );
-                    }
-                });
-            ComboBox::from_label("Size")
-                .selected_text(format!("{0}×{0}", p.resolution))
-                .show_ui(ui, |ui| {
-                    for r in RESOLUTIONS {
-                        ui.selectable_value(&mut p.resolution, r, format!("{r}×{r}"));
-                    }
-                });
-            ui.checkbox(&mut p.auto_refresh, "Follow the annealer");
+            self.scene_controls(ui);
+            ui.checkbox(&mut self.settings.auto_refresh, "Follow the annealer");
         });
-        let p = &*self.settings;
-        let reconfigure = p.scene != before.scene || p.resolution != before.resolution;
-        if p.scene != before.scene {
-            self.actions.push(Action::ApplySettings); // the scene may change d
-        }
-        if reconfigure {
-            self.actions.push(Action::ConfigurePreview);
-        }
         stop_controls(self.settings, self.actions, ui);
         ui.horizontal(|ui| {
             let mut render = self.settings.render;
@@ -159,6 +157,35 @@ impl PreviewPanel<'_> {
                 self.actions.push(Action::RefreshPreviewMask);
             }
         });
+    }
+
+    /// Zoom, scene and size (shared by the progressive preview and the Frames mode); a new
+    /// scene or size starts the preview again.
+    fn scene_controls(&mut self, ui: &mut Ui) {
+        let before = (self.settings.scene.clone(), self.settings.resolution);
+        let p = &mut *self.settings;
+        zoom_control(ui, "preview-zoom", &mut p.zoom);
+        ComboBox::from_label("Scene")
+            .selected_text(p.scene.clone())
+            .show_ui(ui, |ui| {
+                for (name, d) in scene_list() {
+                    ui.selectable_value(&mut p.scene, name.clone(), format!("{name} (d = {d})"));
+                }
+            });
+        ComboBox::from_label("Size")
+            .selected_text(format!("{0}×{0}", p.resolution))
+            .show_ui(ui, |ui| {
+                for r in RESOLUTIONS {
+                    ui.selectable_value(&mut p.resolution, r, format!("{r}×{r}"));
+                }
+            });
+        let p = &*self.settings;
+        if p.scene != before.0 {
+            self.actions.push(Action::ApplySettings); // the scene may change d
+        }
+        if (p.scene.clone(), p.resolution) != before {
+            self.actions.push(Action::ConfigurePreview);
+        }
     }
 }
 

@@ -1,0 +1,109 @@
+//! The explorer's side of the preview's Frames mode: what the settings, the preview's mask
+//! and reference and the volume make of the two sequences, handed to the `frames` worker
+//! every frame while the mode is shown (the worker starts again only when that changes), and
+//! the actions the Frames panel asks for.
+
+use super::explorer::Explorer;
+use super::frames_worker::{FramesConfig, Playback};
+use super::messages::Topic;
+use super::settings::PreviewMode;
+use crate::render::MAX_FRAME_SPP;
+
+/// The samples per pixel a per-pixel sampler's table is made for when the frames run on.
+const RUN_ON_TABLE_SPP: usize = 256;
+
+impl Explorer {
+    /// What the two sequences render for the settings now, or why the settings are refused
+    /// (naming the value).
+    pub(super) fn frames_config(&self) -> Result<FramesConfig, String> {
+        let p = &self.settings.preview;
+        let f = &p.frames;
+        let spp = f.checked_spp().map_err(|e| e.to_string())?;
+        let accumulate = f.accumulate().map_err(|e| e.to_string())?;
+        let table_spp = match f.stop {
+            Some(stop) => (stop as usize)
+                .saturating_mul(spp)
+                .next_power_of_two()
+                .min(RUN_ON_TABLE_SPP),
+            None => RUN_ON_TABLE_SPP,
+        }
+        .max(spp.min(MAX_FRAME_SPP));
+        Ok(FramesConfig {
+            scene: p.scene.clone(),
+            resolution: p.resolution,
+            seed: 1,
+            spp,
+            accumulate,
+            table_spp,
+            methods: [f.left, f.right],
+            mask: self.preview.mask.clone(),
+            volume: self.frames_volume(),
+            reference: self.preview.reference.clone(),
+        })
+    }
+
+    /// The volume the Frames mode's volume method uses, if there is one.
+    pub(super) fn frames_volume(&self) -> Option<std::sync::Arc<crate::mask::Volume>> {
+        None
+    }
+
+    /// While the Frames mode is shown, hands the worker the sequences and playback the
+    /// settings describe (refused settings are said once, and nothing changes); otherwise
+    /// pauses it. Then drains it.
+    pub(super) fn poll_frames(&mut self) {
+        if self.settings.preview.view == PreviewMode::Frames {
+            match self.frames_config() {
+                Ok(config) => {
+                    if self.frames_refusal.take().is_some() {
+                        self.messages.clear(Topic::Frames);
+                    }
+                    let f = &self.settings.preview.frames;
+                    let playback = Playback {
+                        playing: f.playing,
+                        stop: f.stop,
+                        fps: f.fps,
+                    };
+                    self.sequences.sync(config, playback);
+                }
+                Err(why) => {
+                    if self.frames_refusal.as_ref() != Some(&why) {
+                        self.frames_refusal = Some(why.clone());
+                        self.say(Topic::Frames, why, true);
+                    }
+                    self.sequences.pause();
+                }
+            }
+        } else {
+            self.sequences.pause();
+        }
+        self.sequences.poll(&self.ctx);
+    }
+
+    /// Pauses the frames and renders one more of both sides.
+    pub fn step_frames(&mut self) {
+        self.settings.preview.frames.playing = false;
+        self.poll_frames();
+        self.sequences.step();
+    }
+
+    /// Starts both sequences again from frame 0.
+    pub fn restart_frames(&mut self) {
+        self.sequences.restart();
+    }
+
+    /// Frames accumulated in the left and the right image shown in the Frames mode (`None`:
+    /// no image on that side).
+    pub fn frames_shown(&self) -> [Option<u64>; 2] {
+        self.sequences.shown_frames()
+    }
+
+    /// Why a side of the Frames mode renders nothing (left, right).
+    pub fn frames_problems(&self) -> &[Option<String>; 2] {
+        &self.sequences.problems
+    }
+
+    /// Figures against frame of each side of the Frames mode.
+    pub fn frames_figures(&self) -> &[Vec<super::frames_worker::FrameFigures>; 2] {
+        &self.sequences.figures
+    }
+}
