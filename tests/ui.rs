@@ -317,6 +317,95 @@ fn the_preview_stops_at_the_chosen_spp_and_steps_one_pass() {
     assert_eq!(h.state().settings.preview.max_spp, None);
 }
 
+#[test]
+fn a_volume_anneals_to_the_end_and_the_frame_slider_moves_the_shown_frame() {
+    let mut settings = small_settings();
+    settings.run.swaps_per_pixel = 8.0;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    assert!(
+        h.state().status().unwrap().volume.is_none(),
+        "T = 1 is a mask"
+    );
+    h.get_by_role_and_label(Role::SpinButton, "Frames (T)")
+        .set_value_accesskit(4.0);
+    drive(&mut h, "the volume's run to end", this, |a| {
+        a.status().is_some_and(|s| {
+            s.volume.as_ref().is_some_and(|v| v.frames() == 4) && s.state == RunState::Converged
+        })
+    });
+    let s = h.state().status().unwrap().clone();
+    let volume = s.volume.clone().unwrap();
+    let spec = *h.state().current_volume_spec().unwrap();
+    assert_eq!((spec.frames, spec.width, spec.height), (4, 32, 32));
+    assert!(
+        s.swaps_tried >= spec.attempts_per_frame() * 4,
+        "{}",
+        s.swaps_tried
+    );
+    assert!(
+        s.energy < s.start_energy,
+        "{} vs {}",
+        s.energy,
+        s.start_energy
+    );
+    // What the library makes of the same description.
+    assert_eq!(*volume, bluenoise::mask::generate_volume(&spec).unwrap());
+
+    h.get_by_label(Tab::Mask.label()).click();
+    h.step();
+    assert_eq!(h.state().shown_frame(), Some((0, 4)));
+    h.get_by_role_and_label(Role::Slider, "Frame")
+        .set_value_accesskit(2.0);
+    h.step();
+    assert_eq!(h.state().shown_frame(), Some((2, 4)));
+    let shown = h.state().selected_mask().unwrap();
+    assert_eq!(*shown, volume.slice(2));
+    assert_ne!(*shown, volume.slice(0));
+    // The views follow: the slice's image, spectra and layers.
+    drive(&mut h, "the views of frame 2", this, |a| {
+        a.views_show(MaskSource::Annealed)
+    });
+    // Back to T = 1: a 2-D mask again, and no frame slider.
+    h.get_by_role_and_label(Role::SpinButton, "Frames (T)")
+        .set_value_accesskit(1.0);
+    drive(&mut h, "a 2-D run", this, |a| {
+        a.status().is_some_and(|s| s.volume.is_none())
+    });
+    h.step();
+    assert!(h.query_by_role_and_label(Role::Slider, "Frame").is_none());
+}
+
+#[test]
+fn a_bad_volume_setting_is_refused_by_name_and_the_run_goes_on() {
+    let mut settings = small_settings();
+    settings.run.method = bluenoise::app::MethodChoice::White;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    let generation = h.state().status().unwrap().generation;
+    h.state_mut().settings.run.frames = 4;
+    h.state_mut().apply_settings();
+    h.step();
+    let errors = h.state().errors();
+    assert!(
+        errors.iter().any(|e| e.contains("method = white")),
+        "{errors:?}"
+    );
+    assert_eq!(h.state().status().unwrap().generation, generation);
+    h.state_mut().settings.run.method = bluenoise::app::MethodChoice::Anneal;
+    h.state_mut().settings.run.volume_energy = bluenoise::app::VolumeEnergyChoice::Filter;
+    h.state_mut().settings.run.temporal_filter = "ema:7".into();
+    h.state_mut().apply_settings();
+    h.step();
+    let errors = h.state().errors();
+    assert!(
+        errors
+            .iter()
+            .any(|e| e.contains("temporal filter") && e.contains("7")),
+        "{errors:?}"
+    );
+}
+
 /// Opens the Preview tab's Frames mode by its labels.
 fn open_frames_mode(h: &mut Harness<'_, Explorer>) {
     h.step();

@@ -7,13 +7,18 @@ use super::anneal_worker::{
     AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunFlags, RunState,
 };
 use super::explorer::{MaskViews, Series};
-use crate::mask::GenerateSpec;
+use super::volume_worker::{VolumeCommand, VolumeWorker};
+use crate::mask::{GenerateSpec, VolumeSpec};
 
 /// The run being annealed, as the UI sees it.
 #[derive(Default)]
 pub struct AnnealView {
     /// The `annealer` worker (`None` if it could not start).
     pub(super) worker: Option<AnnealWorker>,
+    /// The `volume-annealer` worker, which runs volumes (Frames T > 1).
+    pub(super) volume_worker: Option<VolumeWorker>,
+    /// The current run's volume description, when it is a volume's.
+    pub(super) volume_spec: Option<VolumeSpec>,
     /// Tag of the current run; snapshots of replaced runs are ignored.
     pub(super) generation: u64,
     /// The current run's description (with the σ's in use now).
@@ -45,21 +50,42 @@ pub struct AnnealPoll {
 }
 
 impl AnnealView {
-    /// Sends a command to the worker (queued if its channel is full).
+    /// Sends a command to the worker that runs the current run (queued if its channel is
+    /// full): a volume's run takes Pause and Resume; σ changes restart it (see
+    /// `Explorer::apply_settings`).
     pub fn send(&mut self, command: AnnealCommand) {
-        if let Some(w) = &mut self.worker {
+        if self.volume_spec.is_some() {
+            let command = match command {
+                AnnealCommand::Pause => VolumeCommand::Pause,
+                AnnealCommand::Resume => VolumeCommand::Resume,
+                _ => return,
+            };
+            if let Some(w) = &mut self.volume_worker {
+                w.send(command);
+            }
+        } else if let Some(w) = &mut self.worker {
             w.send(command);
         }
     }
 
-    /// Begins a new run of `spec` (Start / Restart): a new tag, fresh histories.
-    pub fn start(&mut self, spec: GenerateSpec) {
+    /// A new tag and fresh histories for the run of `spec`.
+    fn begin(&mut self, spec: GenerateSpec, volume: Option<VolumeSpec>) -> u64 {
         self.generation += 1;
         self.spec = Some(spec);
+        self.volume_spec = volume;
         self.status = None;
         self.energy_history = Series::default();
         self.lf_history = Series::default();
-        let generation = self.generation;
+        self.generation
+    }
+
+    /// Begins a new run of `spec` (Start / Restart): a new tag, fresh histories; a volume's
+    /// run is dropped.
+    pub fn start(&mut self, spec: GenerateSpec) {
+        if let Some(w) = &mut self.volume_worker {
+            w.send(VolumeCommand::Stop);
+        }
+        let generation = self.begin(spec, None);
         self.send(AnnealCommand::Start {
             generation,
             spec,
@@ -67,16 +93,41 @@ impl AnnealView {
         });
     }
 
+    /// Begins a new run of the volume `volume` on the `volume-annealer` (`spec`: the 2-D
+    /// description of the same settings, which the top bar and the export read); the 2-D
+    /// annealer pauses.
+    pub fn start_volume(&mut self, spec: GenerateSpec, volume: VolumeSpec) {
+        if let Some(w) = &mut self.worker {
+            w.send(AnnealCommand::Pause);
+        }
+        let generation = self.begin(spec, Some(volume));
+        if let Some(w) = &mut self.volume_worker {
+            w.send(VolumeCommand::Start {
+                generation,
+                spec: volume,
+            });
+        }
+    }
+
     /// Drains the worker (never blocks): the latest snapshot becomes the status and the
     /// annealed mask, the energy history grows.
     pub fn poll(&mut self) -> AnnealPoll {
-        let Some(w) = &mut self.worker else {
-            return AnnealPoll::default();
-        };
-        w.flush();
+        let mut events = Vec::new();
+        if let Some(w) = &mut self.worker {
+            w.flush();
+            while let Some(event) = w.try_recv() {
+                events.push(event);
+            }
+        }
+        if let Some(w) = &mut self.volume_worker {
+            w.flush();
+            while let Some(event) = w.try_recv() {
+                events.push(event);
+            }
+        }
         let mut latest = None;
         let mut poll = AnnealPoll::default();
-        while let Some(event) = w.try_recv() {
+        for event in events {
             if let AnnealEvent::Snapshot(_) = event {
                 self.flags.taken();
             }
@@ -114,7 +165,7 @@ impl AnnealView {
             .as_ref()
             .is_some_and(|p| p.state == RunState::Running);
         poll.running = s.state == RunState::Running;
-        self.views.mask = Some(s.mask.clone());
+        self.views.set_mask(s.mask.clone(), s.volume.clone());
         self.views.analysis_stale = true;
         self.views.images_stale = true;
         self.status = Some(s);

@@ -95,8 +95,10 @@ pub struct AnnealSnapshot {
     pub generation: u64,
     /// Current state.
     pub state: RunState,
-    /// The mask now.
+    /// The mask now (a volume's first slice).
     pub mask: Arc<Mask>,
+    /// The volume now, for a run of Frames T > 1 (the `volume-annealer`'s); `None` for a mask.
+    pub volume: Option<Arc<crate::mask::Volume>>,
     /// The energy parameters in use.
     pub params: EnergyParams,
     /// Swap attempts so far.
@@ -462,6 +464,7 @@ impl Annealing {
             generation: run.generation,
             state: run.state,
             mask: run.mask.clone(),
+            volume: None,
             params: run.params,
             swaps_tried: run.swaps_tried,
             swaps_accepted: run.swaps_accepted,

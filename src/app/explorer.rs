@@ -21,7 +21,8 @@ use super::preview_state::{PreviewNote, PreviewState};
 use super::render_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
 use super::settings::{MaskSource, Settings};
 use super::stats::FrameStats;
-use crate::mask::{EnergyParams, GenerateSpec, Mask};
+use super::volume_worker;
+use crate::mask::{EnergyParams, GenerateSpec, Mask, Volume};
 use crate::sampling::SamplerKind;
 
 /// Most points kept per history line; older points are thinned by half when it is reached.
@@ -92,6 +93,47 @@ pub struct MaskViews {
     pub images_stale: bool,
     /// Channel, level (bits) and dimension the images were made with.
     pub image_key: Option<(super::settings::Channel, u32, usize)>,
+    /// The volume whose slice [`Self::frame`] is [`Self::mask`], when the mask is a volume's.
+    pub volume: Option<Arc<Volume>>,
+    /// The frame t of the volume shown.
+    pub frame: usize,
+    /// The x–t slice image (one row y, every frame) and the (row, channel) it shows.
+    pub xt_texture: Option<(TextureHandle, usize, super::settings::Channel)>,
+}
+
+impl MaskViews {
+    /// Shows `mask`, or for a volume (`mask` its first slice) the slice of the frame shown
+    /// (kept where the new volume has it, else the last).
+    pub fn set_mask(&mut self, mask: Arc<Mask>, volume: Option<Arc<Volume>>) {
+        match volume {
+            Some(v) => {
+                let t = self.frame.min(v.frames() - 1);
+                self.frame = t;
+                self.mask = Some(if t == 0 { mask } else { Arc::new(v.slice(t)) });
+                self.volume = Some(v);
+            }
+            None => {
+                self.mask = Some(mask);
+                self.volume = None;
+                self.frame = 0;
+            }
+        }
+        self.xt_texture = None;
+        self.analysis_stale = true;
+        self.images_stale = true;
+    }
+
+    /// Shows frame `t` of the volume (nothing without one, or at a frame it does not have).
+    pub fn show_frame(&mut self, t: usize) {
+        let Some(v) = &self.volume else { return };
+        if t == self.frame || t >= v.frames() {
+            return;
+        }
+        self.frame = t;
+        self.mask = Some(Arc::new(v.slice(t)));
+        self.analysis_stale = true;
+        self.images_stale = true;
+    }
 }
 
 /// An imported mask.
@@ -129,8 +171,8 @@ pub struct Explorer {
     pub(super) messages: Messages,
     /// The optimised keys (Samplers tab, and the preview's Optimised accumulation).
     pub keys: KeyRun,
-    /// Worker failures already reported (annealer, analysis, preview, frames).
-    pub(super) failures_seen: [bool; 4],
+    /// Worker failures already reported (annealer, analysis, preview, frames, volume annealer).
+    pub(super) failures_seen: [bool; 5],
     pub(super) frames: FrameStats,
     /// The window is drawn by a software renderer (repaints are then rarer while annealing).
     software_renderer: Arc<AtomicBool>,
@@ -186,7 +228,7 @@ impl Explorer {
             last_analysis: Instant::now(),
             messages: Messages::default(),
             keys: KeyRun::default(),
-            failures_seen: [false; 4],
+            failures_seen: [false; 5],
             frames: FrameStats::default(),
             software_renderer: Arc::default(),
             clear_paints_panels: false,
@@ -201,6 +243,10 @@ impl Explorer {
         }
         match anneal_worker::spawn(app.waker(), app.end_waker(), app.anneal.flags.clone()) {
             Ok(w) => app.anneal.worker = Some(w),
+            Err(e) => app.report(format!("{e:#}")),
+        }
+        match volume_worker::spawn(app.waker(), app.end_waker(), app.anneal.flags.clone()) {
+            Ok(w) => app.anneal.volume_worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
         match analysis_worker::spawn(app.waker()) {
@@ -275,6 +321,15 @@ impl Explorer {
         &self.preview.errors
     }
 
+    /// For a volume shown by the views: the frame t shown and the frame count T.
+    pub fn shown_frame(&self) -> Option<(usize, usize)> {
+        let views = match (self.settings.view.source, &self.imported) {
+            (MaskSource::Imported, Some(i)) => &i.views,
+            _ => &self.anneal.views,
+        };
+        views.volume.as_ref().map(|v| (views.frame, v.frames()))
+    }
+
     /// True when every view of `source`'s mask shows that mask: its image is drawn, and its
     /// spectra and layers are its own.
     pub fn views_show(&self, source: MaskSource) -> bool {
@@ -341,17 +396,42 @@ impl Explorer {
     /// Starts a new run from the starting mask with the current settings (Start / Restart).
     pub fn restart(&mut self) {
         let spec = self.run_spec();
+        // Frames T > 1: a volume, or a refusal that names the bad value (the run goes on).
+        let volume = match self.settings.run.volume_spec(self.run_dim()) {
+            Ok(v) => v,
+            Err(why) => {
+                self.say(Topic::Run, why, true);
+                return;
+            }
+        };
+        self.messages.clear(Topic::Run);
         // The preview yields from the start (not only once the first snapshot says the
         // annealer runs); the poll ends the yield when the run stops or fails to start.
         if spec.method == crate::mask::Method::Anneal {
             self.preview.send(PreviewCommand::Yield(true));
         }
-        self.anneal.start(spec);
+        match volume {
+            Some(v) => self.anneal.start_volume(spec, v),
+            None => self.anneal.start(spec),
+        }
+    }
+
+    /// The volume description of the current run, when it is a volume's.
+    pub fn current_volume_spec(&self) -> Option<&crate::mask::VolumeSpec> {
+        self.anneal.volume_spec.as_ref()
     }
 
     /// Restarts if a setting that defines the run (size, d, seed, method...) changed;
     /// hands new σ's to the running annealer, which continues from its current mask.
     pub fn apply_settings(&mut self) {
+        // A volume's run starts again on any change (its σ's are not handed over); refused
+        // settings are said by `restart`, and the run goes on.
+        match self.settings.run.volume_spec(self.run_dim()) {
+            Err(_) => return self.restart(),
+            Ok(v) if v != self.anneal.volume_spec => return self.restart(),
+            Ok(Some(_)) => return,
+            Ok(None) => {}
+        }
         let wanted = self.run_spec();
         let Some(current) = &self.anneal.spec else {
             self.restart();
@@ -572,6 +652,10 @@ impl Explorer {
                 .and_then(|w| w.failure().map(str::to_owned)),
             self.sequences
                 .worker
+                .as_mut()
+                .and_then(|w| w.failure().map(str::to_owned)),
+            self.anneal
+                .volume_worker
                 .as_mut()
                 .and_then(|w| w.failure().map(str::to_owned)),
         ];

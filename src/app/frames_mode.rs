@@ -3,10 +3,11 @@
 //! every frame while the mode is shown (the worker starts again only when that changes), and
 //! the actions the Frames panel asks for.
 
+use super::anneal_worker::RunState;
 use super::explorer::Explorer;
 use super::frames_worker::{FramesConfig, Playback};
 use super::messages::Topic;
-use super::settings::PreviewMode;
+use super::settings::{FrameChoice, MaskSource, PreviewMode};
 use crate::render::MAX_FRAME_SPP;
 
 /// The samples per pixel a per-pixel sampler's table is made for when the frames run on.
@@ -28,6 +29,7 @@ impl Explorer {
             None => RUN_ON_TABLE_SPP,
         }
         .max(spp.min(MAX_FRAME_SPP));
+        let uses = |choices: &[FrameChoice]| [f.left, f.right].iter().any(|m| choices.contains(m));
         Ok(FramesConfig {
             scene: p.scene.clone(),
             resolution: p.resolution,
@@ -36,15 +38,35 @@ impl Explorer {
             accumulate,
             table_spp,
             methods: [f.left, f.right],
-            mask: self.preview.mask.clone(),
-            volume: self.frames_volume(),
+            // Only what a side uses: a new mask or volume restarts the frames that read it.
+            mask: uses(&[FrameChoice::Static, FrameChoice::Golden])
+                .then(|| self.preview.mask.clone())
+                .flatten(),
+            volume: uses(&[FrameChoice::Volume])
+                .then(|| self.frames_volume())
+                .flatten(),
             reference: self.preview.reference.clone(),
         })
     }
 
     /// The volume the Frames mode's volume method uses, if there is one.
+    /// The selected mask's volume; while a volume is being annealed, the one the frames use
+    /// already (if any), so that they do not start again at every snapshot.
     pub(super) fn frames_volume(&self) -> Option<std::sync::Arc<crate::mask::Volume>> {
-        None
+        let (views, running) = match (self.settings.view.source, &self.imported) {
+            (MaskSource::Imported, Some(i)) => (&i.views, false),
+            _ => (
+                &self.anneal.views,
+                self.anneal
+                    .status
+                    .as_ref()
+                    .is_some_and(|s| s.state == RunState::Running),
+            ),
+        };
+        match self.sequences.volume().filter(|_| running) {
+            Some(v) => Some(v),
+            None => views.volume.clone(),
+        }
     }
 
     /// While the Frames mode is shown, hands the worker the sequences and playback the

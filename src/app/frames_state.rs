@@ -89,6 +89,11 @@ impl FramesState {
         self.config = None;
     }
 
+    /// The volume the sequences use now.
+    pub fn volume(&self) -> Option<std::sync::Arc<crate::mask::Volume>> {
+        self.config.as_ref().and_then(|c| c.volume.clone())
+    }
+
     /// Frames accumulated in each side's image shown (`None`: no image).
     pub fn shown_frames(&self) -> [Option<u64>; 2] {
         [0, 1].map(|i| self.slots[i].as_ref().map(|s| s.frame))

@@ -14,6 +14,8 @@ pub enum Topic {
     Preview,
     /// The preview's Frames mode (settings it refuses).
     Frames,
+    /// The run's settings (values a Start or Restart refuses).
+    Run,
     /// Anything else: failed workers, runs that could not start. These accumulate.
     Other,
 }

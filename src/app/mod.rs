@@ -2,6 +2,7 @@
 //!
 //! Named worker threads do the work, each a `Worker` (joined when dropped) driving
 //! the synchronous core step by step: `annealer` (the library's run description, stepped),
+//! `volume-annealer` (a volume's run, Frames T > 1),
 //! `analysis` (spectra and layers), `preview` (the progressive renderer) with its `reference`
 //! (the converged image for the error plot), `frames` (the preview's Frames mode: two frame
 //! sequences in lock-step), and `file-dialog` while a dialog is open. The UI
@@ -33,6 +34,7 @@ mod stats;
 mod ui;
 #[cfg(test)]
 mod ui_tests;
+mod volume_worker;
 mod worker;
 
 pub use anneal_worker::{AnnealSnapshot, RunState};
@@ -43,7 +45,7 @@ pub use keys::KeyRun;
 pub use render_worker::ErrorSample;
 pub use settings::{
     Channel, FrameChoice, FrameFilter, FramesSettings, ImageZoom, MaskSource, MethodChoice,
-    PreviewMode, ProposalChoice, ScheduleChoice, Settings, Tab, TARGET_SPP,
+    PreviewMode, ProposalChoice, ScheduleChoice, Settings, Tab, VolumeEnergyChoice, TARGET_SPP,
 };
 
 /// The window icon: a 64×64 d = 3 blue-noise mask made by the project's generator

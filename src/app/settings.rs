@@ -5,8 +5,9 @@ use crate::sampling::SamplerKind;
 use serde::{Deserialize, Serialize};
 
 use crate::mask::{
-    EnergyParams, GenerateSpec, Init, Method, Proposal, SampleDistance, Schedule, ValueMoves,
-    DEFAULT_LOCAL_RADIUS, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_VAC_SIGMA,
+    check_frames, Combine, EnergyParams, Filter, GenerateSpec, Init, Method, Proposal,
+    SampleDistance, Schedule, ValueMoves, VolumeEnergy, VolumeSpec, DEFAULT_LOCAL_RADIUS,
+    DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_SIGMA_TIME, DEFAULT_VAC_SIGMA,
 };
 
 /// The revision of the settings this version writes (see [`Settings::migrated`]).
@@ -186,6 +187,42 @@ pub struct RunSettings {
     /// Annealing threads: 2 (the CLI's default) tiles the local swaps and runs value moves in
     /// strips; any count ≥ 2 gives the same mask, 1 the sequential annealer's.
     pub threads: usize,
+    /// Frames T of a spatiotemporal volume (1: a 2-D mask, as before volumes).
+    pub frames: usize,
+    /// The energy a volume is annealed for.
+    pub volume_energy: VolumeEnergyChoice,
+    /// σ_t of the paper's energy over time, in frames.
+    pub sigma_time: f64,
+    /// The filter energy's spatial filter: gauss:σ, box:n or binomial:n.
+    pub spatial_filter: String,
+    /// The filter energy's temporal filter: ema:α, gauss:σ, box:n or binomial:n.
+    pub temporal_filter: String,
+    /// How the filter energy combines the two: separate:w or product.
+    pub combine: String,
+}
+
+/// The energy of a volume (the library's [`VolumeEnergy`], by name).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum VolumeEnergyChoice {
+    /// The paper's energy in every frame plus each pixel's pairs over time (σ_t).
+    #[default]
+    Paper,
+    /// The squared response to a spatial and a temporal filter (Donnelly et al. 2024).
+    Filter,
+}
+
+impl VolumeEnergyChoice {
+    /// All choices, in menu order.
+    pub const ALL: [VolumeEnergyChoice; 2] =
+        [VolumeEnergyChoice::Paper, VolumeEnergyChoice::Filter];
+
+    /// The name shown in the UI.
+    pub fn label(self) -> &'static str {
+        match self {
+            VolumeEnergyChoice::Paper => "paper (σ_t)",
+            VolumeEnergyChoice::Filter => "filter",
+        }
+    }
 }
 
 impl RunSettings {
@@ -200,6 +237,56 @@ impl RunSettings {
                 SampleDistance::Plain
             },
         }
+    }
+
+    /// The volume these settings describe for sample dimension `dim` (what `bluenoise generate
+    /// --frames T` makes of the same choices), `None` at T = 1 (a 2-D mask), or why they are
+    /// refused, naming the value.
+    pub fn volume_spec(&self, dim: usize) -> Result<Option<VolumeSpec>, String> {
+        if self.frames == 1 {
+            return Ok(None);
+        }
+        check_frames(self.frames).map_err(|e| e.to_string())?;
+        if self.method != MethodChoice::Anneal {
+            return Err(format!(
+                "method = {} makes 2-D masks only: a volume (Frames T = {}) is annealed",
+                self.method.label(),
+                self.frames
+            ));
+        }
+        let mask = self.spec(dim);
+        let energy = match self.volume_energy {
+            VolumeEnergyChoice::Paper => VolumeEnergy::Paper {
+                params: mask.params,
+                sigma_time: self.sigma_time,
+            },
+            VolumeEnergyChoice::Filter => {
+                let named = |what: &str, e: crate::error::Error| format!("{what}: {e}");
+                VolumeEnergy::Filter {
+                    spatial: Filter::parse(&self.spatial_filter, false)
+                        .map_err(|e| named("spatial filter", e))?,
+                    temporal: Filter::parse(&self.temporal_filter, true)
+                        .map_err(|e| named("temporal filter", e))?,
+                    combine: Combine::parse(&self.combine).map_err(|e| named("combine", e))?,
+                }
+            }
+        };
+        let spec = VolumeSpec {
+            width: mask.width,
+            height: mask.height,
+            frames: self.frames,
+            dim,
+            energy,
+            seed: mask.seed,
+            init: mask.init,
+            proposal: mask.proposal,
+            value_moves: mask.value_moves,
+            schedule: mask.schedule,
+            tolerance: mask.tolerance,
+            threads: mask.threads,
+        };
+        spec.validate().map_err(|e| e.to_string())?;
+        Ok(Some(spec))
     }
 
     /// The library's run description for a mask of sample dimension `dim`: what `bluenoise
@@ -259,6 +346,12 @@ impl Default for RunSettings {
             init: Init::Stratified,
             vac_sigma: DEFAULT_VAC_SIGMA,
             threads: 2,
+            frames: 1,
+            volume_energy: VolumeEnergyChoice::Paper,
+            sigma_time: DEFAULT_SIGMA_TIME,
+            spatial_filter: "gauss:1".to_owned(),
+            temporal_filter: "gauss:1".to_owned(),
+            combine: "separate:0.5".to_owned(),
         }
     }
 }
@@ -343,6 +436,10 @@ pub struct ViewSettings {
     pub level: f32,
     /// Dimension used for the spectrum image and the layers.
     pub spectrum_dim: usize,
+    /// Play a volume's frames in the mask view.
+    pub play_frames: bool,
+    /// The row y of a volume's x–t slice in the spectrum view.
+    pub xt_row: usize,
 }
 
 impl Default for ViewSettings {
@@ -355,6 +452,8 @@ impl Default for ViewSettings {
             tiled: false,
             level: 0.5,
             spectrum_dim: 0,
+            play_frames: false,
+            xt_row: 0,
         }
     }
 }
@@ -683,6 +782,32 @@ mod tests {
             ..GenerateSpec::default()
         };
         assert_eq!(spec, cli);
+    }
+
+    #[test]
+    fn frames_settings_refuse_bad_values_by_name_and_offer_every_per_pixel_sampler() {
+        let mut f = FramesSettings::default();
+        assert_eq!(
+            f.accumulate().unwrap(),
+            crate::render::Accumulate::Ema { alpha: 0.1 }
+        );
+        f.alpha = 0.0;
+        assert!(f.accumulate().unwrap_err().to_string().contains("alpha"));
+        f.filter = FrameFilter::Mean;
+        assert_eq!(f.accumulate().unwrap(), crate::render::Accumulate::Mean);
+        f.spp = 0;
+        assert!(f
+            .checked_spp()
+            .unwrap_err()
+            .to_string()
+            .contains("spp per frame"));
+        f.spp = 257;
+        assert!(f.checked_spp().is_err());
+        let all = FrameChoice::all();
+        assert!(all.contains(&FrameChoice::Sampler(SamplerKind::ZSobol)));
+        assert!(!all.contains(&FrameChoice::Sampler(SamplerKind::Blue)));
+        let text = serde_json::to_string(&f).unwrap();
+        assert_eq!(serde_json::from_str::<FramesSettings>(&text).unwrap(), f);
     }
 
     #[test]

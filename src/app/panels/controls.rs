@@ -6,6 +6,7 @@ use egui::{ComboBox, DragValue, Response, Slider, Ui, Widget};
 use super::super::dialog::DialogKind;
 use super::super::settings::{
     ExportSettings, ImportSettings, MethodChoice, ProposalChoice, RunSettings, ScheduleChoice,
+    VolumeEnergyChoice,
 };
 use super::Action;
 use crate::mask::{
@@ -31,6 +32,69 @@ pub fn labelled(ui: &mut Ui, label: &str, widget: impl Widget) -> Response {
         ui.add(widget).labelled_by(l.id)
     })
     .inner
+}
+
+/// A text setting committed when its field loses focus (Enter too), so that a half-typed
+/// value never restarts the run.
+fn committed_text(ui: &mut Ui, label: &str, value: &mut String, hint: &str) {
+    let id = ui.scope_id().with(("committed", label));
+    let mut text = ui
+        .data_mut(|d| d.get_temp::<String>(id))
+        .unwrap_or_else(|| value.clone());
+    let response = labelled(
+        ui,
+        label,
+        egui::TextEdit::singleline(&mut text).desired_width(110.0),
+    )
+    .on_hover_text(hint);
+    if response.lost_focus() {
+        *value = text.trim().to_owned();
+        ui.data_mut(|d| d.remove::<String>(id));
+    } else if response.has_focus() {
+        ui.data_mut(|d| d.insert_temp(id, text));
+    }
+}
+
+/// A volume's energy: the paper's with σ_t, or the filter energy's filters and combination.
+fn volume_energy(ui: &mut Ui, r: &mut RunSettings) {
+    ComboBox::from_label("Volume energy")
+        .selected_text(r.volume_energy.label())
+        .show_ui(ui, |ui| {
+            for e in VolumeEnergyChoice::ALL {
+                ui.selectable_value(&mut r.volume_energy, e, e.label());
+            }
+        });
+    match r.volume_energy {
+        VolumeEnergyChoice::Paper => {
+            ui.add(
+                Slider::new(&mut r.sigma_time, 0.1..=64.0)
+                    .logarithmic(true)
+                    .max_decimals(3)
+                    .text("σ_t"),
+            )
+            .on_hover_text("Kernel width over time, in frames (with σ_i and σ_s above)");
+        }
+        VolumeEnergyChoice::Filter => {
+            committed_text(
+                ui,
+                "Spatial filter",
+                &mut r.spatial_filter,
+                "gauss:σ, box:n or binomial:n (Enter to apply)",
+            );
+            committed_text(
+                ui,
+                "Temporal filter",
+                &mut r.temporal_filter,
+                "ema:α, gauss:σ, box:n or binomial:n (Enter to apply)",
+            );
+            committed_text(
+                ui,
+                "Combine",
+                &mut r.combine,
+                "separate:w (w·spatial + (1 − w)·temporal) or product (Enter to apply)",
+            );
+        }
+    }
 }
 
 /// The settings side panel: writes the run, export and import settings; asks for the run to
@@ -100,6 +164,18 @@ impl SidePanel<'_> {
                     ui.selectable_value(&mut r.height, s, s.to_string());
                 }
             });
+        labelled(
+            ui,
+            "Frames (T)",
+            DragValue::new(&mut r.frames).range(1..=crate::mask::MAX_FRAMES),
+        )
+        .on_hover_text(
+            "Slices of a spatiotemporal volume, annealed together (1: one 2-D mask). The \
+             mask view then shows a frame, the spectrum view the temporal spectrum",
+        );
+        if r.frames > 1 {
+            volume_energy(ui, r);
+        }
         ui.checkbox(&mut r.dim_from_scene, "d from the scene");
         if !r.dim_from_scene {
             labelled(ui, "d", DragValue::new(&mut r.dim).range(1..=MAX_DIM));

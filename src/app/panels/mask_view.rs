@@ -10,6 +10,9 @@ use super::super::settings::{Channel, ImageZoom, MaskSource, ViewSettings};
 use super::pixels::{factor, zoom_control, ExactImage};
 use super::Action;
 
+/// Frames a second while a volume's frames play.
+const PLAY_FPS: u32 = 8;
+
 /// Annealed / Imported, shared by every view: writes which mask the views show and asks for
 /// the preview to take it.
 pub struct SourceSelector<'a> {
@@ -60,6 +63,7 @@ impl MaskPanel<'_> {
     pub fn ui(&mut self, ui: &mut Ui) {
         let d = self.dim();
         self.view_controls(ui, d);
+        self.frame_controls(ui);
         self.refresh_images(ui);
         let (zoom, tiled) = (self.view.mask_zoom, self.view.tiled);
         egui::ScrollArea::both().show(ui, |ui| {
@@ -78,6 +82,7 @@ impl MaskPanel<'_> {
     pub fn compact(&mut self, ui: &mut Ui, space: f32) {
         let d = self.dim();
         self.view_controls(ui, d);
+        self.frame_controls(ui);
         self.refresh_images(ui);
         let tiled = self.view.tiled;
         if let Some(t) = &self.views.mask_texture {
@@ -92,6 +97,32 @@ impl MaskPanel<'_> {
         } else {
             ui.label("Waiting for the first mask…");
         }
+    }
+
+    /// For a volume: the frame shown (a slider) and a toggle that plays the frames at
+    /// [`PLAY_FPS`]; nothing for a mask.
+    fn frame_controls(&mut self, ui: &mut Ui) {
+        let Some(frames) = self.views.volume.as_ref().map(|v| v.frames()) else {
+            return;
+        };
+        let mut t = self.views.frame;
+        ui.horizontal(|ui| {
+            ui.add(Slider::new(&mut t, 0..=frames - 1).text("Frame"))
+                .on_hover_text("The slice t of the volume that every view shows");
+            ui.toggle_value(&mut self.view.play_frames, "Play frames")
+                .on_hover_text(format!(
+                    "Show the frames one after another, {PLAY_FPS} a second"
+                ));
+            ui.label(format!("of {frames}"));
+        });
+        if self.view.play_frames {
+            let period = 1.0 / PLAY_FPS as f64;
+            let now = ui.input(|i| i.time);
+            t = ((now / period) as usize) % frames;
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_secs_f64(period));
+        }
+        self.views.show_frame(t);
     }
 
     /// The shown mask's d ([`MaskPanel::dim_hint`] before there is one).

@@ -1,0 +1,319 @@
+//! The background volume annealer: owns a [`VolumeAnnealer`] on the `volume-annealer` thread,
+//! steps it in short chunks between commands, and sends the same snapshots as the 2-D
+//! annealer ([`AnnealSnapshot`], with the volume and its first slice as the mask) at a
+//! bounded rate, so that the top bar, the convergence plots and the views follow a volume's
+//! run as they follow a mask's.
+
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::anneal_worker::{AnnealEvent, AnnealSnapshot, RunFlags, RunState, SNAPSHOT_RATE_HZ};
+use super::worker::Worker;
+use crate::mask::{EnergyParams, Schedule, StepStats, VolumeAnnealer, VolumeEnergy, VolumeSpec};
+
+/// Target duration of one chunk between command checks.
+const CHUNK_SECONDS: f64 = 0.004;
+/// Least number of chunks (and so of energy-curve points) a schedule is cut into.
+const MIN_CHUNKS_PER_SCHEDULE: u64 = 128;
+/// Events the channel holds until the UI takes them (as the 2-D annealer's).
+const EVENT_CAPACITY: usize = 4;
+
+/// Commands to the volume annealer.
+#[derive(Debug)]
+pub enum VolumeCommand {
+    /// Build every frame's start and begin a new run tagged `generation`.
+    Start {
+        /// Tag of every snapshot of this run.
+        generation: u64,
+        /// What to build.
+        spec: VolumeSpec,
+    },
+    /// Stop stepping (the volume is kept).
+    Pause,
+    /// Continue stepping (until the schedule ends).
+    Resume,
+    /// Drop the run (a 2-D run replaced it).
+    Stop,
+}
+
+/// Handle of the volume annealer's thread.
+pub type VolumeWorker = Worker<VolumeCommand, AnnealEvent>;
+
+/// Starts the `volume-annealer` thread; `wake` and `wake_end` and `flags` as the 2-D
+/// annealer's ([`super::anneal_worker::spawn`]).
+pub fn spawn(
+    wake: impl Fn() + Send + Sync + 'static,
+    wake_end: impl Fn() + Send + Sync + 'static,
+    flags: Arc<RunFlags>,
+) -> anyhow::Result<VolumeWorker> {
+    let wake = Arc::new(wake);
+    let wake_end = Arc::new(wake_end);
+    let wake_exit = wake.clone();
+    Worker::spawn(
+        "volume-annealer",
+        16,
+        EVENT_CAPACITY,
+        move |rx, tx| {
+            VolumeAnnealing {
+                tx,
+                wake,
+                wake_end,
+                flags,
+                run: None,
+                unsent: false,
+                last_sent: Instant::now(),
+            }
+            .run(rx)
+        },
+        move || wake_exit(),
+    )
+}
+
+/// A volume's run in progress.
+struct VolumeRun {
+    generation: u64,
+    annealer: VolumeAnnealer,
+    state: RunState,
+    params: EnergyParams,
+    start_energy: f64,
+    start_temperature: f64,
+    anneal_seconds: f64,
+    stats: StepStats,
+    history: Vec<[f64; 2]>,
+    chunk: u64,
+    sent_tried: u64,
+    sent_accepted: u64,
+    sent_seconds: f64,
+}
+
+struct VolumeAnnealing {
+    tx: SyncSender<AnnealEvent>,
+    wake: Arc<dyn Fn() + Send + Sync>,
+    wake_end: Arc<dyn Fn() + Send + Sync>,
+    flags: Arc<RunFlags>,
+    run: Option<VolumeRun>,
+    unsent: bool,
+    last_sent: Instant,
+}
+
+impl VolumeAnnealing {
+    fn running(&self) -> bool {
+        self.run
+            .as_ref()
+            .is_some_and(|r| r.state == RunState::Running)
+    }
+
+    fn run(mut self, rx: Receiver<VolumeCommand>) {
+        loop {
+            let command = if self.running() {
+                match rx.try_recv() {
+                    Ok(c) => Some(c),
+                    Err(TryRecvError::Empty) => None,
+                    Err(TryRecvError::Disconnected) => return,
+                }
+            } else if self.unsent {
+                match rx.recv_timeout(Duration::from_millis(20)) {
+                    Ok(c) => Some(c),
+                    Err(RecvTimeoutError::Timeout) => None,
+                    Err(RecvTimeoutError::Disconnected) => return,
+                }
+            } else {
+                match rx.recv() {
+                    Ok(c) => Some(c),
+                    Err(_) => return,
+                }
+            };
+            if let Some(c) = command {
+                self.handle(c);
+                continue;
+            }
+            if self.running() {
+                self.step();
+            }
+            self.maybe_send();
+        }
+    }
+
+    fn handle(&mut self, command: VolumeCommand) {
+        match command {
+            VolumeCommand::Start { generation, spec } => match VolumeAnnealer::new(&spec) {
+                Ok(annealer) => {
+                    let params = match spec.energy {
+                        VolumeEnergy::Paper { params, .. } => params,
+                        VolumeEnergy::Filter { .. } => EnergyParams::default(),
+                    };
+                    let start_energy = annealer.energy();
+                    let most = (annealer.schedule_attempts() / MIN_CHUNKS_PER_SCHEDULE).max(1);
+                    self.run = Some(VolumeRun {
+                        generation,
+                        annealer,
+                        state: RunState::Running,
+                        params,
+                        start_energy,
+                        start_temperature: 0.0,
+                        anneal_seconds: 0.0,
+                        stats: StepStats::default(),
+                        history: Vec::new(),
+                        chunk: most.min(256),
+                        sent_tried: 0,
+                        sent_accepted: 0,
+                        sent_seconds: 0.0,
+                    });
+                    self.unsent = true;
+                    self.last_sent = Instant::now() - Duration::from_secs(1);
+                }
+                Err(e) => {
+                    self.run = None;
+                    let _ = self.tx.send(AnnealEvent::Error {
+                        generation,
+                        message: e.to_string(),
+                    });
+                    (self.wake)();
+                }
+            },
+            VolumeCommand::Pause => {
+                if let Some(run) = self.run.as_mut().filter(|r| r.state == RunState::Running) {
+                    run.state = RunState::Paused;
+                    self.unsent = true;
+                }
+            }
+            VolumeCommand::Resume => {
+                if let Some(run) = self.run.as_mut().filter(|r| r.state == RunState::Paused) {
+                    run.state = RunState::Running;
+                    self.unsent = true;
+                }
+            }
+            VolumeCommand::Stop => {
+                self.run = None;
+                self.unsent = false;
+                self.flags.running.store(false, Ordering::Relaxed);
+            }
+        }
+    }
+
+    fn step(&mut self) {
+        let Some(run) = &mut self.run else { return };
+        let start = Instant::now();
+        let before = run.annealer.stats();
+        let stats = run.annealer.step(run.chunk);
+        let seconds = start.elapsed().as_secs_f64();
+        run.anneal_seconds += seconds;
+        if run.start_temperature == 0.0 {
+            run.start_temperature = stats.temperature;
+        }
+        let tried = stats.attempts - before.attempts;
+        run.stats = StepStats {
+            swaps_tried: tried,
+            swaps_accepted: stats.accepted - before.accepted,
+            total_swaps: stats.attempts,
+            energy: stats.energy,
+            elapsed_seconds: seconds,
+            temperature: stats.temperature,
+            drift: stats.drift,
+            converged: stats.converged,
+            degenerate: false,
+            progress: stats.progress,
+        };
+        if tried > 0 && run.start_energy > 0.0 {
+            run.history
+                .push([run.anneal_seconds, stats.energy / run.start_energy]);
+        }
+        if seconds > 0.0 && tried > 0 {
+            let rate = tried as f64 / seconds;
+            let most = (run.annealer.schedule_attempts() / MIN_CHUNKS_PER_SCHEDULE).max(16);
+            run.chunk = ((rate * CHUNK_SECONDS) as u64).clamp(16, most.max(16));
+        }
+        if stats.converged {
+            run.state = RunState::Converged;
+        }
+        self.unsent = true;
+    }
+
+    fn maybe_send(&mut self) {
+        if !self.unsent {
+            return;
+        }
+        let Some(run) = &mut self.run else {
+            self.unsent = false;
+            return;
+        };
+        let stepping = run.state == RunState::Running;
+        let due = self.last_sent.elapsed().as_secs_f64() >= 1.0 / SNAPSHOT_RATE_HZ;
+        let room = self.flags.queued.load(Ordering::Relaxed) + 1 < EVENT_CAPACITY;
+        if stepping && !(due && room) {
+            return;
+        }
+        let volume = Arc::new(run.annealer.volume());
+        let stats = run.annealer.stats();
+        let dt = run.anneal_seconds - run.sent_seconds;
+        let tried = stats.attempts - run.sent_tried;
+        let accepted = stats.accepted - run.sent_accepted;
+        let (rate_tried, rate_seconds) = if stepping {
+            (tried, dt)
+        } else {
+            (stats.attempts, run.anneal_seconds)
+        };
+        let start_acceptance = match run.annealer.spec().schedule {
+            Schedule::Geometric {
+                start_acceptance, ..
+            } => Some(start_acceptance),
+            Schedule::Greedy { .. } => None,
+        };
+        let snapshot = AnnealSnapshot {
+            generation: run.generation,
+            state: run.state,
+            mask: Arc::new(volume.slice(0)),
+            volume: Some(volume),
+            params: run.params,
+            swaps_tried: stats.attempts,
+            swaps_accepted: stats.accepted,
+            energy: stats.energy,
+            // The annealer recomputes its energy from scratch when the schedule ends.
+            exact_energy: (!stepping).then_some(stats.energy),
+            start_energy: run.start_energy,
+            anneal_seconds: run.anneal_seconds,
+            swaps_per_second: if rate_seconds > 0.0 {
+                rate_tried as f64 / rate_seconds
+            } else {
+                0.0
+            },
+            rate_seconds,
+            acceptance: if tried > 0 {
+                accepted as f64 / tried as f64
+            } else {
+                0.0
+            },
+            drift: stats.drift,
+            temperature: stats.temperature,
+            start_temperature: run.start_temperature,
+            start_acceptance,
+            history: run.history.clone(),
+            stats: run.stats,
+            edits: Vec::new(),
+        };
+        self.flags.running.store(stepping, Ordering::Relaxed);
+        let sent = self
+            .tx
+            .try_send(AnnealEvent::Snapshot(Box::new(snapshot)))
+            .is_ok();
+        if !sent && !stepping {
+            (self.wake_end)();
+        }
+        self.last_sent = Instant::now();
+        if sent {
+            self.flags.queued.fetch_add(1, Ordering::Relaxed);
+            run.sent_tried = stats.attempts;
+            run.sent_accepted = stats.accepted;
+            run.sent_seconds = run.anneal_seconds;
+            run.history.clear();
+            self.unsent = false;
+            if stepping {
+                (self.wake)();
+            } else {
+                (self.wake_end)();
+            }
+        }
+    }
+}
