@@ -366,6 +366,21 @@ fn a_volume_anneals_to_the_end_and_the_frame_slider_moves_the_shown_frame() {
     drive(&mut h, "the views of frame 2", this, |a| {
         a.views_show(MaskSource::Annealed)
     });
+    // The spectrum view: the library's temporal spectra and an x–t slice of W × T texels.
+    h.get_by_label(Tab::Spectrum.label()).click();
+    drive(&mut h, "the temporal spectrum", this, |a| {
+        a.shown_temporal_spectra().is_some() && a.shown_xt_slice().is_some()
+    });
+    assert_eq!(
+        h.state().shown_temporal_spectra().unwrap(),
+        bluenoise::spectrum::temporal_spectra(&volume).as_slice()
+    );
+    assert_eq!(h.state().shown_xt_slice(), Some(([32, 4], 0)));
+    h.get_by_role_and_label(Role::Slider, "Row y")
+        .set_value_accesskit(5.0);
+    h.run_steps(2);
+    assert_eq!(h.state().shown_xt_slice(), Some(([32, 4], 5)));
+    h.get_by_label("x–t slice");
     // Back to T = 1: a 2-D mask again, and no frame slider.
     h.get_by_role_and_label(Role::SpinButton, "Frames (T)")
         .set_value_accesskit(1.0);

@@ -9,8 +9,10 @@ use egui::ColorImage;
 use super::images;
 use super::settings::MaskSource;
 use super::worker::Worker;
-use crate::mask::Mask;
-use crate::spectrum::{ChannelSpectrum, SpectrumAnalyzer, CONSTANT_LABEL};
+use crate::mask::{Mask, Volume};
+use crate::spectrum::{
+    temporal_spectra, ChannelSpectrum, SpectrumAnalyzer, TemporalSpectrum, CONSTANT_LABEL,
+};
 
 /// Threshold levels of the layer strip.
 pub const STRIP_LEVELS: [f32; 5] = [0.1, 0.25, 0.5, 0.75, 0.9];
@@ -29,6 +31,8 @@ pub struct AnalysisRequest {
     pub mask_seconds: f64,
     /// Dimension whose layers are made.
     pub layer_dim: usize,
+    /// The volume `mask` is a slice of, if it is one (its temporal spectra are analysed too).
+    pub volume: Option<Arc<Volume>>,
 }
 
 /// The figures of one dimension.
@@ -65,6 +69,11 @@ pub struct Analysis {
     pub layers: Vec<(f32, ColorImage, f64)>,
     /// Seconds the analysis took.
     pub seconds: f64,
+    /// The temporal spectrum of every dimension of the request's volume (averaged over the
+    /// pixels), empty for a mask.
+    pub temporal: Arc<Vec<TemporalSpectrum>>,
+    /// The volume they are of (the request's).
+    pub volume: Option<Arc<Volume>>,
 }
 
 /// Handle of the analysis thread.
@@ -78,12 +87,28 @@ pub fn spawn(wake: impl Fn() + Send + Sync + 'static) -> anyhow::Result<Analysis
         "analysis",
         2,
         2,
-        move |rx, tx| {
+        move |rx: std::sync::mpsc::Receiver<AnalysisRequest>, tx| {
             // The strip levels are constants in (0, 1), which `with_thresholds` accepts.
             let mut analyzer = SpectrumAnalyzer::with_thresholds(&STRIP_LEVELS)
                 .unwrap_or_else(|_| SpectrumAnalyzer::new());
+            // The last volume's temporal spectra: its slices share them.
+            let mut temporal: Option<(Arc<Volume>, Arc<Vec<TemporalSpectrum>>)> = None;
             while let Ok(request) = rx.recv() {
-                let analysis = analyze(&mut analyzer, request);
+                let spectra = match &request.volume {
+                    Some(v) => match &temporal {
+                        Some((seen, spectra)) if Arc::ptr_eq(seen, v) => spectra.clone(),
+                        _ => {
+                            let spectra = Arc::new(temporal_spectra(v));
+                            temporal = Some((v.clone(), spectra.clone()));
+                            spectra
+                        }
+                    },
+                    None => Arc::default(),
+                };
+                let volume = request.volume.clone();
+                let mut analysis = analyze(&mut analyzer, request);
+                analysis.temporal = spectra;
+                analysis.volume = volume;
                 if tx.send(analysis).is_err() {
                     return;
                 }
@@ -153,5 +178,7 @@ pub fn analyze(analyzer: &mut SpectrumAnalyzer, request: AnalysisRequest) -> Ana
         layer_dim: k,
         layers,
         seconds: start.elapsed().as_secs_f64(),
+        temporal: Arc::default(),
+        volume: None,
     }
 }

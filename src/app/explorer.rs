@@ -330,6 +330,32 @@ impl Explorer {
         views.volume.as_ref().map(|v| (views.frame, v.frames()))
     }
 
+    /// The temporal spectra of the volume the views show (one per dimension), once analysed.
+    pub fn shown_temporal_spectra(&self) -> Option<&[crate::spectrum::TemporalSpectrum]> {
+        let views = match (self.settings.view.source, &self.imported) {
+            (MaskSource::Imported, Some(i)) => &i.views,
+            _ => &self.anneal.views,
+        };
+        let a = views.analysis.as_ref()?;
+        let same = match (&views.volume, &a.volume) {
+            (Some(v), Some(w)) => Arc::ptr_eq(v, w),
+            _ => false,
+        };
+        (same && !a.temporal.is_empty()).then(|| a.temporal.as_slice())
+    }
+
+    /// The size in texels of the x–t slice drawn for the volume the views show, and its row.
+    pub fn shown_xt_slice(&self) -> Option<([usize; 2], usize)> {
+        let views = match (self.settings.view.source, &self.imported) {
+            (MaskSource::Imported, Some(i)) => &i.views,
+            _ => &self.anneal.views,
+        };
+        views
+            .xt_texture
+            .as_ref()
+            .map(|(t, row, _)| (t.size(), *row))
+    }
+
     /// True when every view of `source`'s mask shows that mask: its image is drawn, and its
     /// spectra and layers are its own.
     pub fn views_show(&self, source: MaskSource) -> bool {
@@ -721,12 +747,14 @@ impl Explorer {
         };
         views.analysis_in_flight = true;
         views.analysis_stale = false;
+        let volume = views.volume.clone();
         w.send(AnalysisRequest {
             source,
             generation,
             mask,
             mask_seconds,
             layer_dim,
+            volume,
         });
     }
 

@@ -5,7 +5,7 @@
 use eframe::egui;
 use egui::{Color32, RichText, Ui};
 
-use super::explorer::{Explorer, MaskViews};
+use super::explorer::Explorer;
 use super::panels::bars::{StatusBar, TopBar};
 use super::panels::controls::SidePanel;
 use super::panels::convergence_view::ConvergencePanel;
@@ -58,14 +58,6 @@ impl Explorer {
         }
     }
 
-    /// The views of the mask the views show (the imported one if chosen and there is one).
-    fn shown_views(&mut self) -> &mut MaskViews {
-        match (self.settings.view.source, &mut self.imported) {
-            (MaskSource::Imported, Some(i)) => &mut i.views,
-            _ => &mut self.anneal.views,
-        }
-    }
-
     fn mask_panel(&mut self) -> MaskPanel<'_> {
         let dim_hint = self.run_dim();
         let views = match (self.settings.view.source, &mut self.imported) {
@@ -80,8 +72,13 @@ impl Explorer {
     }
 
     fn spectrum_panel(&mut self) -> SpectrumPanel<'_> {
+        let views = match (self.settings.view.source, &mut self.imported) {
+            (MaskSource::Imported, Some(i)) => &mut i.views,
+            _ => &mut self.anneal.views,
+        };
         SpectrumPanel {
-            views: self.shown_views(),
+            views,
+            view: &mut self.settings.view,
         }
     }
 
