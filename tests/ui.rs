@@ -392,6 +392,71 @@ fn a_volume_anneals_to_the_end_and_the_frame_slider_moves_the_shown_frame() {
 }
 
 #[test]
+fn a_volume_is_exported_with_its_sidecar_made_again_by_the_cli_and_imported_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut settings = small_settings();
+    settings.run.swaps_per_pixel = 8.0;
+    settings.run.frames = 3;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the volume's run to end", this, |a| {
+        a.status()
+            .is_some_and(|s| s.volume.is_some() && s.state == RunState::Converged)
+    });
+    let volume = h.state().status().unwrap().volume.clone().unwrap();
+    // .npy and 16-bit PNG slices, by the export path's button.
+    h.state_mut().settings.export.png16 = true;
+    h.state_mut().settings.export.path = dir.path().join("vol").display().to_string();
+    h.step();
+    h.get_by_label("Export to path").click();
+    h.step();
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+    let npy = dir.path().join("vol.npy");
+    assert_eq!(bluenoise::io::read_volume_npy(&npy).unwrap(), *volume);
+    let sidecar: bluenoise::io::VolumeSidecar =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("vol.json")).unwrap())
+            .unwrap();
+    assert_eq!(sidecar.spec.as_ref(), h.state().current_volume_spec());
+    assert_eq!(sidecar.frames, 3);
+    for t in 0..3 {
+        assert!(dir.path().join(format!("vol_16bit_{t}.png")).is_file());
+    }
+    assert!(dir.path().join("vol_16bit.json").is_file());
+    // The CLI makes the same volume again from the sidecar, bit for bit.
+    let again = dir.path().join("again.npy");
+    let out = generate_from(&dir.path().join("vol.json"), &again);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read(&npy).unwrap(), std::fs::read(&again).unwrap());
+
+    // Imported back: the .npy exactly, the slice set through one of its slices.
+    drop_files(&mut h, &[&npy]);
+    assert_eq!(h.state().settings.view.source, MaskSource::Imported);
+    assert_eq!(h.state().shown_frame(), Some((0, 3)));
+    assert_eq!(*h.state().selected_volume().unwrap(), *volume);
+    let slice = dir.path().join("vol_16bit_1.png");
+    drop_files(&mut h, &[&slice]);
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+    let read = bluenoise::io::read_volume(&slice, None).unwrap();
+    assert_eq!(*h.state().selected_volume().unwrap(), read);
+    assert_eq!(h.state().shown_frame(), Some((0, 3)));
+    // EXR holds no volume: refused by name, nothing written.
+    h.state_mut().settings.export.exr = true;
+    h.state_mut().settings.export.path = dir.path().join("exr").display().to_string();
+    h.step();
+    h.get_by_label("Export to path").click();
+    h.step();
+    assert!(
+        h.state().errors().iter().any(|e| e.contains("not EXR")),
+        "{:?}",
+        h.state().errors()
+    );
+    assert!(!dir.path().join("exr.npy").exists());
+}
+
+#[test]
 fn a_bad_volume_setting_is_refused_by_name_and_the_run_goes_on() {
     let mut settings = small_settings();
     settings.run.method = bluenoise::app::MethodChoice::White;

@@ -12,8 +12,11 @@ use super::dialog::{DialogKind, DialogOutcome};
 use super::explorer::{Explorer, Imported, MaskViews};
 use super::messages::Topic;
 use super::settings::MaskSource;
-use crate::io::{read_mask, write_mask, Format, RunRecord, Sidecar};
-use crate::mask::{GenerateSpec, Mask};
+use crate::io::{
+    read_mask, read_volume, read_volume_npy, slice_set, volume_paths, write_mask, write_volume,
+    Format, RunRecord, Sidecar, VolumeSidecar,
+};
+use crate::mask::{GenerateSpec, Mask, Volume, VolumeStats};
 
 /// The formats chosen in the settings, with the file name suffix of each. Every file gets its
 /// own name (and so its own `.json` sidecar): `name.npy`, `name_16bit.png`, `name_8bit.png`,
@@ -46,6 +49,9 @@ impl Explorer {
         let formats = chosen_formats(self);
         anyhow::ensure!(!formats.is_empty(), "choose at least one export format");
         let stem = base.with_extension("");
+        if let Some(volume) = self.selected_volume() {
+            return self.export_volume(&volume, &stem, &formats);
+        }
         let sidecar = self.sidecar(&mask)?;
         let mut written = Vec::new();
         for (format, suffix) in formats {
@@ -71,17 +77,91 @@ impl Explorer {
         Ok(written)
     }
 
-    /// Reads a mask written by this or another tool and selects it in every view.
+    /// The volume the views show, if they show one.
+    pub fn selected_volume(&self) -> Option<Arc<Volume>> {
+        match self.settings.view.source {
+            MaskSource::Annealed => self.anneal.views.volume.clone(),
+            MaskSource::Imported => self.imported.as_ref().and_then(|i| i.views.volume.clone()),
+        }
+    }
+
+    /// Writes `volume` in every chosen format next to `stem` with the library's writer: a
+    /// .npy of shape (T, H, W, d) as `stem.npy`, PNG slices as `stem_16bit_0.png …` (and
+    /// `stem_8bit_…`), each with its volume sidecar; EXR is refused (volumes have no EXR).
+    fn export_volume(
+        &self,
+        volume: &Volume,
+        stem: &Path,
+        formats: &[(Format, &'static str)],
+    ) -> anyhow::Result<Vec<PathBuf>> {
+        if formats.iter().any(|(f, _)| *f == Format::Exr) {
+            anyhow::bail!(
+                "a volume (T = {}) is written as .npy or PNG slices, not EXR: untick EXR",
+                volume.frames()
+            );
+        }
+        if volume.dim() > 4 && formats.iter().any(|(f, _)| *f != Format::Npy) {
+            anyhow::bail!(
+                "PNG slices hold at most 4 dimensions; this volume has d = {}; use .npy",
+                volume.dim()
+            );
+        }
+        let sidecar = self.volume_sidecar(volume);
+        let mut written = Vec::new();
+        for &(format, suffix) in formats {
+            let mut name = stem.as_os_str().to_owned();
+            name.push(suffix);
+            let path = PathBuf::from(name);
+            write_volume(
+                &path,
+                volume,
+                format,
+                &sidecar,
+                self.settings.export.overwrite,
+            )
+            .map_err(|e| file_error("export to", &path, e))?;
+            written.extend(volume_paths(&path, format, volume.frames()));
+        }
+        Ok(written)
+    }
+
+    /// The sidecar of the volume shown: for the annealed one the run's spec (only once its
+    /// schedule has ended: before, no spec makes it) and statistics; for an imported one,
+    /// none.
+    fn volume_sidecar(&self, volume: &Volume) -> VolumeSidecar {
+        let annealed = self.settings.view.source == MaskSource::Annealed;
+        let status = self.anneal.status.as_ref().filter(|_| annealed);
+        let ended = status.is_some_and(|s| s.state == RunState::Converged);
+        let spec = self.anneal.volume_spec.filter(|_| ended);
+        let stats = status.map(|s| VolumeStats {
+            attempts: s.swaps_tried,
+            accepted: s.swaps_accepted,
+            energy: s.energy,
+            temperature: s.temperature,
+            progress: s.stats.progress,
+            converged: ended,
+            drift: s.drift,
+        });
+        VolumeSidecar::for_run(
+            volume,
+            spec,
+            stats,
+            status.map(|s| s.anneal_seconds),
+            "bluenoise explorer",
+        )
+    }
+
+    /// Reads a mask written by this or another tool, or a volume (.npy of shape (T, H, W, d),
+    /// or the PNG slice set `prefix_0.png …` of the slice given), and selects it in every
+    /// view.
     pub fn import_from(&mut self, path: &Path) -> anyhow::Result<()> {
-        let mask = read_mask(path).map_err(|e| file_error("import", path, e))?;
+        let (mask, volume) =
+            read_mask_or_volume(path).map_err(|e| file_error("import", path, e))?;
+        let mut views = MaskViews::default();
+        views.set_mask(Arc::new(mask), volume.map(Arc::new));
         self.imported = Some(Imported {
             path: path.to_owned(),
-            views: MaskViews {
-                mask: Some(Arc::new(mask)),
-                analysis_stale: true,
-                images_stale: true,
-                ..MaskViews::default()
-            },
+            views,
         });
         self.settings.view.source = MaskSource::Imported;
         self.refresh_preview_mask();
@@ -236,6 +316,30 @@ impl Explorer {
             );
         }
     }
+}
+
+/// A mask, or a volume with its first slice: a .npy that is not a mask is read as a volume
+/// (the mask's error is reported if it is neither); any other file that belongs to a slice set
+/// of two or more slices (`prefix_<k>.<ext>`) is read as that set.
+fn read_mask_or_volume(path: &Path) -> crate::Result<(Mask, Option<Volume>)> {
+    let is_npy = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npy"));
+    if is_npy {
+        return match read_mask(path) {
+            Ok(mask) => Ok((mask, None)),
+            Err(mask_error) => match read_volume_npy(path) {
+                Ok(v) if v.frames() > 1 => Ok((v.slice(0), Some(v))),
+                Ok(v) => Ok((v.slice(0), None)),
+                Err(_) => Err(mask_error),
+            },
+        };
+    }
+    if slice_set(path, None).is_ok_and(|set| set.len() > 1) {
+        let v = read_volume(path, None)?;
+        return Ok((v.slice(0), Some(v)));
+    }
+    Ok((read_mask(path)?, None))
 }
 
 /// The topic a dialog's messages belong to.

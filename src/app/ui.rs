@@ -252,7 +252,10 @@ fn drop_hint(ctx: &egui::Context) {
                         .heading()
                         .strong(),
                 );
-                ui.label("a mask as .npy, 16/8-bit PNG or EXR");
+                ui.label(
+                    "a mask as .npy, 16/8-bit PNG or EXR, or a volume as .npy (T, H, W, d) \
+                     or one of its PNG slices (name_0.png …)",
+                );
             });
         });
 }
