@@ -366,6 +366,22 @@ fn a_volume_anneals_to_the_end_and_the_frame_slider_moves_the_shown_frame() {
     drive(&mut h, "the views of frame 2", this, |a| {
         a.views_show(MaskSource::Annealed)
     });
+    // Playing: the harness's clock moves a quarter second a step, two frames at 8 a second.
+    h.get_by_label("Play frames").click();
+    let mut shown = std::collections::BTreeSet::new();
+    for _ in 0..8 {
+        h.step();
+        shown.insert(h.state().shown_frame().unwrap().0);
+    }
+    assert!(shown.len() >= 2, "the frames did not play: {shown:?}");
+    h.get_by_label("Play frames").click();
+    h.step();
+    let stopped = h.state().shown_frame();
+    h.run_steps(4);
+    assert_eq!(h.state().shown_frame(), stopped, "still playing");
+    h.get_by_role_and_label(Role::Slider, "Frame")
+        .set_value_accesskit(2.0);
+    h.step();
     // The spectrum view: the library's temporal spectra and an x–t slice of W × T texels.
     h.get_by_label(Tab::Spectrum.label()).click();
     drive(&mut h, "the temporal spectrum", this, |a| {

@@ -159,6 +159,8 @@ pub struct Explorer {
     pub(super) sequences: FramesState,
     /// The last refusal of the Frames settings shown (said once, not every frame).
     pub(super) frames_refusal: Option<String>,
+    /// The progressive passes were paused because the Frames mode is shown.
+    pub(super) preview_rests_for_frames: bool,
     /// The imported mask and its views.
     pub(super) imported: Option<Imported>,
     /// The file dialog, if one is open.
@@ -222,6 +224,7 @@ impl Explorer {
             preview: PreviewState::default(),
             sequences: FramesState::default(),
             frames_refusal: None,
+            preview_rests_for_frames: false,
             imported: None,
             dialog: super::dialog::FileDialog::default(),
             analysis: None,
@@ -507,7 +510,7 @@ impl Explorer {
             },
         };
         let stop = self.settings.preview.max_spp;
-        let paused = !self.settings.preview.render;
+        let paused = !self.settings.preview.render || self.preview_rests_for_frames;
         self.preview
             .send(PreviewCommand::SetTarget(self.settings.preview.target_spp));
         if self.preview.configure(config, stop, paused) {

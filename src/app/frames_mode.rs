@@ -1,7 +1,7 @@
 //! The explorer's side of the preview's Frames mode: what the settings, the preview's mask
 //! and reference and the volume make of the two sequences, handed to the `frames` worker
-//! every frame while the mode is shown (the worker starts again only when that changes), and
-//! the actions the Frames panel asks for.
+//! every frame while the mode is shown (the worker starts again only when that changes; the
+//! progressive passes rest meanwhile), and the actions the Frames panel asks for.
 
 use super::anneal_worker::RunState;
 use super::explorer::Explorer;
@@ -73,7 +73,18 @@ impl Explorer {
     /// settings describe (refused settings are said once, and nothing changes); otherwise
     /// pauses it. Then drains it.
     pub(super) fn poll_frames(&mut self) {
-        if self.settings.preview.view == PreviewMode::Frames {
+        // The progressive passes rest while the Frames mode is shown (its frames take the CPU),
+        // and go on as they were set when it is left.
+        let shown = self.settings.preview.view == PreviewMode::Frames;
+        if shown != self.preview_rests_for_frames {
+            self.preview_rests_for_frames = shown;
+            let render = self.settings.preview.render;
+            self.preview
+                .send(super::render_worker::PreviewCommand::Pause(
+                    shown || !render,
+                ));
+        }
+        if shown {
             match self.frames_config() {
                 Ok(config) => {
                     if self.frames_refusal.take().is_some() {

@@ -60,7 +60,8 @@ impl FramesPanel<'_> {
     pub fn ui(&mut self, ui: &mut Ui) {
         self.controls(ui);
         egui::ScrollArea::vertical().show(ui, |ui| {
-            let height = (ui.available_height() - 2.0 * PLOT_HEIGHT - 110.0).max(120.0);
+            // The plots sit side by side under the images, their legends below them.
+            let height = (ui.available_height() - PLOT_HEIGHT - 110.0).max(120.0);
             self.images(ui, egui::vec2(ui.available_width(), height));
             ui.horizontal_top(|ui| {
                 let width = (ui.available_width() - IMAGE_GAP) / 2.0;
