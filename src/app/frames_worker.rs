@@ -436,3 +436,142 @@ fn srgb_image(renderer: &FrameRenderer) -> ColorImage {
     let size = [rgb.width() as usize, rgb.height() as usize];
     ColorImage::from_rgb(size, rgb.as_raw())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{reference_renderer, SceneId};
+    use crate::sampling::SamplerKind;
+
+    const SIDE: usize = 16;
+
+    fn config(methods: [FrameChoice; 2], reference: bool) -> FramesConfig {
+        let scene = SceneId::SoftShadows.scene();
+        let reference = reference.then(|| {
+            let mut r = reference_renderer(&scene, SIDE, SIDE, 64, 1).unwrap();
+            r.add_passes(64);
+            Arc::new(r.image())
+        });
+        FramesConfig {
+            scene: scene.name.clone(),
+            resolution: SIDE,
+            seed: 1,
+            spp: 1,
+            accumulate: Accumulate::Mean,
+            table_spp: 16,
+            methods,
+            mask: None,
+            volume: None,
+            reference,
+        }
+    }
+
+    fn start(config: FramesConfig, stop: u64) -> FramesWorker {
+        let mut w = spawn(|| {}).unwrap();
+        w.send(FramesCommand::Configure {
+            generation: 1,
+            config: Box::new(config),
+        });
+        w.send(FramesCommand::Playback(Playback {
+            playing: true,
+            stop: Some(stop),
+            fps: None,
+        }));
+        w
+    }
+
+    /// The worker's events until a round reaches `frame` (bounded).
+    fn events_until(w: &mut FramesWorker, frame: u64) -> Vec<FramesEvent> {
+        let mut events = Vec::new();
+        for _ in 0..2000 {
+            match w.recv_timeout(Duration::from_millis(10)) {
+                Some(FramesEvent::Round(r)) if r.frame == frame => {
+                    events.push(FramesEvent::Round(r));
+                    return events;
+                }
+                Some(e) => events.push(e),
+                None => {}
+            }
+        }
+        panic!("no round at frame {frame}");
+    }
+
+    #[test]
+    fn both_sides_move_in_lock_step_and_every_frame_is_measured() {
+        let choices = [
+            FrameChoice::White,
+            FrameChoice::Sampler(SamplerKind::ZSobol),
+        ];
+        let mut w = start(config(choices, true), 6);
+        let events = events_until(&mut w, 6);
+        let mut figures: [Vec<FrameFigures>; 2] = Default::default();
+        for e in events {
+            match e {
+                FramesEvent::Built { problems, .. } => assert_eq!(problems, [None, None]),
+                FramesEvent::Round(r) => {
+                    for (i, side) in r.sides.into_iter().enumerate() {
+                        let side = side.expect("both sides render");
+                        assert_eq!(side.image.size, [SIDE, SIDE]);
+                        // Each side's last figures are those of the round's frame.
+                        if let Some(last) = side.figures.last() {
+                            assert_eq!(last.frame, r.frame);
+                        }
+                        figures[i].extend(side.figures);
+                    }
+                }
+            }
+        }
+        for side in &figures {
+            let frames: Vec<u64> = side.iter().map(|f| f.frame).collect();
+            assert_eq!(frames, (1..=6).collect::<Vec<_>>());
+            assert!(side.iter().all(|f| f.rmse.is_some_and(f64::is_finite)));
+            assert!(side.iter().all(|f| f.lowpass_rmse.is_some()));
+            assert!(side[0].flicker.is_none());
+            assert!(side[1..].iter().all(|f| f.flicker.is_some()));
+        }
+        // A stop below the frame reached starts both again, to stop there.
+        w.send(FramesCommand::Playback(Playback {
+            playing: true,
+            stop: Some(2),
+            fps: None,
+        }));
+        let events = events_until(&mut w, 2);
+        assert!(events
+            .iter()
+            .any(|e| matches!(e, FramesEvent::Round(r) if r.restarted)));
+    }
+
+    #[test]
+    fn a_side_without_its_mask_or_volume_says_why_and_the_other_renders() {
+        let mut w = start(config([FrameChoice::Static, FrameChoice::White], false), 1);
+        let events = events_until(&mut w, 1);
+        let problems = events.iter().find_map(|e| match e {
+            FramesEvent::Built { problems, .. } => Some(problems.clone()),
+            _ => None,
+        });
+        let problems = problems.expect("built");
+        assert!(problems[0]
+            .as_deref()
+            .unwrap()
+            .contains("needs a mask with d = 2"));
+        assert!(problems[1].is_none());
+        let Some(FramesEvent::Round(r)) = events.last() else {
+            unreachable!()
+        };
+        assert!(r.sides[0].is_none() && r.sides[1].is_some());
+        assert!(
+            r.sides[1].as_ref().unwrap().figures[0].rmse.is_none(),
+            "no reference"
+        );
+
+        let mut c = config([FrameChoice::Volume, FrameChoice::White], false);
+        c.volume = Some(Arc::new(
+            Volume::from_slices(&vec![Mask::white(4, 4, 1, 1).unwrap(); 2]).unwrap(),
+        ));
+        let mut w = start(c, 1);
+        let events = events_until(&mut w, 1);
+        assert!(events.iter().any(|e| matches!(e,
+            FramesEvent::Built { problems, .. }
+                if problems[0].as_deref().is_some_and(|p| p.contains("volume with d = 2")))));
+    }
+}

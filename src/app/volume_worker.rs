@@ -317,3 +317,70 @@ impl VolumeAnnealing {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mask::generate_volume;
+
+    #[test]
+    fn a_volume_run_ends_with_the_librarys_volume() {
+        let spec = VolumeSpec {
+            width: 8,
+            height: 8,
+            frames: 3,
+            dim: 1,
+            schedule: Schedule::default().with_swaps_per_pixel(8.0),
+            ..VolumeSpec::default()
+        };
+        let flags = Arc::new(RunFlags::default());
+        let mut w = spawn(|| {}, || {}, flags.clone()).unwrap();
+        w.send(VolumeCommand::Start {
+            generation: 7,
+            spec,
+        });
+        let mut last = None;
+        for _ in 0..2000 {
+            match w.recv_timeout(Duration::from_millis(10)) {
+                Some(AnnealEvent::Snapshot(s)) => {
+                    flags.taken();
+                    assert_eq!(s.generation, 7);
+                    let done = s.state == RunState::Converged;
+                    last = Some(s);
+                    if done {
+                        break;
+                    }
+                }
+                Some(AnnealEvent::Error { message, .. }) => panic!("{message}"),
+                None => {}
+            }
+        }
+        let s = last.expect("snapshots");
+        assert_eq!(s.state, RunState::Converged);
+        let volume = s.volume.clone().unwrap();
+        assert_eq!(*volume, generate_volume(&spec).unwrap());
+        assert_eq!(*s.mask, volume.slice(0));
+        assert!(s.swaps_tried >= spec.attempts_per_frame() * 3);
+        assert!(s.energy < s.start_energy);
+        assert!(s.exact_energy.is_some());
+    }
+
+    #[test]
+    fn a_bad_volume_is_refused_by_name() {
+        let spec = VolumeSpec {
+            frames: 0,
+            ..VolumeSpec::default()
+        };
+        let mut w = spawn(|| {}, || {}, Arc::default()).unwrap();
+        w.send(VolumeCommand::Start {
+            generation: 1,
+            spec,
+        });
+        match w.recv_timeout(Duration::from_secs(10)) {
+            Some(AnnealEvent::Error { message, .. }) => {
+                assert!(message.contains("frames"), "{message}")
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
