@@ -45,6 +45,11 @@ impl Explorer {
             volume: uses(&[FrameChoice::Volume])
                 .then(|| self.frames_volume())
                 .flatten(),
+            keys: uses(&[FrameChoice::Sampler(
+                crate::sampling::SamplerKind::Optimised,
+            )])
+            .then(|| self.keys.keys.clone())
+            .flatten(),
             reference: self.preview.reference.clone(),
         })
     }

@@ -20,7 +20,7 @@ use crate::render::{
     DEFAULT_LOWPASS_SIGMA,
 };
 use crate::rng::derive_seed;
-use crate::sampling::SamplerInputs;
+use crate::sampling::{SamplerInputs, SamplerNeeds, SobolKeys};
 
 /// Most rounds sent per second (the frames shown may skip; the figures never do).
 const ROUND_RATE_HZ: f64 = 30.0;
@@ -46,6 +46,8 @@ pub struct FramesConfig {
     pub mask: Option<Arc<Mask>>,
     /// The volume of the volume method.
     pub volume: Option<Arc<Volume>>,
+    /// The optimised keys (the Samplers tab's) of the optimised-keys sampler.
+    pub keys: Option<Arc<SobolKeys>>,
     /// The scene's reference image (`None`: flicker only).
     pub reference: Option<Arc<LinearImage>>,
 }
@@ -70,6 +72,7 @@ impl FramesConfig {
             && self.methods == other.methods
             && same(&self.mask, &other.mask)
             && same(&self.volume, &other.volume)
+            && same(&self.keys, &other.keys)
             && same(&self.reference, &other.reference)
     }
 }
@@ -414,7 +417,25 @@ fn build_side(
             }
         },
         FrameChoice::Sampler(kind) => {
-            let inputs = SamplerInputs::new(dim, config.table_spp, config.resolution, config.seed);
+            let mut inputs =
+                SamplerInputs::new(dim, config.table_spp, config.resolution, config.seed);
+            if let SamplerNeeds::Keys { .. } = kind.needs() {
+                inputs.keys = match &config.keys {
+                    Some(k) if k.dim() == dim => Some((**k).clone()),
+                    Some(k) => {
+                        return Err(format!(
+                            "needs keys with d = {dim}; the optimised ones have d = {}: \
+                             optimise again on the Samplers tab",
+                            k.dim()
+                        ))
+                    }
+                    None => {
+                        return Err(
+                            "needs optimised keys: \"Optimise keys\" on the Samplers tab".into(),
+                        )
+                    }
+                };
+            }
             FrameMethod::Sampler(kind.build(inputs).map_err(|e| e.to_string())?)
         }
     };
@@ -462,6 +483,7 @@ mod tests {
             methods,
             mask: None,
             volume: None,
+            keys: None,
             reference,
         }
     }
@@ -563,6 +585,19 @@ mod tests {
             r.sides[1].as_ref().unwrap().figures[0].rmse.is_none(),
             "no reference"
         );
+
+        let c = config(
+            [
+                FrameChoice::Sampler(SamplerKind::Optimised),
+                FrameChoice::White,
+            ],
+            false,
+        );
+        let mut w = start(c, 1);
+        let events = events_until(&mut w, 1);
+        assert!(events.iter().any(|e| matches!(e,
+            FramesEvent::Built { problems, .. }
+                if problems[0].as_deref().is_some_and(|p| p.contains("needs optimised keys")))));
 
         let mut c = config([FrameChoice::Volume, FrameChoice::White], false);
         c.volume = Some(Arc::new(

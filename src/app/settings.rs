@@ -561,7 +561,7 @@ pub enum FrameChoice {
 
 impl FrameChoice {
     /// Every choice, in menu order: the four offset methods, then the registry's per-pixel
-    /// samplers that need nothing but the scene (key tables are the Samplers tab's).
+    /// samplers the explorer shows (the optimised keys are the Samplers tab's).
     pub fn all() -> Vec<FrameChoice> {
         let mut all = vec![
             FrameChoice::White,
@@ -573,9 +573,7 @@ impl FrameChoice {
             SamplerKind::ALL
                 .into_iter()
                 .filter(|k| {
-                    k.in_explorer()
-                        && k.family() == crate::sampling::SamplerFamily::PerPixel
-                        && k.needs() == crate::sampling::SamplerNeeds::Nothing
+                    k.in_explorer() && k.family() == crate::sampling::SamplerFamily::PerPixel
                 })
                 .map(FrameChoice::Sampler),
         );
@@ -805,6 +803,7 @@ mod tests {
         assert!(f.checked_spp().is_err());
         let all = FrameChoice::all();
         assert!(all.contains(&FrameChoice::Sampler(SamplerKind::ZSobol)));
+        assert!(all.contains(&FrameChoice::Sampler(SamplerKind::Optimised)));
         assert!(!all.contains(&FrameChoice::Sampler(SamplerKind::Blue)));
         let text = serde_json::to_string(&f).unwrap();
         assert_eq!(serde_json::from_str::<FramesSettings>(&text).unwrap(), f);
