@@ -354,6 +354,7 @@ fn a_volume_anneals_to_the_end_and_the_frame_slider_moves_the_shown_frame() {
 
     h.get_by_label(Tab::Mask.label()).click();
     h.step();
+    h.get_by_label("annealing a volume of T = 4 frames");
     assert_eq!(h.state().shown_frame(), Some((0, 4)));
     h.get_by_role_and_label(Role::Slider, "Frame")
         .set_value_accesskit(2.0);

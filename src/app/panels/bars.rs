@@ -45,7 +45,13 @@ impl TopBar<'_> {
             // The same widgets whether or not the run has sent its first snapshot: a widget
             // that appears makes egui paint two more frames (its style needs its state).
             ui.separator();
-            if let Some(p) = self.status.map(|s| s.params).or(self.params) {
+            let frames = self
+                .status
+                .and_then(|s| s.volume.as_ref())
+                .map(|v| v.frames());
+            if let Some(t) = frames {
+                ui.label(format!("annealing a volume of T = {t} frames"));
+            } else if let Some(p) = self.status.map(|s| s.params).or(self.params) {
                 ui.label(format!(
                     "annealing with σ_i = {}, σ_s = {}",
                     p.sigma_image, p.sigma_sample
