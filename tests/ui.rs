@@ -516,7 +516,8 @@ fn open_frames_mode(h: &mut Harness<'_, Explorer>) {
 #[test]
 fn frames_play_with_both_sides_at_the_same_frame_and_stop_at_n() {
     let mut settings = small_settings();
-    settings.preview.frames.fps = None;
+    // Paced, so that the rounds (at most 30 a second) show the frames on their way to 32.
+    settings.preview.frames.fps = Some(60);
     settings.preview.frames.stop = Some(32);
     settings.preview.frames.left = FrameChoice::Golden;
     settings.preview.frames.right = FrameChoice::White;
