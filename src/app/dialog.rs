@@ -188,7 +188,7 @@ fn ask(kind: DialogKind) -> DialogOutcome {
     let path = match kind {
         DialogKind::Export => dialog.set_file_name("mask.npy").save_file(),
         DialogKind::Import => dialog
-            .add_filter("masks", &["npy", "png", "exr"])
+            .add_filter("masks and volumes", &["npy", "png", "exr"])
             .pick_file(),
     };
     path.map_or(DialogOutcome::Cancelled, DialogOutcome::Chosen)
