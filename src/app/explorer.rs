@@ -161,6 +161,8 @@ pub struct Explorer {
     pub(super) frames_refusal: Option<String>,
     /// The progressive passes were paused because the Frames mode is shown.
     pub(super) preview_rests_for_frames: bool,
+    /// What the preview and the Frames mode were last told: yield to the annealer.
+    yielding: bool,
     /// The imported mask and its views.
     pub(super) imported: Option<Imported>,
     /// The file dialog, if one is open.
@@ -225,6 +227,7 @@ impl Explorer {
             sequences: FramesState::default(),
             frames_refusal: None,
             preview_rests_for_frames: false,
+            yielding: false,
             imported: None,
             dialog: super::dialog::FileDialog::default(),
             analysis: None,
@@ -437,7 +440,7 @@ impl Explorer {
         // The preview yields from the start (not only once the first snapshot says the
         // annealer runs); the poll ends the yield when the run stops or fails to start.
         if spec.method == crate::mask::Method::Anneal {
-            self.preview.send(PreviewCommand::Yield(true));
+            self.yield_to_annealer(true);
         }
         match volume {
             Some(v) => self.anneal.start_volume(spec, v),
@@ -476,6 +479,14 @@ impl Explorer {
             self.anneal.send(AnnealCommand::SetParams(wanted.params));
             self.anneal.spec = Some(wanted);
         }
+    }
+
+    /// Tells the preview and the Frames mode to yield to the annealer (true while it runs):
+    /// one thread at the lowest priority.
+    fn yield_to_annealer(&mut self, yielding: bool) {
+        self.yielding = yielding;
+        self.preview.send(PreviewCommand::Yield(yielding));
+        self.sequences.set_yield(yielding);
     }
 
     /// Pauses the annealer.
@@ -702,7 +713,7 @@ impl Explorer {
         let poll = self.anneal.poll();
         if !poll.errors.is_empty() && self.anneal.status.is_none() {
             // The run did not start: nothing to yield to.
-            self.preview.send(PreviewCommand::Yield(false));
+            self.yield_to_annealer(false);
         }
         for e in poll.errors {
             self.report(e);
@@ -711,10 +722,11 @@ impl Explorer {
             return;
         }
         let (was_running, stopped) = (poll.was_running, !poll.running);
-        if was_running == stopped {
+        if self.yielding == stopped {
             // The preview yields to the annealer while it runs (and the window's drawing:
-            // the annealer sets `anneal.running`).
-            self.preview.send(PreviewCommand::Yield(!stopped));
+            // the annealer sets `anneal.running`). Against what was last said, not the last
+            // snapshot: a short run may start and end between two frames.
+            self.yield_to_annealer(!stopped);
         }
         let source_is_annealed = self.settings.view.source == MaskSource::Annealed;
         if self.settings.preview.auto_refresh && source_is_annealed {

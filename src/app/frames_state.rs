@@ -78,6 +78,11 @@ impl FramesState {
         }
     }
 
+    /// Yield to the annealer (true while it runs): one thread at the lowest priority.
+    pub fn set_yield(&mut self, yielding: bool) {
+        self.send(FramesCommand::Yield(yielding));
+    }
+
     /// Renders one more frame of both sides.
     pub fn step(&mut self) {
         self.send(FramesCommand::Step);

@@ -103,6 +103,9 @@ pub enum FramesCommand {
     Playback(Playback),
     /// Render one frame of both, paused or not and past the stop too.
     Step,
+    /// Yield to the annealer (true while it runs): frames on one thread at the lowest CPU
+    /// priority, which takes only the cycles the annealer and the window leave.
+    Yield(bool),
 }
 
 /// The figures of one frame of one side.
@@ -191,6 +194,9 @@ struct Frames {
     last_sent: Option<Instant>,
     last_frame: Option<Instant>,
     playback: Playback,
+    /// Yielding to the annealer: frames on this one-thread pool.
+    single: Option<rayon::ThreadPool>,
+    yielding: bool,
 }
 
 impl Frames {
@@ -210,6 +216,8 @@ impl Frames {
                 stop: None,
                 fps: None,
             },
+            single: None,
+            yielding: false,
         }
     }
 
@@ -284,6 +292,19 @@ impl Frames {
                 }
             }
             FramesCommand::Step => self.render_frame(),
+            FramesCommand::Yield(yielding) => {
+                self.yielding = yielding;
+                if yielding && self.single.is_none() {
+                    self.single = rayon::ThreadPoolBuilder::new()
+                        .num_threads(1)
+                        .thread_name(|_| "frames-render".into())
+                        .start_handler(|_| {
+                            super::worker::lower_this_threads_priority();
+                        })
+                        .build()
+                        .ok();
+                }
+            }
         }
     }
 
@@ -320,8 +341,19 @@ impl Frames {
         (self.wake)();
     }
 
-    /// The next frame of both sides (lock-step), measured.
+    /// The next frame of both sides (lock-step), measured; while yielding, on the one-thread
+    /// pool.
     fn render_frame(&mut self) {
+        match self.single.take().filter(|_| self.yielding) {
+            Some(pool) => {
+                pool.install(|| self.render_both());
+                self.single = Some(pool);
+            }
+            None => self.render_both(),
+        }
+    }
+
+    fn render_both(&mut self) {
         let reference = self.config.as_ref().and_then(|c| c.reference.clone());
         let mut rendered = false;
         for side in self.sides.iter_mut().flatten() {
