@@ -19,6 +19,7 @@ mod dialog;
 mod explorer;
 mod files;
 mod frames_mode;
+mod frames_settings;
 mod frames_state;
 mod frames_worker;
 mod images;
@@ -34,6 +35,7 @@ mod stats;
 mod ui;
 #[cfg(test)]
 mod ui_tests;
+mod volume_settings;
 mod volume_worker;
 mod worker;
 
