@@ -8,7 +8,8 @@
 use std::time::Duration;
 
 use bluenoise::app::{
-    AnnealSnapshot, Explorer, ImageZoom, MaskSource, RunState, ScheduleChoice, Settings, Tab,
+    AnnealSnapshot, Explorer, FrameChoice, ImageZoom, MaskSource, PreviewMode, RunState,
+    ScheduleChoice, Settings, Tab,
 };
 use bluenoise::sampling::SamplerKind;
 use eframe::egui;
@@ -314,6 +315,296 @@ fn the_preview_stops_at_the_chosen_spp_and_steps_one_pass() {
         blue_and_white_spp(a).is_some_and(|(b, w)| b > 10 && w > 10)
     });
     assert_eq!(h.state().settings.preview.max_spp, None);
+}
+
+#[test]
+fn a_volume_anneals_to_the_end_and_the_frame_slider_moves_the_shown_frame() {
+    let mut settings = small_settings();
+    settings.run.swaps_per_pixel = 8.0;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    assert!(
+        h.state().status().unwrap().volume.is_none(),
+        "T = 1 is a mask"
+    );
+    h.get_by_role_and_label(Role::SpinButton, "Frames (T)")
+        .set_value_accesskit(4.0);
+    drive(&mut h, "the volume's run to end", this, |a| {
+        a.status().is_some_and(|s| {
+            s.volume.as_ref().is_some_and(|v| v.frames() == 4) && s.state == RunState::Converged
+        })
+    });
+    let s = h.state().status().unwrap().clone();
+    let volume = s.volume.clone().unwrap();
+    let spec = *h.state().current_volume_spec().unwrap();
+    assert_eq!((spec.frames, spec.width, spec.height), (4, 32, 32));
+    assert!(
+        s.swaps_tried >= spec.attempts_per_frame() * 4,
+        "{}",
+        s.swaps_tried
+    );
+    assert!(
+        s.energy < s.start_energy,
+        "{} vs {}",
+        s.energy,
+        s.start_energy
+    );
+    // What the library makes of the same description.
+    assert_eq!(*volume, bluenoise::mask::generate_volume(&spec).unwrap());
+
+    h.get_by_label(Tab::Mask.label()).click();
+    h.step();
+    h.get_by_label("annealing a volume of T = 4 frames");
+    assert_eq!(h.state().shown_frame(), Some((0, 4)));
+    h.get_by_role_and_label(Role::Slider, "Frame")
+        .set_value_accesskit(2.0);
+    h.step();
+    assert_eq!(h.state().shown_frame(), Some((2, 4)));
+    let shown = h.state().selected_mask().unwrap();
+    assert_eq!(*shown, volume.slice(2));
+    assert_ne!(*shown, volume.slice(0));
+    // The views follow: the slice's image, spectra and layers.
+    drive(&mut h, "the views of frame 2", this, |a| {
+        a.views_show(MaskSource::Annealed)
+    });
+    // Playing: the harness's clock moves a quarter second a step, two frames at 8 a second.
+    h.get_by_label("Play frames").click();
+    let mut shown = std::collections::BTreeSet::new();
+    for _ in 0..8 {
+        h.step();
+        shown.insert(h.state().shown_frame().unwrap().0);
+    }
+    assert!(shown.len() >= 2, "the frames did not play: {shown:?}");
+    h.get_by_label("Play frames").click();
+    h.step();
+    let stopped = h.state().shown_frame();
+    h.run_steps(4);
+    assert_eq!(h.state().shown_frame(), stopped, "still playing");
+    h.get_by_role_and_label(Role::Slider, "Frame")
+        .set_value_accesskit(2.0);
+    h.step();
+    // The spectrum view: the library's temporal spectra and an x–t slice of W × T texels.
+    h.get_by_label(Tab::Spectrum.label()).click();
+    drive(&mut h, "the temporal spectrum", this, |a| {
+        a.shown_temporal_spectra().is_some() && a.shown_xt_slice().is_some()
+    });
+    assert_eq!(
+        h.state().shown_temporal_spectra().unwrap(),
+        bluenoise::spectrum::temporal_spectra(&volume).as_slice()
+    );
+    assert_eq!(h.state().shown_xt_slice(), Some(([32, 4], 0)));
+    h.get_by_role_and_label(Role::Slider, "Row y")
+        .set_value_accesskit(5.0);
+    h.run_steps(2);
+    assert_eq!(h.state().shown_xt_slice(), Some(([32, 4], 5)));
+    h.get_by_label("x–t slice");
+    // Back to T = 1: a 2-D mask again, and no frame slider.
+    h.get_by_role_and_label(Role::SpinButton, "Frames (T)")
+        .set_value_accesskit(1.0);
+    drive(&mut h, "a 2-D run", this, |a| {
+        a.status().is_some_and(|s| s.volume.is_none())
+    });
+    h.step();
+    assert!(h.query_by_role_and_label(Role::Slider, "Frame").is_none());
+}
+
+#[test]
+fn a_volume_is_exported_with_its_sidecar_made_again_by_the_cli_and_imported_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut settings = small_settings();
+    settings.run.swaps_per_pixel = 8.0;
+    settings.run.frames = 3;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the volume's run to end", this, |a| {
+        a.status()
+            .is_some_and(|s| s.volume.is_some() && s.state == RunState::Converged)
+    });
+    let volume = h.state().status().unwrap().volume.clone().unwrap();
+    // .npy and 16-bit PNG slices, by the export path's button.
+    h.state_mut().settings.export.png16 = true;
+    h.state_mut().settings.export.path = dir.path().join("vol").display().to_string();
+    h.step();
+    h.get_by_label("Export to path").click();
+    h.step();
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+    let npy = dir.path().join("vol.npy");
+    assert_eq!(bluenoise::io::read_volume_npy(&npy).unwrap(), *volume);
+    let sidecar: bluenoise::io::VolumeSidecar =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("vol.json")).unwrap())
+            .unwrap();
+    assert_eq!(sidecar.spec.as_ref(), h.state().current_volume_spec());
+    assert_eq!(sidecar.frames, 3);
+    for t in 0..3 {
+        assert!(dir.path().join(format!("vol_16bit_{t}.png")).is_file());
+    }
+    assert!(dir.path().join("vol_16bit.json").is_file());
+    // The CLI makes the same volume again from the sidecar, bit for bit.
+    let again = dir.path().join("again.npy");
+    let out = generate_from(&dir.path().join("vol.json"), &again);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read(&npy).unwrap(), std::fs::read(&again).unwrap());
+
+    // Imported back: the .npy exactly, the slice set through one of its slices.
+    drop_files(&mut h, &[&npy]);
+    assert_eq!(h.state().settings.view.source, MaskSource::Imported);
+    assert_eq!(h.state().shown_frame(), Some((0, 3)));
+    assert_eq!(*h.state().selected_volume().unwrap(), *volume);
+    let slice = dir.path().join("vol_16bit_1.png");
+    drop_files(&mut h, &[&slice]);
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+    let read = bluenoise::io::read_volume(&slice, None).unwrap();
+    assert_eq!(*h.state().selected_volume().unwrap(), read);
+    assert_eq!(h.state().shown_frame(), Some((0, 3)));
+    // EXR holds no volume: refused by name, nothing written.
+    h.state_mut().settings.export.exr = true;
+    h.state_mut().settings.export.path = dir.path().join("exr").display().to_string();
+    h.step();
+    h.get_by_label("Export to path").click();
+    h.step();
+    assert!(
+        h.state().errors().iter().any(|e| e.contains("not EXR")),
+        "{:?}",
+        h.state().errors()
+    );
+    assert!(!dir.path().join("exr.npy").exists());
+}
+
+#[test]
+fn a_bad_volume_setting_is_refused_by_name_and_the_run_goes_on() {
+    let mut settings = small_settings();
+    settings.run.method = bluenoise::app::MethodChoice::White;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the first snapshot", this, |a| a.status().is_some());
+    let generation = h.state().status().unwrap().generation;
+    h.state_mut().settings.run.frames = 4;
+    h.state_mut().apply_settings();
+    h.step();
+    let errors = h.state().errors();
+    assert!(
+        errors.iter().any(|e| e.contains("method = white")),
+        "{errors:?}"
+    );
+    assert_eq!(h.state().status().unwrap().generation, generation);
+    h.state_mut().settings.run.method = bluenoise::app::MethodChoice::Anneal;
+    h.state_mut().settings.run.volume_energy = bluenoise::app::VolumeEnergyChoice::Filter;
+    h.state_mut().settings.run.temporal_filter = "ema:7".into();
+    h.state_mut().apply_settings();
+    h.step();
+    let errors = h.state().errors();
+    assert!(
+        errors
+            .iter()
+            .any(|e| e.contains("temporal filter") && e.contains("7")),
+        "{errors:?}"
+    );
+}
+
+/// Opens the Preview tab's Frames mode by its labels.
+fn open_frames_mode(h: &mut Harness<'_, Explorer>) {
+    h.step();
+    h.get_by_label(Tab::Preview.label()).click();
+    h.step();
+    h.get_by_label("Frames").click();
+    h.step();
+    assert_eq!(h.state().settings.preview.view, PreviewMode::Frames);
+}
+
+#[test]
+fn frames_play_with_both_sides_at_the_same_frame_and_stop_at_n() {
+    let mut settings = small_settings();
+    // Paced, so that the rounds (at most 30 a second) show the frames on their way to 32.
+    settings.preview.frames.fps = Some(60);
+    settings.preview.frames.stop = Some(32);
+    settings.preview.frames.left = FrameChoice::Golden;
+    settings.preview.frames.right = FrameChoice::White;
+    let mut h = app_harness(settings);
+    open_frames_mode(&mut h);
+    // Golden needs the annealed mask: wait until both sides render, paused at frame 0.
+    drive(&mut h, "both sides built", this, |a| {
+        a.frames_problems().iter().all(Option::is_none) && a.frames_shown() == [Some(0), Some(0)]
+    });
+    h.get_by_label("Play").click();
+    let mut seen = Vec::new();
+    for _ in 0..MAX_FRAMES {
+        h.step();
+        let a = h.state();
+        let [left, right] = a.frames_shown();
+        assert_eq!(left, right, "the two sides at different frames");
+        if let Some(n) = left {
+            if seen.last() != Some(&n) {
+                seen.push(n);
+            }
+        }
+        if left == Some(32) {
+            break;
+        }
+        a.wait_for_workers(Duration::from_millis(50));
+    }
+    assert_eq!(h.state().frames_shown(), [Some(32), Some(32)], "{seen:?}");
+    assert!(seen.len() > 2, "played in one jump: {seen:?}");
+    // It stays at the stop.
+    for _ in 0..10 {
+        h.step();
+        h.state().wait_for_workers(Duration::from_millis(20));
+        assert_eq!(
+            h.state().frames_shown(),
+            [Some(32), Some(32)],
+            "went past 32"
+        );
+    }
+    h.get_by_label_contains("Golden-shifted mask · frame 32");
+    h.get_by_label_contains("White · frame 32");
+    // One more frame, paused.
+    h.get_by_label("Step one frame").click();
+    drive(&mut h, "frame 33", this, |a| {
+        a.frames_shown() == [Some(33), Some(33)]
+    });
+    assert!(!h.state().settings.preview.frames.playing);
+    // Every frame's figures arrived, in order: flicker from the second frame on.
+    for figures in h.state().frames_figures() {
+        let frames: Vec<u64> = figures.iter().map(|f| f.frame).collect();
+        assert_eq!(frames, (1..=33).collect::<Vec<_>>());
+        assert!(figures[0].flicker.is_none());
+        assert!(figures[1..]
+            .iter()
+            .all(|f| f.flicker.is_some_and(|x| x > 0.0)));
+    }
+}
+
+#[test]
+fn a_bad_frames_alpha_is_refused_by_name() {
+    let mut settings = small_settings();
+    settings.preview.view = PreviewMode::Frames;
+    settings.preview.frames.alpha = 0.0;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the refusal", this, |a| {
+        a.errors().iter().any(|e| e.contains("alpha"))
+    });
+    assert_eq!(h.state().frames_shown(), [None, None]);
+}
+
+#[test]
+fn from_the_frames_mode_the_papers_figure_is_still_two_clicks_away() {
+    let mut settings = small_settings();
+    settings.preview.view = PreviewMode::Frames;
+    let mut h = app_harness(settings);
+    h.step();
+    h.get_by_label(Tab::Preview.label()).click();
+    h.step();
+    h.get_by_label("Blue vs white at 1 and 9 spp").click();
+    h.step();
+    let p = &h.state().settings.preview;
+    assert_eq!(p.view, PreviewMode::Progressive);
+    assert!(p.paper_figure);
+    drive(&mut h, "blue and white kept at 9 spp", this, |a| {
+        [SamplerKind::Blue, SamplerKind::White]
+            .into_iter()
+            .all(|m| a.preview_kept(m, 9).is_some())
+    });
 }
 
 #[test]

@@ -13,13 +13,16 @@ use egui::{ColorImage, TextureHandle, TextureOptions};
 use super::analysis_worker::{self, Analysis, AnalysisRequest, AnalysisWorker};
 use super::anneal_view::AnnealView;
 use super::anneal_worker::{self, AnnealCommand, AnnealSnapshot, RunState};
+use super::frames_state::FramesState;
+use super::frames_worker;
 use super::keys::KeyRun;
 use super::messages::{Messages, Topic};
 use super::preview_state::{PreviewNote, PreviewState};
 use super::render_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
 use super::settings::{MaskSource, Settings};
 use super::stats::FrameStats;
-use crate::mask::{EnergyParams, GenerateSpec, Mask};
+use super::volume_worker;
+use crate::mask::{EnergyParams, GenerateSpec, Mask, Volume};
 use crate::sampling::SamplerKind;
 
 /// Most points kept per history line; older points are thinned by half when it is reached.
@@ -90,6 +93,47 @@ pub struct MaskViews {
     pub images_stale: bool,
     /// Channel, level (bits) and dimension the images were made with.
     pub image_key: Option<(super::settings::Channel, u32, usize)>,
+    /// The volume whose slice [`Self::frame`] is [`Self::mask`], when the mask is a volume's.
+    pub volume: Option<Arc<Volume>>,
+    /// The frame t of the volume shown.
+    pub frame: usize,
+    /// The x–t slice image (one row y, every frame) and the (row, channel) it shows.
+    pub xt_texture: Option<(TextureHandle, usize, super::settings::Channel)>,
+}
+
+impl MaskViews {
+    /// Shows `mask`, or for a volume (`mask` its first slice) the slice of the frame shown
+    /// (kept where the new volume has it, else the last).
+    pub fn set_mask(&mut self, mask: Arc<Mask>, volume: Option<Arc<Volume>>) {
+        match volume {
+            Some(v) => {
+                let t = self.frame.min(v.frames() - 1);
+                self.frame = t;
+                self.mask = Some(if t == 0 { mask } else { Arc::new(v.slice(t)) });
+                self.volume = Some(v);
+            }
+            None => {
+                self.mask = Some(mask);
+                self.volume = None;
+                self.frame = 0;
+            }
+        }
+        self.xt_texture = None;
+        self.analysis_stale = true;
+        self.images_stale = true;
+    }
+
+    /// Shows frame `t` of the volume (nothing without one, or at a frame it does not have).
+    pub fn show_frame(&mut self, t: usize) {
+        let Some(v) = &self.volume else { return };
+        if t == self.frame || t >= v.frames() {
+            return;
+        }
+        self.frame = t;
+        self.mask = Some(Arc::new(v.slice(t)));
+        self.analysis_stale = true;
+        self.images_stale = true;
+    }
 }
 
 /// An imported mask.
@@ -111,6 +155,14 @@ pub struct Explorer {
     pub(super) anneal: AnnealView,
     /// The preview: its worker, images and error curves.
     pub(super) preview: PreviewState,
+    /// The preview's Frames mode: its worker, images and figures against frame.
+    pub(super) sequences: FramesState,
+    /// The last refusal of the Frames settings shown (said once, not every frame).
+    pub(super) frames_refusal: Option<String>,
+    /// The progressive passes were paused because the Frames mode is shown.
+    pub(super) preview_rests_for_frames: bool,
+    /// What the preview and the Frames mode were last told: yield to the annealer.
+    yielding: bool,
     /// The imported mask and its views.
     pub(super) imported: Option<Imported>,
     /// The file dialog, if one is open.
@@ -123,8 +175,8 @@ pub struct Explorer {
     pub(super) messages: Messages,
     /// The optimised keys (Samplers tab, and the preview's Optimised accumulation).
     pub keys: KeyRun,
-    /// Worker failures already reported (annealer, analysis, preview).
-    pub(super) failures_seen: [bool; 3],
+    /// Worker failures already reported (annealer, analysis, preview, frames, volume annealer).
+    pub(super) failures_seen: [bool; 5],
     pub(super) frames: FrameStats,
     /// The window is drawn by a software renderer (repaints are then rarer while annealing).
     software_renderer: Arc<AtomicBool>,
@@ -172,13 +224,17 @@ impl Explorer {
             ctx: ctx.clone(),
             anneal: AnnealView::default(),
             preview: PreviewState::default(),
+            sequences: FramesState::default(),
+            frames_refusal: None,
+            preview_rests_for_frames: false,
+            yielding: false,
             imported: None,
             dialog: super::dialog::FileDialog::default(),
             analysis: None,
             last_analysis: Instant::now(),
             messages: Messages::default(),
             keys: KeyRun::default(),
-            failures_seen: [false; 3],
+            failures_seen: [false; 5],
             frames: FrameStats::default(),
             software_renderer: Arc::default(),
             clear_paints_panels: false,
@@ -195,12 +251,20 @@ impl Explorer {
             Ok(w) => app.anneal.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
+        match volume_worker::spawn(app.waker(), app.end_waker(), app.anneal.flags.clone()) {
+            Ok(w) => app.anneal.volume_worker = Some(w),
+            Err(e) => app.report(format!("{e:#}")),
+        }
         match analysis_worker::spawn(app.waker()) {
             Ok(w) => app.analysis = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
         match render_worker::spawn(app.waker()) {
             Ok(w) => app.preview.worker = Some(w),
+            Err(e) => app.report(format!("{e:#}")),
+        }
+        match frames_worker::spawn(app.waker()) {
+            Ok(w) => app.sequences.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
         app.restart();
@@ -261,6 +325,41 @@ impl Explorer {
     /// [`SamplerKind::index`]).
     pub fn preview_errors(&self) -> &[Vec<ErrorSample>; SamplerKind::COUNT] {
         &self.preview.errors
+    }
+
+    /// For a volume shown by the views: the frame t shown and the frame count T.
+    pub fn shown_frame(&self) -> Option<(usize, usize)> {
+        let views = match (self.settings.view.source, &self.imported) {
+            (MaskSource::Imported, Some(i)) => &i.views,
+            _ => &self.anneal.views,
+        };
+        views.volume.as_ref().map(|v| (views.frame, v.frames()))
+    }
+
+    /// The temporal spectra of the volume the views show (one per dimension), once analysed.
+    pub fn shown_temporal_spectra(&self) -> Option<&[crate::spectrum::TemporalSpectrum]> {
+        let views = match (self.settings.view.source, &self.imported) {
+            (MaskSource::Imported, Some(i)) => &i.views,
+            _ => &self.anneal.views,
+        };
+        let a = views.analysis.as_ref()?;
+        let same = match (&views.volume, &a.volume) {
+            (Some(v), Some(w)) => Arc::ptr_eq(v, w),
+            _ => false,
+        };
+        (same && !a.temporal.is_empty()).then(|| a.temporal.as_slice())
+    }
+
+    /// The size in texels of the x–t slice drawn for the volume the views show, and its row.
+    pub fn shown_xt_slice(&self) -> Option<([usize; 2], usize)> {
+        let views = match (self.settings.view.source, &self.imported) {
+            (MaskSource::Imported, Some(i)) => &i.views,
+            _ => &self.anneal.views,
+        };
+        views
+            .xt_texture
+            .as_ref()
+            .map(|(t, row, _)| (t.size(), *row))
     }
 
     /// True when every view of `source`'s mask shows that mask: its image is drawn, and its
@@ -329,17 +428,42 @@ impl Explorer {
     /// Starts a new run from the starting mask with the current settings (Start / Restart).
     pub fn restart(&mut self) {
         let spec = self.run_spec();
+        // Frames T > 1: a volume, or a refusal that names the bad value (the run goes on).
+        let volume = match self.settings.run.volume_spec(self.run_dim()) {
+            Ok(v) => v,
+            Err(why) => {
+                self.say(Topic::Run, why, true);
+                return;
+            }
+        };
+        self.messages.clear(Topic::Run);
         // The preview yields from the start (not only once the first snapshot says the
         // annealer runs); the poll ends the yield when the run stops or fails to start.
         if spec.method == crate::mask::Method::Anneal {
-            self.preview.send(PreviewCommand::Yield(true));
+            self.yield_to_annealer(true);
         }
-        self.anneal.start(spec);
+        match volume {
+            Some(v) => self.anneal.start_volume(spec, v),
+            None => self.anneal.start(spec),
+        }
+    }
+
+    /// The volume description of the current run, when it is a volume's.
+    pub fn current_volume_spec(&self) -> Option<&crate::mask::VolumeSpec> {
+        self.anneal.volume_spec.as_ref()
     }
 
     /// Restarts if a setting that defines the run (size, d, seed, method...) changed;
     /// hands new σ's to the running annealer, which continues from its current mask.
     pub fn apply_settings(&mut self) {
+        // A volume's run starts again on any change (its σ's are not handed over); refused
+        // settings are said by `restart`, and the run goes on.
+        match self.settings.run.volume_spec(self.run_dim()) {
+            Err(_) => return self.restart(),
+            Ok(v) if v != self.anneal.volume_spec => return self.restart(),
+            Ok(Some(_)) => return,
+            Ok(None) => {}
+        }
         let wanted = self.run_spec();
         let Some(current) = &self.anneal.spec else {
             self.restart();
@@ -355,6 +479,14 @@ impl Explorer {
             self.anneal.send(AnnealCommand::SetParams(wanted.params));
             self.anneal.spec = Some(wanted);
         }
+    }
+
+    /// Tells the preview and the Frames mode to yield to the annealer (true while it runs):
+    /// one thread at the lowest priority.
+    fn yield_to_annealer(&mut self, yielding: bool) {
+        self.yielding = yielding;
+        self.preview.send(PreviewCommand::Yield(yielding));
+        self.sequences.set_yield(yielding);
     }
 
     /// Pauses the annealer.
@@ -389,7 +521,7 @@ impl Explorer {
             },
         };
         let stop = self.settings.preview.max_spp;
-        let paused = !self.settings.preview.render;
+        let paused = !self.settings.preview.render || self.preview_rests_for_frames;
         self.preview
             .send(PreviewCommand::SetTarget(self.settings.preview.target_spp));
         if self.preview.configure(config, stop, paused) {
@@ -541,6 +673,7 @@ impl Explorer {
         self.poll_annealer();
         self.poll_analysis();
         self.poll_preview();
+        self.poll_frames();
         self.poll_dialog();
         if let Some(keys) = self.keys.poll(&self.ctx) {
             self.send_keys(Some(keys));
@@ -555,6 +688,14 @@ impl Explorer {
                 .and_then(|w| w.failure().map(str::to_owned)),
             self.preview
                 .worker
+                .as_mut()
+                .and_then(|w| w.failure().map(str::to_owned)),
+            self.sequences
+                .worker
+                .as_mut()
+                .and_then(|w| w.failure().map(str::to_owned)),
+            self.anneal
+                .volume_worker
                 .as_mut()
                 .and_then(|w| w.failure().map(str::to_owned)),
         ];
@@ -572,7 +713,7 @@ impl Explorer {
         let poll = self.anneal.poll();
         if !poll.errors.is_empty() && self.anneal.status.is_none() {
             // The run did not start: nothing to yield to.
-            self.preview.send(PreviewCommand::Yield(false));
+            self.yield_to_annealer(false);
         }
         for e in poll.errors {
             self.report(e);
@@ -581,10 +722,11 @@ impl Explorer {
             return;
         }
         let (was_running, stopped) = (poll.was_running, !poll.running);
-        if was_running == stopped {
+        if self.yielding == stopped {
             // The preview yields to the annealer while it runs (and the window's drawing:
-            // the annealer sets `anneal.running`).
-            self.preview.send(PreviewCommand::Yield(!stopped));
+            // the annealer sets `anneal.running`). Against what was last said, not the last
+            // snapshot: a short run may start and end between two frames.
+            self.yield_to_annealer(!stopped);
         }
         let source_is_annealed = self.settings.view.source == MaskSource::Annealed;
         if self.settings.preview.auto_refresh && source_is_annealed {
@@ -620,12 +762,14 @@ impl Explorer {
         };
         views.analysis_in_flight = true;
         views.analysis_stale = false;
+        let volume = views.volume.clone();
         w.send(AnalysisRequest {
             source,
             generation,
             mask,
             mask_seconds,
             layer_dim,
+            volume,
         });
     }
 

@@ -12,6 +12,10 @@ pub enum Topic {
     Export,
     /// The preview's reference and accumulations.
     Preview,
+    /// The preview's Frames mode (settings it refuses).
+    Frames,
+    /// The run's settings (values a Start or Restart refuses).
+    Run,
     /// Anything else: failed workers, runs that could not start. These accumulate.
     Other,
 }

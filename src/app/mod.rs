@@ -2,8 +2,10 @@
 //!
 //! Named worker threads do the work, each a `Worker` (joined when dropped) driving
 //! the synchronous core step by step: `annealer` (the library's run description, stepped),
+//! `volume-annealer` (a volume's run, Frames T > 1),
 //! `analysis` (spectra and layers), `preview` (the progressive renderer) with its `reference`
-//! (the converged image for the error plot), and `file-dialog` while a dialog is open. The UI
+//! (the converged image for the error plot), `frames` (the preview's Frames mode: two frame
+//! sequences in lock-step), and `file-dialog` while a dialog is open. The UI
 //! talks to them over bounded channels, never blocks, and repaints when one of them sends
 //! something (while the annealer runs 2.5 times a second, once a second on a software
 //! renderer, so that the drawing yields to it; at once when a run ends).
@@ -16,6 +18,10 @@ mod anneal_worker;
 mod dialog;
 mod explorer;
 mod files;
+mod frames_mode;
+mod frames_settings;
+mod frames_state;
+mod frames_worker;
 mod images;
 mod key_worker;
 mod keys;
@@ -29,16 +35,19 @@ mod stats;
 mod ui;
 #[cfg(test)]
 mod ui_tests;
+mod volume_settings;
+mod volume_worker;
 mod worker;
 
 pub use anneal_worker::{AnnealSnapshot, RunState};
 pub use dialog::{DialogKind, NO_DIALOG};
 pub use explorer::{Explorer, Series};
+pub use frames_worker::FrameFigures;
 pub use keys::KeyRun;
 pub use render_worker::ErrorSample;
 pub use settings::{
-    Channel, ImageZoom, MaskSource, MethodChoice, ProposalChoice, ScheduleChoice, Settings, Tab,
-    TARGET_SPP,
+    Channel, FrameChoice, FrameFilter, FramesSettings, ImageZoom, MaskSource, MethodChoice,
+    PreviewMode, ProposalChoice, ScheduleChoice, Settings, Tab, VolumeEnergyChoice, TARGET_SPP,
 };
 
 /// The window icon: a 64×64 d = 3 blue-noise mask made by the project's generator

@@ -4,9 +4,13 @@
 use crate::sampling::SamplerKind;
 use serde::{Deserialize, Serialize};
 
+pub use super::frames_settings::{FrameChoice, FrameFilter, FramesSettings, PreviewMode};
+pub use super::volume_settings::VolumeEnergyChoice;
+
 use crate::mask::{
     EnergyParams, GenerateSpec, Init, Method, Proposal, SampleDistance, Schedule, ValueMoves,
-    DEFAULT_LOCAL_RADIUS, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_VAC_SIGMA,
+    DEFAULT_LOCAL_RADIUS, DEFAULT_SIGMA_IMAGE, DEFAULT_SIGMA_SAMPLE, DEFAULT_SIGMA_TIME,
+    DEFAULT_VAC_SIGMA,
 };
 
 /// The revision of the settings this version writes (see [`Settings::migrated`]).
@@ -186,6 +190,18 @@ pub struct RunSettings {
     /// Annealing threads: 2 (the CLI's default) tiles the local swaps and runs value moves in
     /// strips; any count ≥ 2 gives the same mask, 1 the sequential annealer's.
     pub threads: usize,
+    /// Frames T of a spatiotemporal volume (1: a 2-D mask, as before volumes).
+    pub frames: usize,
+    /// The energy a volume is annealed for.
+    pub volume_energy: VolumeEnergyChoice,
+    /// σ_t of the paper's energy over time, in frames.
+    pub sigma_time: f64,
+    /// The filter energy's spatial filter: gauss:σ, box:n or binomial:n.
+    pub spatial_filter: String,
+    /// The filter energy's temporal filter: ema:α, gauss:σ, box:n or binomial:n.
+    pub temporal_filter: String,
+    /// How the filter energy combines the two: separate:w or product.
+    pub combine: String,
 }
 
 impl RunSettings {
@@ -259,6 +275,12 @@ impl Default for RunSettings {
             init: Init::Stratified,
             vac_sigma: DEFAULT_VAC_SIGMA,
             threads: 2,
+            frames: 1,
+            volume_energy: VolumeEnergyChoice::Paper,
+            sigma_time: DEFAULT_SIGMA_TIME,
+            spatial_filter: "gauss:1".to_owned(),
+            temporal_filter: "gauss:1".to_owned(),
+            combine: "separate:0.5".to_owned(),
         }
     }
 }
@@ -343,6 +365,10 @@ pub struct ViewSettings {
     pub level: f32,
     /// Dimension used for the spectrum image and the layers.
     pub spectrum_dim: usize,
+    /// Play a volume's frames in the mask view.
+    pub play_frames: bool,
+    /// The row y of a volume's x–t slice in the spectrum view.
+    pub xt_row: usize,
 }
 
 impl Default for ViewSettings {
@@ -355,6 +381,8 @@ impl Default for ViewSettings {
             tiled: false,
             level: 0.5,
             spectrum_dim: 0,
+            play_frames: false,
+            xt_row: 0,
         }
     }
 }
@@ -451,6 +479,10 @@ pub struct PreviewSettings {
     pub reference_spp: usize,
     /// Screen pixels per rendered pixel (whole numbers only; side-by-side images share it).
     pub zoom: ImageZoom,
+    /// The progressive still image or the frame sequences.
+    pub view: PreviewMode,
+    /// The Frames mode's settings.
+    pub frames: FramesSettings,
 }
 
 impl Default for PreviewSettings {
@@ -473,6 +505,8 @@ impl Default for PreviewSettings {
             reference_dir: None,
             reference_spp: crate::render::DEFAULT_REFERENCE_SPP,
             zoom: ImageZoom::Fit,
+            view: PreviewMode::Progressive,
+            frames: FramesSettings::default(),
         }
     }
 }

@@ -5,7 +5,7 @@
 use eframe::egui;
 use egui::{Color32, RichText, Ui};
 
-use super::explorer::{Explorer, MaskViews};
+use super::explorer::Explorer;
 use super::panels::bars::{StatusBar, TopBar};
 use super::panels::controls::SidePanel;
 use super::panels::convergence_view::ConvergencePanel;
@@ -58,14 +58,6 @@ impl Explorer {
         }
     }
 
-    /// The views of the mask the views show (the imported one if chosen and there is one).
-    fn shown_views(&mut self) -> &mut MaskViews {
-        match (self.settings.view.source, &mut self.imported) {
-            (MaskSource::Imported, Some(i)) => &mut i.views,
-            _ => &mut self.anneal.views,
-        }
-    }
-
     fn mask_panel(&mut self) -> MaskPanel<'_> {
         let dim_hint = self.run_dim();
         let views = match (self.settings.view.source, &mut self.imported) {
@@ -80,8 +72,13 @@ impl Explorer {
     }
 
     fn spectrum_panel(&mut self) -> SpectrumPanel<'_> {
+        let views = match (self.settings.view.source, &mut self.imported) {
+            (MaskSource::Imported, Some(i)) => &mut i.views,
+            _ => &mut self.anneal.views,
+        };
         SpectrumPanel {
-            views: self.shown_views(),
+            views,
+            view: &mut self.settings.view,
         }
     }
 
@@ -96,6 +93,7 @@ impl Explorer {
         PreviewPanel {
             settings: &mut self.settings.preview,
             preview: &self.preview,
+            frames: &self.sequences,
             keys: &self.keys,
             mask_dim,
             actions,
@@ -131,6 +129,8 @@ impl Explorer {
                 Action::SetPreviewStop(stop) => self.set_preview_stop(stop),
                 Action::StepPreview => self.step_preview(),
                 Action::SetTargetSpp(spp) => self.set_target_spp(spp),
+                Action::StepFrames => self.step_frames(),
+                Action::RestartFrames => self.restart_frames(),
                 Action::OptimiseKeys => self.optimise_keys(),
                 Action::Export(path) => self.export_and_report(&path),
                 Action::Import(path) => {
@@ -252,7 +252,10 @@ fn drop_hint(ctx: &egui::Context) {
                         .heading()
                         .strong(),
                 );
-                ui.label("a mask as .npy, 16/8-bit PNG or EXR");
+                ui.label(
+                    "a mask as .npy, 16/8-bit PNG or EXR, or a volume as .npy (T, H, W, d) \
+                     or one of its PNG slices (name_0.png …)",
+                );
             });
         });
 }
