@@ -42,7 +42,7 @@ impl FrameFilter {
     }
 }
 
-/// Which samples a side's frames take (the library's [`FrameMethod`], by name).
+/// Which samples a side's frames take (the library's [`crate::render::FrameMethod`], by name).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FrameChoice {
     /// Independent uniform offsets per pixel and frame.
