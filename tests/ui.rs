@@ -660,7 +660,7 @@ fn at_1400x900_the_preview_tab_shows_the_images_and_the_error_plot_without_scrol
         h.run_steps(3);
         // The status bar's top is the bottom of what shows without scrolling.
         let bottom = h.get_by_label_contains("ms/frame").rect().min.y;
-        let legend = h.get_by_label("White low-pass RMSE").rect();
+        let legend = h.get_by_label_contains("White low-pass RMSE").rect();
         let image_caption = h.get_by_label_contains(caption).rect();
         assert!(
             legend.max.y <= bottom,

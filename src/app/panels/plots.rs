@@ -3,7 +3,7 @@
 //! with the values themselves. Legends are a row of labels above the plot, never over the
 //! data.
 
-use eframe::egui::{self, Color32, RichText, Ui};
+use eframe::egui::{self, Color32, Ui};
 use egui_plot::{GridInput, GridMark, Line, LineStyle, Plot, PlotPoints};
 
 /// log10 of each point's coordinates where asked; points that cannot be shown (≤ 0 on a log
@@ -179,14 +179,22 @@ impl Entry {
 
 /// The legend as a row of coloured labels above a plot, so that it never hides data.
 pub fn legend<'e>(ui: &mut Ui, entries: impl IntoIterator<Item = &'e Entry>) {
+    let font = egui::TextStyle::Body.resolve(ui.style());
+    let text = ui.visuals().text_color();
     ui.horizontal_wrapped(|ui| {
         for e in entries {
             let mark = if e.dashed { "- -" } else { "——" };
-            // One unit per entry: the row wraps between entries, never inside one.
-            ui.horizontal(|ui| {
-                ui.label(RichText::new(mark).color(e.colour).strong());
-                ui.add(egui::Label::new(&e.name).extend());
-            });
+            // One label per entry, its mark and name one line: the row wraps between entries,
+            // never inside one (a nested row would run past the edge instead of wrapping).
+            let mut job = egui::text::LayoutJob::default();
+            let format = |color| egui::TextFormat {
+                font_id: font.clone(),
+                color,
+                ..Default::default()
+            };
+            job.append(mark, 0.0, format(e.colour));
+            job.append(&e.name, 6.0, format(text));
+            ui.add(egui::Label::new(job).extend());
             ui.add_space(6.0);
         }
     });

@@ -121,12 +121,17 @@ impl PreviewPanel<'_> {
 
     /// Scene, resolution, mask refresh and the toggle.
     pub fn controls(&mut self, ui: &mut Ui) {
+        // The toggle on rows of its own (twelve samplers wrap), then the rest: a unit placed
+        // after the last toggle would overflow the column instead of wrapping.
         ui.horizontal_wrapped(|ui| {
             let p = &mut *self.settings;
             for mode in explorer_kinds() {
                 ui.selectable_value(&mut p.mode, mode, mode.label())
                     .on_hover_text(format!("Show the image made with {}", mode.description()));
             }
+        });
+        ui.horizontal_wrapped(|ui| {
+            let p = &mut *self.settings;
             // One unit, so that "against" never wraps away from its dropdown.
             ui.horizontal(|ui| {
                 ui.checkbox(&mut p.split, "Split view").on_hover_text(

@@ -64,7 +64,8 @@ impl SpectrumPanel<'_> {
         legend(ui, &entries);
         plot("temporal", height, false, true)
             .x_axis_label("frequency (cycles / frame)")
-            .y_axis_label("power (white = 1)")
+            // Short: the plot may be shorter than a long vertical label (the caption says more).
+            .y_axis_label("power")
             .show(ui, |p| {
                 p.hline(HLine::new("white noise", 0.0).color(egui::Color32::GRAY));
                 for (t, entry) in a.temporal.iter().zip(&entries) {
@@ -193,7 +194,7 @@ impl SpectrumPanel<'_> {
         ui.label("Anisotropy (dB)");
         plot("anisotropy", height * 0.6, false, false)
             .x_axis_label("frequency (cycles / pixel)")
-            .y_axis_label("anisotropy (dB)")
+            .y_axis_label("dB")
             .show(ui, |p| {
                 for (dim, entry) in a.dims.iter().zip(&entries) {
                     p.line(entry.line(log_points(&dim.anisotropy, false, false)));
