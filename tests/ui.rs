@@ -115,6 +115,23 @@ fn the_value_moves_slider_restarts_the_run_with_the_new_share() {
     assert_eq!(h.state().settings.run.value_fraction, 0.0);
 }
 
+/// Once the run has converged the top bar offers "New run" (not "Start"), and it begins one.
+#[test]
+fn after_convergence_the_top_bar_offers_a_new_run_by_that_name() {
+    let mut settings = small_settings();
+    settings.run.swaps_per_pixel = 8.0;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the schedule to end", this, |a| {
+        a.status().is_some_and(|s| s.state == RunState::Converged)
+    });
+    let first = h.state().status().unwrap().generation;
+    assert!(h.query_by_role_and_label(Role::Button, "Start").is_none());
+    h.get_by_role_and_label(Role::Button, "New run").click();
+    drive(&mut h, "a new run", this, |a| {
+        a.status().is_some_and(|s| s.generation > first)
+    });
+}
+
 fn run_pixels(h: &Harness<'_, Explorer>) -> usize {
     let run = &h.state().settings.run;
     run.width * run.height

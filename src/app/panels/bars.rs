@@ -77,10 +77,23 @@ impl TopBar<'_> {
                     self.actions.push(Action::Resume);
                 }
             }
+            Some(RunState::Converged | RunState::Done) => {
+                // The run has ended: the button says that it begins another.
+                if ui
+                    .button("New run")
+                    .on_hover_text(
+                        "The run has ended; begin a new one from the starting mask (the mask \
+                         shown now is replaced)",
+                    )
+                    .clicked()
+                {
+                    self.actions.push(Action::Restart);
+                }
+            }
             _ => {
                 if ui
                     .button("Start")
-                    .on_hover_text("Begin a new run from the starting mask")
+                    .on_hover_text("Begin a run from the starting mask")
                     .clicked()
                 {
                     self.actions.push(Action::Restart);
