@@ -5,12 +5,15 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
+use crate::mask::anneal::config::AnnealConfig;
+use crate::mask::anneal::proposals::propose;
+use crate::mask::anneal::Schedule;
 use crate::mask::energy::params::EnergyParams;
 use crate::mask::generate::Generation;
 use crate::mask::rd::{rd_alpha, rd_point, wrap_add};
 use crate::mask::sample_mask::Mask;
 use crate::mask::volume::Volume;
-use crate::rng::derive_seed;
+use crate::rng::{derive_seed, Rng};
 
 use super::filtered::FilterRun;
 use super::paper::PaperRun;
@@ -273,6 +276,41 @@ fn golden_start(spec: &VolumeSpec) -> Result<Vec<Mask>> {
             Mask::new(spec.width, spec.height, spec.dim, values)
         })
         .collect()
+}
+
+/// T₀ from the mean positive ΔE (or, where none is uphill, the mean |ΔE|) of proposals sampled
+/// over the frames with the stream `stream`, as the 2-D annealer sets it; `delta(t, a, b)` is the
+/// ΔE of swapping pixels a and b of frame t, not made. 0 for a greedy schedule.
+pub(super) fn calibrated_temperature(
+    config: &AnnealConfig,
+    stream: u64,
+    (width, height, frames): (usize, usize, usize),
+    mut delta: impl FnMut(usize, usize, usize) -> f64,
+) -> f64 {
+    let mut rng = Rng::new(derive_seed(config.seed, stream));
+    let samples = (width * height * frames).clamp(256, 4096);
+    let (mut up, mut changed) = ((0.0, 0u64), (0.0, 0u64));
+    for _ in 0..samples {
+        let t = rng.index(frames);
+        if let Some((a, b)) = propose(&mut rng, config.proposal, width, height) {
+            let d = delta(t, a, b);
+            if d > 0.0 {
+                up.0 += d;
+                up.1 += 1;
+            }
+            if d != 0.0 {
+                changed.0 += d.abs();
+                changed.1 += 1;
+            }
+        }
+    }
+    let (sum, count) = if up.1 > 0 { up } else { changed };
+    match config.schedule {
+        Schedule::Geometric {
+            start_acceptance, ..
+        } => crate::metropolis::start_temperature(sum, count, start_acceptance),
+        _ => 0.0,
+    }
 }
 
 /// A finished volume and how it was made.

@@ -14,11 +14,11 @@ use crate::mask::anneal::config::AnnealConfig;
 use crate::mask::anneal::metropolis::{accepts, temperature_at, TEMPERATURE_BLOCK};
 use crate::mask::anneal::proposals::propose;
 use crate::mask::anneal::value_moves::ValueIndex;
-use crate::mask::anneal::Schedule;
 use crate::mask::sample_mask::Mask;
 use crate::mask::volume::Volume;
 use crate::rng::{derive_seed, Rng};
 
+use super::annealer::calibrated_temperature;
 use super::filters::{Combine, Filter};
 
 /// Stream of the calibration's random choices.
@@ -341,31 +341,12 @@ impl FilterRun {
 
     /// Sets T₀ from the mean positive ΔE of sampled proposals, as the 2-D annealer does.
     fn calibrate(&mut self) {
-        let mut rng = Rng::new(derive_seed(self.config.seed, CALIBRATION_STREAM));
-        let (w, h) = (self.volume.width(), self.volume.height());
-        let samples = (w * h * self.volume.frames()).clamp(256, 4096);
-        let (mut up, mut changed) = ((0.0, 0u64), (0.0, 0u64));
-        for _ in 0..samples {
-            let t = rng.index(self.volume.frames());
-            if let Some((a, b)) = propose(&mut rng, self.config.proposal, w, h) {
-                let dl = self.swap_delta(t, a, b);
-                if dl > 0.0 {
-                    up.0 += dl;
-                    up.1 += 1;
-                }
-                if dl != 0.0 {
-                    changed.0 += dl.abs();
-                    changed.1 += 1;
-                }
-            }
-        }
-        let (sum, count) = if up.1 > 0 { up } else { changed };
-        self.start_temperature = match self.config.schedule {
-            Schedule::Geometric {
-                start_acceptance, ..
-            } => crate::metropolis::start_temperature(sum, count, start_acceptance),
-            _ => 0.0,
-        };
+        let v = &self.volume;
+        let (config, dims) = (self.config, (v.width(), v.height(), v.frames()));
+        self.start_temperature =
+            calibrated_temperature(&config, CALIBRATION_STREAM, dims, |t, a, b| {
+                self.swap_delta(t, a, b)
+            });
     }
 }
 

@@ -25,6 +25,7 @@ use crate::mask::energy::terms::TermBuffers;
 use crate::mask::sample_mask::Mask;
 use crate::rng::{derive_seed, Rng};
 
+use super::annealer::calibrated_temperature;
 use super::temporal::{frame_energy, swap_delta, TemporalKernel};
 
 /// Stream of the visits' random choices.
@@ -287,31 +288,13 @@ impl PaperRun {
     /// Sets T₀ from the mean positive ΔE of sampled proposals (not applied), as the 2-D
     /// annealer does.
     fn calibrate(&mut self) {
-        let mut rng = Rng::new(derive_seed(self.config.seed, CALIBRATION_STREAM));
-        let (w, h) = (self.frames[0].mask.width(), self.frames[0].mask.height());
-        let samples = (w * h * self.frames.len()).clamp(256, 4096);
-        let (mut up, mut changed) = ((0.0, 0u64), (0.0, 0u64));
-        for _ in 0..samples {
-            let t = rng.index(self.frames.len());
-            if let Some((a, b)) = propose(&mut rng, self.config.proposal, w, h) {
-                let d = self.swap_delta(t, a, b);
-                if d > 0.0 {
-                    up.0 += d;
-                    up.1 += 1;
-                }
-                if d != 0.0 {
-                    changed.0 += d.abs();
-                    changed.1 += 1;
-                }
-            }
-        }
-        let (sum, count) = if up.1 > 0 { up } else { changed };
-        self.start_temperature = match self.config.schedule {
-            Schedule::Geometric {
-                start_acceptance, ..
-            } => crate::metropolis::start_temperature(sum, count, start_acceptance),
-            _ => 0.0,
-        };
+        let first = &self.frames[0].mask;
+        let dims = (first.width(), first.height(), self.frames.len());
+        let config = self.config;
+        self.start_temperature =
+            calibrated_temperature(&config, CALIBRATION_STREAM, dims, |t, a, b| {
+                self.swap_delta(t, a, b)
+            });
     }
 }
 
