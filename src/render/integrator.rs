@@ -113,6 +113,24 @@ impl Prepared {
         self.lens.is_none()
     }
 
+    /// Every pixel's first static hit of a `width × height` image, row-major, made once (in
+    /// parallel) when [`Self::caches_primary_hits`]; `None` for scenes with a lens.
+    pub fn primary_hit_cache(&self, width: usize, height: usize) -> Option<Vec<Option<Hit>>> {
+        use rayon::prelude::*;
+        self.caches_primary_hits().then(|| {
+            let mut cache = vec![None; width * height];
+            cache
+                .par_chunks_mut(width)
+                .enumerate()
+                .for_each(|(y, row)| {
+                    for (x, slot) in row.iter_mut().enumerate() {
+                        *slot = self.static_hit(&self.pinhole_ray(x, y, width, height));
+                    }
+                });
+            cache
+        })
+    }
+
     /// The pinhole ray through the centre of pixel (x, y) (y = 0 at the top).
     #[inline]
     fn pixel_dir(&self, x: usize, y: usize, width: usize, height: usize) -> Vec3 {

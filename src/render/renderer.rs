@@ -103,18 +103,7 @@ impl Renderer {
         let dim = scene.dim();
         let samples = PixelSamples::new(sampler, width, height, dim, DEFAULT_PATTERN_SIZE, seed)?;
         let prepared = Prepared::new(scene, width, height);
-        let cache = prepared.caches_primary_hits().then(|| {
-            let mut cache = vec![None; width * height];
-            cache
-                .par_chunks_mut(width)
-                .enumerate()
-                .for_each(|(y, row)| {
-                    for (x, slot) in row.iter_mut().enumerate() {
-                        *slot = prepared.static_hit(&prepared.pinhole_ray(x, y, width, height));
-                    }
-                });
-            cache
-        });
+        let cache = prepared.primary_hit_cache(width, height);
         Ok(Renderer {
             scene: scene.clone(),
             prepared,
