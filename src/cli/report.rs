@@ -483,6 +483,29 @@ fn ratio_cell(
     format!(" {:.3} ± {:.3} |", a / b, (var / n as f64).sqrt())
 }
 
+/// Copies `img` into `out` with its top-left corner at (x0, y0) and writes `text` on a black
+/// strip across its top (the image grids of `report` and `report --frames`).
+pub(super) fn paste_labelled(out: &mut RgbImage, img: &RgbImage, (x0, y0): (u32, u32), text: &str) {
+    let (w, h) = img.dimensions();
+    for (x, y, p) in img.enumerate_pixels() {
+        out.put_pixel(x0 + x, y0 + y, *p);
+    }
+    let tw = font::text_width(text, 2) + 6;
+    for y in 0..16.min(h) {
+        for x in 0..tw.min(w) {
+            out.put_pixel(x0 + x, y0 + y, Rgb([0, 0, 0]));
+        }
+    }
+    draw_text(
+        out,
+        x0 as i64 + 3,
+        y0 as i64 + 3,
+        text,
+        2,
+        Rgb([255, 255, 255]),
+    );
+}
+
 /// Renders in a grid: one row per mask, one column per spp, the reference in a last column.
 fn side_by_side(rows: &[Row], labels: &[String], spps: &[usize], reference: RgbImage) -> RgbImage {
     let (w, h) = reference.dimensions();
@@ -494,24 +517,7 @@ fn side_by_side(rows: &[Row], labels: &[String], spps: &[usize], reference: RgbI
         Rgb([255, 255, 255]),
     );
     let mut paste = |img: &RgbImage, col: u32, row: u32, text: &str| {
-        let (x0, y0) = (col * (w + gap), row * (h + gap));
-        for (x, y, p) in img.enumerate_pixels() {
-            out.put_pixel(x0 + x, y0 + y, *p);
-        }
-        let tw = font::text_width(text, 2) + 6;
-        for y in 0..16.min(h) {
-            for x in 0..tw.min(w) {
-                out.put_pixel(x0 + x, y0 + y, Rgb([0, 0, 0]));
-            }
-        }
-        draw_text(
-            &mut out,
-            x0 as i64 + 3,
-            y0 as i64 + 3,
-            text,
-            2,
-            Rgb([255, 255, 255]),
-        );
+        paste_labelled(&mut out, img, (col * (w + gap), row * (h + gap)), text);
     };
     for (ri, label) in labels.iter().enumerate() {
         for (ci, &spp) in spps.iter().enumerate() {

@@ -12,7 +12,6 @@ use std::fmt::Write as _;
 use anyhow::{bail, Context};
 use image::{Rgb, RgbImage};
 
-use super::font::{draw_text, text_width};
 use super::plot::{log_log_plot, Series};
 use super::{ratio_cell, repeat_setup, rms, Args, COLORS};
 use crate::cli::frames::{MethodChoice, MethodContext};
@@ -323,24 +322,7 @@ fn side_by_side(runs: &[Run], reference: RgbImage) -> RgbImage {
         Rgb([255, 255, 255]),
     );
     let mut paste = |img: &RgbImage, col: u32, row: u32, text: &str| {
-        let (x0, y0) = (col * (w + gap), row * (h + gap));
-        for (x, y, p) in img.enumerate_pixels() {
-            out.put_pixel(x0 + x, y0 + y, *p);
-        }
-        let tw = text_width(text, 2) + 6;
-        for y in 0..16.min(h) {
-            for x in 0..tw.min(w) {
-                out.put_pixel(x0 + x, y0 + y, Rgb([0, 0, 0]));
-            }
-        }
-        draw_text(
-            &mut out,
-            x0 as i64 + 3,
-            y0 as i64 + 3,
-            text,
-            2,
-            Rgb([255; 3]),
-        );
+        super::paste_labelled(&mut out, img, (col * (w + gap), row * (h + gap)), text);
     };
     for (row, &spp) in spps.iter().enumerate() {
         let mut col = 0;
