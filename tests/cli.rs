@@ -1,20 +1,11 @@
 //! Integration tests of the `bluenoise` binary's generate, analyze and bench subcommands,
 //! run in a temporary folder.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn bluenoise(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bluenoise"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{bluenoise, stderr};
 
 /// The JSON file `name` in `dir`.
 fn read_json(dir: &Path, name: &str) -> serde_json::Value {

@@ -1,21 +1,13 @@
 //! Integration tests of `render --frames` and `report --frames`, run in a temporary folder.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+use common::{bluenoise, stderr};
 
 use bluenoise::mask::{Mask, Volume};
-
-fn bluenoise(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bluenoise"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A 2-D mask `m.npy` and a 3-slice volume `v.npy` of dimension `dim` in `dir`.
 fn inputs(dir: &Path, dim: usize) {

@@ -1,22 +1,13 @@
 //! Integration tests of volumes through the binary: `generate --frames`, `--from`, PNG slice
 //! sets, `analyze` on a volume, and bad input refused by name with nothing written.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+
+use common::{bluenoise, stderr};
 
 use bluenoise::io::{read_volume, read_volume_npy};
-
-fn bluenoise(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bluenoise"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn files(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
