@@ -1,12 +1,14 @@
 //! The samplers beyond the paper: optimised Sobol keys are unbiased and beat the paper's
 //! shifted pattern on the default scene; Heitz et al. 2019's table renders; zsobol and
 //! OpenQMC's samplers are unbiased over seeds, reproducible and refused where they cannot
-//! serve; every kind of the registry renders every built-in scene it can.
+//! serve; every kind of the registry renders every built-in scene it can; the lattice kinds
+//! shift the lattice by their mask.
 
 use bluenoise::render::{blue_mask, blue_mask_spec, measure, render_reference, Renderer, SceneId};
 use bluenoise::sampling::{
-    Heitz2019, KeyOptimiser, KeySpec, Offsets, OpenQmc, OpenQmcVariant, PixelSamples, Sampler,
-    SamplerInputs, SamplerKind, SamplerNeeds, SobolKeys, ZSobol,
+    wrap_add, ErrorMaskOptimiser, ErrorMaskSpec, Heitz2019, KeyOptimiser, KeySpec, Offsets,
+    OpenQmc, OpenQmcVariant, Pattern, PatternKind, PixelSamples, Sampler, SamplerInputs,
+    SamplerKind, SamplerNeeds, SobolKeys, ZSobol,
 };
 
 /// The heaviside 1[x + y < 0.7] on the unit square; its integral is 0.7² / 2.
@@ -331,5 +333,78 @@ fn every_registry_kind_renders_the_scenes_it_can_serve() {
                 "{kind:?} on {id:?}"
             );
         }
+    }
+}
+
+/// The lattice kinds: pass k < N of pixel (x, y) reads the N-point lattice's point k shifted by
+/// the mask's value at (x mod W, y mod H), exactly; later blocks shift the whole lattice by a
+/// vector shared by all pixels; a missing mask and a lattice the registry cannot make are
+/// refused by name.
+#[test]
+fn lattice_kinds_shift_the_lattice_by_their_mask() {
+    let (n, d) = (8, 2);
+    let spec = ErrorMaskSpec::new(
+        PatternKind::Lattice,
+        n,
+        KeySpec {
+            width: 8,
+            height: 8,
+            dim: d,
+            integrands: 16,
+            attempts_per_pixel: 16.0,
+            ..KeySpec::default()
+        },
+    );
+    let mut opt = ErrorMaskOptimiser::new(&spec).unwrap();
+    opt.run();
+    let mask = opt.mask();
+    let lattice = Pattern::lattice(n, d).unwrap();
+    for kind in [SamplerKind::Lattice, SamplerKind::LatticePaper] {
+        let inputs = SamplerInputs {
+            mask: Some(mask.clone()),
+            ..SamplerInputs::new(d, n, 8, 1)
+        };
+        let sampler = kind.build(inputs).unwrap();
+        assert_eq!(sampler.label(), kind.name());
+        let passes = 2 * n;
+        let table = PixelSamples::new(sampler, 12, 10, d, 3, 5)
+            .unwrap()
+            .table(passes);
+        let at = |x: usize, y: usize, k: usize| {
+            let i = ((y * 12 + x) * passes + k) * d;
+            [table[i], table[i + 1]]
+        };
+        for (x, y) in [(0, 0), (9, 3), (11, 9)] {
+            for k in 0..n {
+                let offset = mask.at_wrapped(x as i64, y as i64);
+                let p = lattice.point(k);
+                let want = [wrap_add(p[0], offset[0]), wrap_add(p[1], offset[1])];
+                assert_eq!(at(x, y, k), want, "{kind:?} ({x}, {y}) pass {k}");
+            }
+        }
+        // Block 1: every pixel's samples moved by one shared vector (mod 1) from block 0's.
+        let moved = |x, y, k| {
+            let (a, b) = (at(x, y, k), at(x, y, n + k));
+            [(b[0] - a[0]).rem_euclid(1.0), (b[1] - a[1]).rem_euclid(1.0)]
+        };
+        let first = moved(0, 0, 0);
+        assert!(first != [0.0, 0.0]);
+        for (x, y, k) in [(5, 5, 3), (11, 2, 7)] {
+            let m = moved(x, y, k);
+            for j in 0..2 {
+                let diff = (m[j] - first[j]).abs();
+                assert!(
+                    diff < 1e-5 || (1.0 - diff) < 1e-5,
+                    "{kind:?}: {m:?} vs {first:?}"
+                );
+            }
+        }
+        let e = kind
+            .build(SamplerInputs::new(d, n, 8, 1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(kind.name()) && e.contains("mask"), "{e}");
+        let e = kind.check(3, 9000).unwrap_err().to_string();
+        assert!(e.starts_with("spp = 9000"), "{e}");
     }
 }

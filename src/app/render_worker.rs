@@ -490,6 +490,8 @@ impl Preview {
                 Some(keys) if keys.dim() == dim => inputs.keys = Some((**keys).clone()),
                 _ => return,
             },
+            // The error-annealed masks are the CLI's (not in the explorer's toggle).
+            SamplerNeeds::ErrorMask { .. } => return,
         }
         // Not rendered where the sampler cannot serve the scene (captions say why).
         let Ok(sampler) = mode.build(inputs) else {

@@ -355,7 +355,10 @@ fn render_samplers(repeats: usize) -> anyhow::Result<()> {
     for kind in SamplerKind::ALL {
         let mut inputs = SamplerInputs::new(dim, spp, tile, 1);
         match kind.needs() {
-            SamplerNeeds::Mask => inputs.mask = Some(Mask::stratified(tile, tile, dim, 1)?),
+            // A pass costs the same whatever the mask's arrangement.
+            SamplerNeeds::Mask | SamplerNeeds::ErrorMask { .. } => {
+                inputs.mask = Some(Mask::stratified(tile, tile, dim, 1)?)
+            }
             SamplerNeeds::Keys { .. } => {
                 inputs.keys = Some(SobolKeys::new(tile, tile, dim, spp, 1)?);
             }

@@ -17,7 +17,8 @@ pub struct Args {
     /// Sampler: blue or paper (the paper's pattern shifted by a mask of the scene's d,
     /// generated and cached), optimised (per-pixel Sobol keys optimised for --spp, cached),
     /// any other of the registry (white, none, progressive, sobol-white, heitz2019, zsobol,
-    /// openqmc-sobol, openqmc-sobolbn, openqmc-latticebn, openqmc-pmjbn), or a mask file whose
+    /// openqmc-sobol, openqmc-sobolbn, openqmc-latticebn, openqmc-pmjbn, lattice, lattice-paper),
+    /// or a mask file whose
     /// d is the scene's.
     #[arg(long, visible_alias = "sampler", default_value = "blue")]
     pub mask: String,

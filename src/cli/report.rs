@@ -36,7 +36,8 @@ pub struct Args {
     /// Samplers to compare, comma-separated: blue (or paper: the paper's pattern shifted by a
     /// blue mask), optimised (Sobol keys optimised for each spp), any other of the registry
     /// (progressive, heitz2019, sobol-white, white, none, zsobol, openqmc-sobol,
-    /// openqmc-sobolbn, openqmc-latticebn, openqmc-pmjbn), or oracle (keys arranged with this
+    /// openqmc-sobolbn, openqmc-latticebn, openqmc-pmjbn, lattice: a rank-1 lattice shifted by a
+    /// mask annealed on its error at each spp, lattice-paper: by the paper's mask), or oracle (keys arranged with this
     /// scene's own errors: a bound for screen-space samplers, no sampler a renderer could
     /// use).
     #[arg(

@@ -1,6 +1,7 @@
 //! The samplers the subcommands name: any of the registry's ([`SamplerKind`]: `paper`, alias
 //! `blue`, `white`, `none`, `optimised`, `progressive`, `sobol-white`, `heitz2019`, `zsobol`,
-//! `openqmc-sobol`, `openqmc-sobolbn`, `openqmc-latticebn`, `openqmc-pmjbn`), `oracle`
+//! `openqmc-sobol`, `openqmc-sobolbn`, `openqmc-latticebn`, `openqmc-pmjbn`, `lattice`,
+//! `lattice-paper`), `oracle`
 //! (`report` only) or a mask file; generated masks and key tables are cached.
 
 use std::path::{Path, PathBuf};
@@ -11,7 +12,8 @@ use super::generate::progress_bar;
 use crate::io::arrays::{encode_u32_array, read_u32_array};
 use crate::mask::Mask;
 use crate::sampling::{
-    KeyOptimiser, KeySpec, Offsets, Sampler, SamplerInputs, SamplerKind, SamplerNeeds, SobolKeys,
+    ErrorMaskOptimiser, ErrorMaskSpec, KeyOptimiser, KeySpec, Offsets, Sampler, SamplerInputs,
+    SamplerKind, SamplerNeeds, SobolKeys,
 };
 
 /// The key optimiser's settings on the command line (unset: [`KeySpec::default`]).
@@ -157,6 +159,10 @@ impl SamplerChoice {
                 };
                 inputs.keys = Some(optimised_keys(&spec, Some(&cache.join("keys")), false)?);
             }
+            SamplerNeeds::ErrorMask { pattern } => {
+                let spec = ErrorMaskSpec::new(pattern, spp, keys.spec(tile, dim, spp, seed));
+                inputs.mask = Some(error_mask(&spec, Some(&cache.join("error-masks")), false)?);
+            }
         }
         Ok(kind.build(inputs)?)
     }
@@ -200,6 +206,87 @@ fn keys_path(dir: &Path, spec: &KeySpec) -> PathBuf {
         spec.spp,
         fnv1a(json.as_bytes())
     ))
+}
+
+/// Where the mask of `spec` is cached in `dir`.
+fn error_mask_path(dir: &Path, spec: &ErrorMaskSpec) -> PathBuf {
+    // Plain parameters always serialise.
+    let json = serde_json::to_string(spec).expect("an error-mask spec serialises");
+    let json = format!("{json} v{}", crate::sampling::ERROR_MASK_VERSION);
+    let a = &spec.anneal;
+    dir.join(format!(
+        "{}-{}x{}-d{}-n{}-{:016x}.npy",
+        spec.pattern.name(),
+        a.width,
+        a.height,
+        a.dim,
+        a.spp,
+        fnv1a(json.as_bytes())
+    ))
+}
+
+/// The mask of `spec` annealed on its pattern's error: read from `cache` when it holds it,
+/// otherwise annealed (with a progress bar on a terminal unless `quiet`) and stored there.
+pub(crate) fn error_mask(
+    spec: &ErrorMaskSpec,
+    cache: Option<&Path>,
+    quiet: bool,
+) -> anyhow::Result<Mask> {
+    spec.validate()?;
+    let a = &spec.anneal;
+    let path = cache.map(|dir| error_mask_path(dir, spec));
+    if let Some(path) = &path {
+        if let Ok(mask) = crate::io::read_npy(path) {
+            if (mask.width(), mask.height(), mask.dim()) == (a.width, a.height, a.dim) {
+                return Ok(mask);
+            }
+        }
+        if !quiet {
+            eprintln!(
+                "annealing a {}x{} d = {} mask on the error of a {}-point {} (cached as {})",
+                a.width,
+                a.height,
+                a.dim,
+                a.spp,
+                spec.pattern.name(),
+                path.display()
+            );
+        }
+    }
+    let (mask, _) = anneal_error_mask(spec, quiet)?;
+    if let (Some(dir), Some(path)) = (cache, &path) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        crate::io::write_npy(path, &mask, true)?;
+    }
+    Ok(mask)
+}
+
+/// Anneals the mask of `spec` with a progress bar (unless `quiet`); returns it with the
+/// optimiser's last stats.
+pub(crate) fn anneal_error_mask(
+    spec: &ErrorMaskSpec,
+    quiet: bool,
+) -> anyhow::Result<(Mask, crate::sampling::KeyStats)> {
+    let bar = progress_bar(quiet);
+    let mut opt = ErrorMaskOptimiser::new(spec)?;
+    let chunk = (spec.anneal.width * spec.anneal.height) as u64 * 4;
+    let mut stats = opt.step(0);
+    while !opt.finished() {
+        stats = opt.step(chunk);
+        bar.set_position((stats.progress * 1000.0) as u64);
+        bar.set_message(format!(
+            "E/E_random = {:.4}  acceptance {:.3}",
+            stats.energy_ratio, stats.acceptance
+        ));
+    }
+    bar.finish_and_clear();
+    if !quiet {
+        eprintln!(
+            "annealed on error: E/E_random {:.4}, {:.2} s",
+            stats.energy_ratio, stats.seconds
+        );
+    }
+    Ok((opt.mask(), stats))
 }
 
 /// The optimised keys of `spec`: read from `cache` when it holds them, otherwise optimised

@@ -18,7 +18,9 @@ pub struct Args {
     /// for the spp), progressive (keys optimised for every power-of-two prefix up to the spp),
     /// sobol-white (keys in random order), heitz2019 (Heitz et al. 2019's table), zsobol
     /// (Ahmed & Wonka 2020, pbrt-v4's default), openqmc-sobol, openqmc-sobolbn,
-    /// openqmc-latticebn or openqmc-pmjbn (OpenQMC's).
+    /// openqmc-latticebn or openqmc-pmjbn (OpenQMC's), lattice (a rank-1 lattice of --spp
+    /// points shifted by a mask annealed on its error) or lattice-paper (the lattice shifted by
+    /// the paper's mask).
     #[arg(long, default_value = "optimised")]
     pub sampler: String,
     /// Side of the tile in pixels (heitz2019: 128 only).

@@ -1,5 +1,8 @@
-//! The sample pattern shared by all pixels: N points in [0,1)^d, stratified.
+//! The sample pattern shared by all pixels: N points in [0,1)^d, of one of three kinds
+//! ([`PatternKind`]): the paper's jittered grid (below), a rank-1 lattice (`lattice.rs`) or the
+//! first N points of an Owen-scrambled Sobol sequence.
 //!
+//! The jittered grid:
 //! Dimensions are taken in pairs, each pair a jittered grid of a × b cells (a · b = N, a the
 //! largest divisor of N not above √N, so N = 1, 4, 9, 16, … gives square grids); an odd last
 //! dimension is stratified into N equal intervals. Every cell holds one point, uniform inside
@@ -21,7 +24,41 @@ pub use crate::mask::grid_shape;
 /// Largest pattern size accepted (samples per pattern).
 pub const MAX_PATTERN_SIZE: usize = 1 << 20;
 
-/// N stratified points in [0,1)^d, stored point-major (`values[i * dim + k]`).
+/// The kinds of shared pattern.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum PatternKind {
+    /// The paper's jittered grid with random padding, drawn from the seed.
+    #[default]
+    Grid,
+    /// A rank-1 lattice (the seed is not used: the lattice is decided by N and d).
+    Lattice,
+    /// The first N points of the Sobol sequence, Owen-scrambled by the seed.
+    Sobol,
+}
+
+impl PatternKind {
+    /// Every kind.
+    pub const ALL: [PatternKind; 3] = [PatternKind::Grid, PatternKind::Lattice, PatternKind::Sobol];
+
+    /// The name on the command line and in sidecars.
+    pub fn name(self) -> &'static str {
+        match self {
+            PatternKind::Grid => "grid",
+            PatternKind::Lattice => "lattice",
+            PatternKind::Sobol => "sobol",
+        }
+    }
+
+    /// The kind named `name`.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// N points in [0,1)^d, stored point-major (`values[i * dim + k]`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pattern {
     size: usize,
@@ -32,20 +69,7 @@ pub struct Pattern {
 impl Pattern {
     /// A pattern of `size` points in `dim` dimensions drawn from `seed`.
     pub fn new(size: usize, dim: usize, seed: u64) -> Result<Self> {
-        if size == 0 || size > MAX_PATTERN_SIZE {
-            return Err(Error::invalid(
-                "pattern size",
-                size,
-                format!("must be between 1 and {MAX_PATTERN_SIZE}"),
-            ));
-        }
-        if dim == 0 || dim > MAX_DIM {
-            return Err(Error::invalid(
-                "dim",
-                dim,
-                format!("must be between 1 and {MAX_DIM}"),
-            ));
-        }
+        check_size_and_dim(size, dim)?;
         let mut rng = Rng::new(seed);
         let mut values = vec![0.0f32; size * dim];
         let mut order: Vec<usize> = (0..size).collect();
@@ -70,6 +94,60 @@ impl Pattern {
         Ok(Pattern { size, dim, values })
     }
 
+    /// A pattern of `kind` with `size` points in `dim` dimensions; `seed` draws the grid's
+    /// jitter and the Sobol points' scramble.
+    pub fn of_kind(kind: PatternKind, size: usize, dim: usize, seed: u64) -> Result<Self> {
+        match kind {
+            PatternKind::Grid => Self::new(size, dim, seed),
+            PatternKind::Lattice => Self::lattice(size, dim),
+            PatternKind::Sobol => Self::sobol(size, dim, seed),
+        }
+    }
+
+    /// The rank-1 lattice of `size` points in `dim` dimensions, in its progressive order
+    /// (`lattice.rs`): point i is frac(k_i · z / N).
+    pub fn lattice(size: usize, dim: usize) -> Result<Self> {
+        let z = super::lattice::generating_vector(size, dim)?;
+        let n = size as u64;
+        let mut values = Vec::with_capacity(size * dim);
+        for k in super::lattice::point_order(size) {
+            for &zj in &z {
+                values.push(unit_f32((k * zj % n) as f64 / n as f64));
+            }
+        }
+        Ok(Pattern { size, dim, values })
+    }
+
+    /// The first `size` points of the Sobol sequence in `dim` dimensions, each dimension
+    /// Owen-scrambled with a seed of its own drawn from `seed`.
+    pub fn sobol(size: usize, dim: usize, seed: u64) -> Result<Self> {
+        check_size_and_dim(size, dim)?;
+        use super::sobol::{fraction_to_f32, hash3, owen_scramble, sobol};
+        let seeds: Vec<u32> = (0..dim).map(|j| hash3(seed, j as u64, 0x50B0)).collect();
+        let mut values = Vec::with_capacity(size * dim);
+        for i in 0..size as u32 {
+            for (j, &s) in seeds.iter().enumerate() {
+                values.push(fraction_to_f32(owen_scramble(sobol(i, j), s)));
+            }
+        }
+        Ok(Pattern { size, dim, values })
+    }
+
+    /// The pattern toroidally shifted by `shift` (one value per dimension).
+    pub fn shifted(&self, shift: &[f32]) -> Self {
+        let mut values = self.values.clone();
+        for p in values.chunks_mut(self.dim) {
+            for (v, &s) in p.iter_mut().zip(shift) {
+                *v = wrap_add(*v, s);
+            }
+        }
+        Pattern {
+            size: self.size,
+            dim: self.dim,
+            values,
+        }
+    }
+
     /// Number of points N.
     pub fn size(&self) -> usize {
         self.size
@@ -85,6 +163,25 @@ impl Pattern {
     pub fn point(&self, i: usize) -> &[f32] {
         &self.values[i * self.dim..(i + 1) * self.dim]
     }
+}
+
+/// Checks a pattern's size and dimension, naming the bad one.
+fn check_size_and_dim(size: usize, dim: usize) -> Result<()> {
+    if size == 0 || size > MAX_PATTERN_SIZE {
+        return Err(Error::invalid(
+            "pattern size",
+            size,
+            format!("must be between 1 and {MAX_PATTERN_SIZE}"),
+        ));
+    }
+    if dim == 0 || dim > MAX_DIM {
+        return Err(Error::invalid(
+            "dim",
+            dim,
+            format!("must be between 1 and {MAX_DIM}"),
+        ));
+    }
+    Ok(())
 }
 
 pub use crate::mask::wrap_add;
@@ -157,6 +254,73 @@ mod tests {
         assert!(e.contains("pattern size = 0"), "{e}");
         let e = Pattern::new(4, 9, 0).unwrap_err().to_string();
         assert!(e.contains("dim = 9"), "{e}");
+    }
+
+    /// The Fibonacci lattice of 13 points and the extensible vector's 16 points, listed: point
+    /// order k = bit reversal of 0..N, values frac(k z / N).
+    #[test]
+    fn lattice_points_are_the_published_rules() {
+        let p = Pattern::lattice(13, 2).unwrap();
+        let order = crate::sampling::lattice::point_order(13);
+        for (i, &k) in order.iter().enumerate() {
+            let want = [k as f32 / 13.0, ((8 * k) % 13) as f32 / 13.0];
+            assert!(
+                (p.point(i)[0] - want[0]).abs() < 1e-6 && (p.point(i)[1] - want[1]).abs() < 1e-6
+            );
+        }
+        // (1, 364981, 245389, 97823) mod 16 = (1, 5, 13, 15); point 1 is k = 8: (1/2, 8·5 mod 16
+        // = 8 → 1/2, 8·13 mod 16 = 8, 8·15 mod 16 = 8).
+        let p = Pattern::lattice(16, 4).unwrap();
+        assert_eq!(p.point(0), &[0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(p.point(1), &[0.5, 0.5, 0.5, 0.5]);
+        // Point 2 is k = 4: (4, 20, 52, 60) mod 16 / 16 = (1/4, 1/4, 1/4, 3/4).
+        assert_eq!(p.point(2), &[0.25, 0.25, 0.25, 0.75]);
+    }
+
+    /// Every 1-D projection of a rank-1 lattice (components coprime with N) holds one point
+    /// per stratum 1/N, and for N = 2^m every power-of-two prefix does at its own size; a Sobol
+    /// pattern's first 2^m points too (a (0, m, 2)-net in its first two dimensions).
+    #[test]
+    fn lattice_and_sobol_projections_are_stratified() {
+        // A lattice's values are j / N up to f32 rounding (whose product with N may fall just
+        // below j): its strata are read by rounding; the Sobol points' by flooring.
+        let strata_of = |p: &Pattern, n: usize, k: usize, round: bool| {
+            let mut seen = vec![0; n];
+            for i in 0..n {
+                let v = p.point(i)[k] as f64 * n as f64;
+                let j = if round {
+                    v.round() as usize % n
+                } else {
+                    v as usize
+                };
+                seen[j] += 1;
+            }
+            seen.iter().all(|&c| c == 1)
+        };
+        let strata = |p: &Pattern, n: usize, k: usize| strata_of(p, n, k, true);
+        for &(n, d) in &[(64usize, 4usize), (89, 2), (12, 3), (32, 8), (100, 5)] {
+            let p = Pattern::lattice(n, d).unwrap();
+            for k in 0..d {
+                assert!(strata(&p, n, k), "lattice n {n} d {d} dim {k}");
+            }
+        }
+        let p = Pattern::lattice(256, 4).unwrap();
+        for m in [1, 4, 16, 64] {
+            for k in 0..4 {
+                assert!(strata(&p, m, k), "prefix {m} dim {k}");
+            }
+        }
+        let s = Pattern::sobol(64, 3, 9).unwrap();
+        for m in [4, 16, 64] {
+            for k in 0..3 {
+                assert!(strata_of(&s, m, k, false), "sobol prefix {m} dim {k}");
+            }
+        }
+        assert_ne!(s, Pattern::sobol(64, 3, 10).unwrap());
+        let e = Pattern::of_kind(PatternKind::Lattice, 9000, 3, 0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("lattice size = 9000"), "{e}");
     }
 
     #[test]

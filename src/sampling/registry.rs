@@ -15,8 +15,10 @@ use crate::rng::derive_seed;
 
 use super::heitz::{Heitz2019, HEITZ_DIMS, HEITZ_TILE};
 use super::keys::{SobolKeys, MAX_KEY_SPP};
+use super::lattice::MAX_SEARCHED_LATTICE;
 use super::offsets::Offsets;
 use super::oqmc::{OpenQmc, OpenQmcVariant, OPENQMC_TILE};
+use super::pattern::{Pattern, PatternKind};
 use super::zsobol::ZSobol;
 
 /// Stream of the white offsets' seed (derived from the sampler's seed).
@@ -49,6 +51,12 @@ pub enum SamplerNeeds {
     Nothing,
     /// A blue mask of the scene's d (the caller generates, loads or anneals it).
     Mask,
+    /// A mask of the scene's d annealed on the error of `pattern` at the spp
+    /// ([`super::ErrorMaskOptimiser`]; the caller makes or loads it).
+    ErrorMask {
+        /// The pattern it shifts.
+        pattern: PatternKind,
+    },
     /// An optimised key table (per spp, or progressive: one for every spp up to its own).
     Keys {
         /// Optimised for every power-of-two prefix at once.
@@ -85,6 +93,11 @@ pub enum SamplerKind {
     OpenQmcLatticeBn,
     /// OpenQMC's `PmjBnSampler` (pmj02, blue noise at every prefix).
     OpenQmcPmjBn,
+    /// A rank-1 lattice of spp points shifted by a mask annealed on its error (Belcour & Heitz
+    /// 2021's screen-space lattice).
+    Lattice,
+    /// The rank-1 lattice shifted by the paper's mask.
+    LatticePaper,
 }
 
 /// What [`SamplerKind::build`] takes.
@@ -121,7 +134,7 @@ impl SamplerInputs {
 
 impl SamplerKind {
     /// How many kinds there are (the length of per-kind arrays).
-    pub const COUNT: usize = 12;
+    pub const COUNT: usize = 14;
 
     /// Every kind, in the explorer's toggle order.
     pub const ALL: [SamplerKind; Self::COUNT] = [
@@ -137,6 +150,8 @@ impl SamplerKind {
         SamplerKind::OpenQmcSobolBn,
         SamplerKind::OpenQmcLatticeBn,
         SamplerKind::OpenQmcPmjBn,
+        SamplerKind::Lattice,
+        SamplerKind::LatticePaper,
     ];
 
     /// The name on the command line.
@@ -154,6 +169,8 @@ impl SamplerKind {
             SamplerKind::OpenQmcSobolBn => "openqmc-sobolbn",
             SamplerKind::OpenQmcLatticeBn => "openqmc-latticebn",
             SamplerKind::OpenQmcPmjBn => "openqmc-pmjbn",
+            SamplerKind::Lattice => "lattice",
+            SamplerKind::LatticePaper => "lattice-paper",
         }
     }
 
@@ -189,6 +206,8 @@ impl SamplerKind {
             SamplerKind::OpenQmcSobolBn => "OpenQMC SobolBn",
             SamplerKind::OpenQmcLatticeBn => "OpenQMC LatticeBn",
             SamplerKind::OpenQmcPmjBn => "OpenQMC PmjBn",
+            SamplerKind::Lattice => "Lattice",
+            SamplerKind::LatticePaper => "Lattice (paper's mask)",
         }
     }
 
@@ -211,6 +230,10 @@ impl SamplerKind {
             SamplerKind::OpenQmcSobolBn => "OpenQMC's blue-noise Sobol (progressive)",
             SamplerKind::OpenQmcLatticeBn => "OpenQMC's blue-noise rank-1 lattice (progressive)",
             SamplerKind::OpenQmcPmjBn => "OpenQMC's blue-noise pmj02 (progressive)",
+            SamplerKind::Lattice => {
+                "a rank-1 lattice shifted by a mask annealed on its error at the target spp"
+            }
+            SamplerKind::LatticePaper => "a rank-1 lattice shifted by the paper's mask",
         }
     }
 
@@ -222,13 +245,23 @@ impl SamplerKind {
     /// Whether the explorer's preview renders it. Progressive keys are the Optimised
     /// accumulation with "progressive" ticked; random keys are `report`'s reference only.
     pub fn in_explorer(self) -> bool {
-        !matches!(self, SamplerKind::Progressive | SamplerKind::SobolWhite)
+        !matches!(
+            self,
+            SamplerKind::Progressive
+                | SamplerKind::SobolWhite
+                | SamplerKind::Lattice
+                | SamplerKind::LatticePaper
+        )
     }
 
     /// Offsets of a shared pattern, or per-pixel sequences.
     pub fn family(self) -> SamplerFamily {
         match self {
-            SamplerKind::Blue | SamplerKind::White | SamplerKind::None => SamplerFamily::Offsets,
+            SamplerKind::Blue
+            | SamplerKind::White
+            | SamplerKind::None
+            | SamplerKind::Lattice
+            | SamplerKind::LatticePaper => SamplerFamily::Offsets,
             _ => SamplerFamily::PerPixel,
         }
     }
@@ -236,7 +269,10 @@ impl SamplerKind {
     /// What it is built from.
     pub fn needs(self) -> SamplerNeeds {
         match self {
-            SamplerKind::Blue => SamplerNeeds::Mask,
+            SamplerKind::Blue | SamplerKind::LatticePaper => SamplerNeeds::Mask,
+            SamplerKind::Lattice => SamplerNeeds::ErrorMask {
+                pattern: PatternKind::Lattice,
+            },
             SamplerKind::Optimised => SamplerNeeds::Keys { progressive: false },
             SamplerKind::Progressive => SamplerNeeds::Keys { progressive: true },
             _ => SamplerNeeds::Nothing,
@@ -252,6 +288,8 @@ impl SamplerKind {
                 | SamplerKind::SobolWhite
                 | SamplerKind::Heitz2019
                 | SamplerKind::ZSobol
+                | SamplerKind::Lattice
+                | SamplerKind::LatticePaper
         )
     }
 
@@ -271,6 +309,7 @@ impl SamplerKind {
                 SppRule::UpTo(MAX_KEY_SPP)
             }
             SamplerKind::ZSobol => SppRule::UpTo(1 << 20),
+            SamplerKind::Lattice | SamplerKind::LatticePaper => SppRule::UpTo(MAX_SEARCHED_LATTICE),
             _ => SppRule::Any,
         }
     }
@@ -385,6 +424,25 @@ impl SamplerKind {
             SamplerKind::OpenQmcPmjBn => {
                 Sampler::OpenQmc(OpenQmc::new(OpenQmcVariant::PmjBn, seed))
             }
+            SamplerKind::Lattice | SamplerKind::LatticePaper => match mask {
+                Some(mask) => Sampler::ShiftedPattern {
+                    kind: self,
+                    pattern: Pattern::lattice(spp, dim)?,
+                    offsets: Offsets::Blue(mask),
+                },
+                None => {
+                    let which = if self == SamplerKind::Lattice {
+                        "a mask annealed on the lattice's error"
+                    } else {
+                        "a blue mask"
+                    };
+                    return Err(Error::invalid(
+                        "mask",
+                        "none",
+                        format!("{} needs {which}", self.name()),
+                    ));
+                }
+            },
         };
         sampler.check_dim(dim)?;
         Ok(sampler)
@@ -408,6 +466,17 @@ pub enum Sampler {
     ZSobol(ZSobol),
     /// One of OpenQMC's samplers.
     OpenQmc(OpenQmc),
+    /// A fixed pattern (a rank-1 lattice) shared by all pixels and shifted per pixel by
+    /// `offsets`: pass k < N reads the pattern's point k; each further block of N passes reads
+    /// the pattern shifted by a random vector shared by all pixels (unbiased, unoptimised).
+    ShiftedPattern {
+        /// The registry's kind it was built as.
+        kind: SamplerKind,
+        /// The N points.
+        pattern: Pattern,
+        /// The per-pixel shifts.
+        offsets: Offsets,
+    },
 }
 
 impl Sampler {
@@ -419,13 +488,14 @@ impl Sampler {
             Sampler::Heitz2019(_) => SamplerKind::Heitz2019.name(),
             Sampler::ZSobol(_) => SamplerKind::ZSobol.name(),
             Sampler::OpenQmc(q) => q.kind().name(),
+            Sampler::ShiftedPattern { kind, .. } => kind.name(),
         }
     }
 
     /// Offsets of a shared pattern, or per-pixel sequences.
     pub fn family(&self) -> SamplerFamily {
         match self {
-            Sampler::Shifted(_) => SamplerFamily::Offsets,
+            Sampler::Shifted(_) | Sampler::ShiftedPattern { .. } => SamplerFamily::Offsets,
             _ => SamplerFamily::PerPixel,
         }
     }
@@ -451,6 +521,31 @@ impl Sampler {
             Sampler::Heitz2019(_) => SamplerKind::Heitz2019.check_dim(dim),
             Sampler::ZSobol(_) => SamplerKind::ZSobol.check_dim(dim),
             Sampler::OpenQmc(q) => q.kind().check_dim(dim),
+            Sampler::ShiftedPattern {
+                kind,
+                pattern,
+                offsets,
+            } => {
+                if pattern.dim() != dim {
+                    return Err(Error::invalid(
+                        "pattern dimension",
+                        pattern.dim(),
+                        format!("the scene consumes d = {dim}, so its pattern must have d = {dim}"),
+                    ));
+                }
+                if let Offsets::Blue(mask) = offsets {
+                    if mask.dim() != dim {
+                        return Err(Error::invalid(
+                            "mask dimension",
+                            mask.dim(),
+                            format!(
+                                "the scene consumes d = {dim}, so its mask must have d = {dim}"
+                            ),
+                        ));
+                    }
+                }
+                kind.check_dim(dim)
+            }
         }
     }
 
@@ -476,7 +571,9 @@ impl Sampler {
         out: &mut [f32],
     ) {
         match self {
-            Sampler::Shifted(_) => debug_assert!(false, "shifted samples come from PixelSamples"),
+            Sampler::Shifted(_) | Sampler::ShiftedPattern { .. } => {
+                debug_assert!(false, "shifted samples come from PixelSamples")
+            }
             Sampler::Sobol(keys) => keys.sample(x, y, pass, out),
             Sampler::Heitz2019(t) => t.sample(seed, x, y, pass, out),
             Sampler::ZSobol(z) => z.sample(x, y, pass, out),

@@ -45,9 +45,14 @@ impl PixelSamples {
         check_shape(width, height, 1)?;
         sampler.check_dim(dim)?;
         let sampler = sampler.for_image(width, height)?;
-        let pattern = Pattern::new(pattern_size, dim, derive_seed(seed, 0))?;
+        let pattern = match &sampler {
+            Sampler::ShiftedPattern { pattern, .. } => pattern.clone(),
+            _ => Pattern::new(pattern_size, dim, derive_seed(seed, 0))?,
+        };
         let offset_table = match &sampler {
-            Sampler::Shifted(offsets) => offsets.table(width, height, dim)?,
+            Sampler::Shifted(offsets) | Sampler::ShiftedPattern { offsets, .. } => {
+                offsets.table(width, height, dim)?
+            }
             Sampler::Sobol(keys) => {
                 keys.cache_first_block();
                 Vec::new()
@@ -67,9 +72,14 @@ impl PixelSamples {
         })
     }
 
-    /// The same samples with patterns of `size` points (shifted samplers), from pass 0.
+    /// The same samples with patterns of `size` points (shifted samplers), from pass 0. A
+    /// sampler with a pattern of its own ([`Sampler::ShiftedPattern`]) keeps it.
     pub fn with_pattern_size(mut self, size: usize) -> Result<Self> {
-        self.pattern = Pattern::new(size, self.dim, derive_seed(self.seed, 0))?;
+        if let Sampler::ShiftedPattern { pattern, .. } = &self.sampler {
+            self.pattern = pattern.clone();
+        } else {
+            self.pattern = Pattern::new(size, self.dim, derive_seed(self.seed, 0))?;
+        }
         self.pattern_block = 0;
         Ok(self)
     }
@@ -96,7 +106,7 @@ impl PixelSamples {
     /// The offsets, when the sampler is the paper's shifted pattern.
     pub fn offsets(&self) -> Option<&Offsets> {
         match &self.sampler {
-            Sampler::Shifted(o) => Some(o),
+            Sampler::Shifted(o) | Sampler::ShiftedPattern { offsets: o, .. } => Some(o),
             _ => None,
         }
     }
@@ -111,14 +121,23 @@ impl PixelSamples {
         self.pattern.size()
     }
 
-    /// Makes the pattern of `pass`'s block current (a shifted sampler draws one per block).
+    /// Makes the pattern of `pass`'s block current (a shifted sampler draws one per block; one
+    /// with a pattern of its own shifts it by a random vector per block after the first).
     pub fn prepare(&mut self, pass: u64) {
         let n = self.pattern.size() as u64;
         let block = pass / n;
         if block != self.pattern_block {
-            // Same size and dimension as the pattern it replaces, which was valid.
-            self.pattern = Pattern::new(n as usize, self.dim, derive_seed(self.seed, block))
-                .expect("pattern size and dimension were validated");
+            self.pattern = match &self.sampler {
+                Sampler::ShiftedPattern { pattern, .. } if block == 0 => pattern.clone(),
+                Sampler::ShiftedPattern { pattern, .. } => {
+                    let mut rng = crate::rng::Rng::new(derive_seed(self.seed, block));
+                    let shift: Vec<f32> = (0..self.dim).map(|_| rng.next_f32()).collect();
+                    pattern.shifted(&shift)
+                }
+                // Same size and dimension as the pattern it replaces, which was valid.
+                _ => Pattern::new(n as usize, self.dim, derive_seed(self.seed, block))
+                    .expect("pattern size and dimension were validated"),
+            };
             self.pattern_block = block;
         }
     }
@@ -130,7 +149,7 @@ impl PixelSamples {
         let dim = self.dim;
         let (x, y) = (x + self.shift.0, y + self.shift.1);
         match &self.sampler {
-            Sampler::Shifted(_) => {
+            Sampler::Shifted(_) | Sampler::ShiftedPattern { .. } => {
                 debug_assert_eq!(pass / self.pattern.size() as u64, self.pattern_block);
                 let point = self
                     .pattern
