@@ -391,6 +391,8 @@ fn samples_writes_every_sampler_in_the_stated_shape_with_values_in_the_unit_cube
         ("zsobol", "16", "3", "4"),
         ("openqmc-latticebn", "16", "5", "3"),
         ("none", "8", "2", "2"),
+        ("lattice", "16", "2", "4"),
+        ("lattice-paper", "16", "3", "5"),
     ] {
         let out = format!("{sampler}.npy");
         let o = bluenoise(
@@ -442,6 +444,26 @@ fn samples_writes_every_sampler_in_the_stated_shape_with_values_in_the_unit_cube
             assert_eq!(h, [0, 1], "{name}");
         }
     }
+    // The lattice kinds shift a rank-1 lattice: every 1-D projection of a pixel's N samples
+    // holds one sample in each interval of width 1/N (the lattice's strata, moved by the
+    // pixel's shift).
+    for (name, n, dims) in [("lattice", 4usize, 2usize), ("lattice-paper", 5, 3)] {
+        let (_, values) = read_samples(&dir.path().join(format!("{name}.npy")));
+        for pixel in values.chunks(n * dims) {
+            for d in 0..dims {
+                let mut s: Vec<f32> = pixel.chunks(dims).map(|x| x[d]).collect();
+                s.sort_by(f32::total_cmp);
+                let gaps: Vec<f32> = s.windows(2).map(|w| w[1] - w[0]).collect();
+                let wrap = s[0] + 1.0 - s[n - 1];
+                for g in gaps.iter().chain([&wrap]) {
+                    assert!((g - 1.0 / n as f32).abs() < 1e-5, "{name} dim {d}: {s:?}");
+                }
+            }
+        }
+    }
+    let spec = read_json(dir.path(), "lattice.json");
+    assert_eq!(spec["error_mask"]["pattern"], "lattice");
+    assert_eq!(spec["error_mask"]["spp"], 4);
     let spec = read_json(dir.path(), "progressive.json");
     assert_eq!(spec["key_spec"]["progressive"], true);
     assert_eq!(
@@ -494,6 +516,84 @@ fn samples_refuses_bad_values_by_name() {
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!dir.path().join("s.npy").exists());
     }
+}
+
+/// `generate --energy error` writes a mask of the stratified start's values (the histogram
+/// kept) with a sidecar that records the spec, `--from` that sidecar makes it bit for bit, and
+/// flags that do not belong are refused by name.
+#[test]
+fn generate_energy_error_writes_a_reproducible_mask_and_refuses_what_does_not_belong() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| bluenoise(dir.path(), args);
+    let o = run(&[
+        "generate",
+        "--energy",
+        "error",
+        "--pattern",
+        "lattice",
+        "--spp",
+        "8",
+        "--size",
+        "24",
+        "--integrands",
+        "16",
+        "--swaps-per-pixel",
+        "32",
+        "--seed",
+        "4",
+        "--out",
+        "e.npy",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = read_json(dir.path(), "e.json");
+    assert_eq!(json["method"], "error-anneal");
+    assert_eq!(json["extra"]["error_mask"]["spp"], 8);
+    assert_eq!(json["extra"]["error_mask"]["integrands"], 16);
+    let ratio = json["extra"]["error_energy_ratio"].as_f64().unwrap();
+    assert!(ratio > 0.0 && ratio < 0.8, "E/E_random {ratio}");
+    let o = run(&[
+        "generate",
+        "--from",
+        "e.json",
+        "--out",
+        "again.npy",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("e.npy")).unwrap(),
+        std::fs::read(dir.path().join("again.npy")).unwrap()
+    );
+    for (args, want) in [
+        (
+            &["--pattern", "lattice"][..],
+            "--pattern is an option of --energy error",
+        ),
+        (&["--energy", "error", "--frames", "4"][..], "drop --frames"),
+        (
+            &["--energy", "error", "--pattern", "hex"][..],
+            "--pattern hex",
+        ),
+        (
+            &["--energy", "error", "--spp", "9000", "--dim", "3"][..],
+            "lattice size = 9000",
+        ),
+        (
+            &["--energy", "error", "--swaps", "100"][..],
+            "--swaps-per-pixel",
+        ),
+    ] {
+        let mut full = vec!["generate", "--size", "8", "--out", "bad.npy"];
+        full.extend_from_slice(args);
+        let o = run(&full);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
+    }
+    let o = run(&[
+        "generate", "--from", "e.json", "--spp", "4", "--out", "x.npy",
+    ]);
+    assert!(!o.status.success());
 }
 
 #[test]

@@ -13,7 +13,7 @@ use crate::mask::{
 };
 
 /// The flags that describe a run, refused beside `--from` (the sidecar describes the run).
-const RUN_FLAGS: [&str; 25] = [
+const RUN_FLAGS: [&str; 29] = [
     "size",
     "width",
     "height",
@@ -39,6 +39,10 @@ const RUN_FLAGS: [&str; 25] = [
     "spatial",
     "temporal",
     "combine",
+    "pattern",
+    "spp",
+    "progressive",
+    "integrands",
 ];
 
 /// Arguments of `bluenoise generate`.
@@ -107,6 +111,9 @@ pub struct Args {
     /// The volume flags (--frames and its energy).
     #[command(flatten)]
     pub volume: super::generate_volume::VolumeArgs,
+    /// The flags of `--energy error`.
+    #[command(flatten)]
+    pub error: super::generate_error::ErrorArgs,
     /// Output file: .npy (float32, shape (H, W, d); a volume's (T, H, W, d)), .png (16-bit
     /// unless --bits 8; a volume's slices as name_0.png … name_{T-1}.png) or .exr; the sidecar
     /// goes beside it with the extension .json.
@@ -265,6 +272,9 @@ pub fn spec_from(path: &std::path::Path) -> anyhow::Result<GenerateSpec> {
 
 /// Runs `bluenoise generate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(spec) = super::generate_error::error_run(&args)? {
+        return super::generate_error::run(&args, spec);
+    }
     if let Some(volume) = super::generate_volume::volume_run(&args)? {
         return super::generate_volume::run(&args, volume);
     }

@@ -21,9 +21,11 @@ pub struct VolumeArgs {
     /// --temporal). Swaps stay within a frame, so every frame keeps its stratified values.
     #[arg(long)]
     pub frames: Option<usize>,
-    /// The volume's energy: `paper` (the in-frame energy plus exp(−Δt²/σ_t² − ‖Δs‖^{d/2}/σ_s²)
+    /// The energy: for volumes `paper` (the in-frame energy plus exp(−Δt²/σ_t² − ‖Δs‖^{d/2}/σ_s²)
     /// for each pixel's pairs over time) or `filter` (the squared response to --spatial and
-    /// --temporal, Donnelly et al. 2024). Giving a filter flag implies `filter`.
+    /// --temporal, Donnelly et al. 2024; a filter flag implies it); for 2-D masks `error` (the
+    /// values arranged on the error of the --pattern they shift at --spp, after Belcour & Heitz
+    /// 2021; the paper's energy otherwise).
     #[arg(long = "energy", value_enum)]
     pub volume_energy: Option<VolumeEnergyArg>,
     /// σ_t of the paper's energy, in frames.
@@ -63,6 +65,8 @@ pub enum VolumeEnergyArg {
     Paper,
     /// The filter-adapted energy.
     Filter,
+    /// A 2-D mask annealed on the error of the pattern it shifts (`--pattern`, `--spp`).
+    Error,
 }
 
 /// The volume `args` ask for, or `None` for a 2-D mask: from --frames and its flags, or from
@@ -74,7 +78,10 @@ pub fn volume_run(args: &Args) -> anyhow::Result<Option<VolumeSpec>> {
     let v = &args.volume;
     let Some(frames) = v.frames else {
         let given = [
-            (v.volume_energy.is_some(), "--energy"),
+            (
+                v.volume_energy.is_some_and(|e| e != VolumeEnergyArg::Error),
+                "--energy",
+            ),
             (v.sigma_t.is_some(), "--sigma-t"),
             (v.spatial.is_some(), "--spatial"),
             (v.temporal.is_some(), "--temporal"),
@@ -106,6 +113,11 @@ pub fn volume_run(args: &Args) -> anyhow::Result<Option<VolumeSpec>> {
         (None, false) => VolumeEnergyArg::Paper,
     };
     let energy = match kind {
+        VolumeEnergyArg::Error => {
+            anyhow::bail!(
+                "--energy error makes 2-D masks: drop --frames (volumes take paper or filter)"
+            )
+        }
         VolumeEnergyArg::Paper => VolumeEnergy::Paper {
             params: mask.params,
             sigma_time: v.sigma_t.unwrap_or(DEFAULT_SIGMA_TIME),

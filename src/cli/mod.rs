@@ -10,6 +10,7 @@ pub mod analyze_volume;
 pub mod bench;
 pub mod frames;
 pub mod generate;
+pub mod generate_error;
 pub mod generate_volume;
 pub mod licences;
 pub mod render;

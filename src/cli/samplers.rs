@@ -160,7 +160,7 @@ impl SamplerChoice {
                 inputs.keys = Some(optimised_keys(&spec, Some(&cache.join("keys")), false)?);
             }
             SamplerNeeds::ErrorMask { pattern } => {
-                let spec = ErrorMaskSpec::new(pattern, spp, keys.spec(tile, dim, spp, seed));
+                let spec = error_mask_spec(pattern, dim, spp, tile, seed, keys);
                 inputs.mask = Some(error_mask(&spec, Some(&cache.join("error-masks")), false)?);
             }
         }
@@ -206,6 +206,19 @@ fn keys_path(dir: &Path, spec: &KeySpec) -> PathBuf {
         spec.spp,
         fnv1a(json.as_bytes())
     ))
+}
+
+/// The spec of the `tile × tile` mask annealed on the error of `pattern` at `spp` in `dim`
+/// dimensions, with the key optimiser's settings `keys` (integrands, σ_i, schedule).
+pub(crate) fn error_mask_spec(
+    pattern: crate::sampling::PatternKind,
+    dim: usize,
+    spp: usize,
+    tile: usize,
+    seed: u64,
+    keys: &KeyArgs,
+) -> ErrorMaskSpec {
+    ErrorMaskSpec::new(pattern, spp, keys.spec(tile, dim, spp, seed))
 }
 
 /// Where the mask of `spec` is cached in `dir`.

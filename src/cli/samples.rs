@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 
-use super::samplers::{optimised_keys, sampler_names, KeyArgs, SamplerChoice};
+use super::samplers::{error_mask_spec, optimised_keys, sampler_names, KeyArgs, SamplerChoice};
 use crate::io::arrays::encode_f32_array;
 use crate::sampling::{PixelSamples, SamplerInputs, SamplerNeeds};
 
@@ -130,6 +130,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             )?
         }
     };
+    if let SamplerNeeds::ErrorMask { pattern } = kind.needs() {
+        let spec = error_mask_spec(
+            pattern, args.dims, args.spp, args.size, args.seed, &args.keys,
+        );
+        details.insert("error_mask".into(), serde_json::to_value(&spec)?);
+    }
     let mut samples = PixelSamples::new(
         sampler, args.size, args.size, args.dims, args.spp, args.seed,
     )?;
