@@ -19,7 +19,8 @@ use crate::tooling::research::{set_simd_max, simd_level, swap_delta_scalar, Simd
 /// Arguments of `bluenoise bench`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// What to measure: `throughput`, `converge`, `spectrum`, `render`, `frames` or `all`.
+    /// What to measure: `throughput`, `converge`, `spectrum`, `render`, `frames`, `tables` or
+    /// `all`.
     #[arg(long, default_value = "all")]
     pub only: String,
     /// Mask sides for the throughput table.
@@ -77,13 +78,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "spectrum" => spectrum(&args),
         "render" => render(&args),
         "frames" => super::frames::bench(args.repeats),
+        "tables" => tables(args.repeats),
         "all" => throughput(&args)
+            .and_then(|_| tables(args.repeats))
             .and_then(|_| spectrum(&args))
             .and_then(|_| render(&args))
             .and_then(|_| super::frames::bench(args.repeats))
             .and_then(|_| converge(&args)),
         other => anyhow::bail!(
-            "only = {other} is invalid: must be throughput, converge, spectrum, render, frames or all"
+            "only = {other} is invalid: must be throughput, converge, spectrum, render, frames, tables or all"
         ),
     }
 }
@@ -396,6 +399,57 @@ fn render_samplers(repeats: usize) -> anyhow::Result<()> {
 /// A pixel and a partner within ±`radius` of it (wrapped), for the scalar baseline (the
 /// annealer's default radius; the scalar ΔE loops over both full windows, so its cost does
 /// not depend on the offset).
+/// Seconds to make a 128×128 d = 2 table with the defaults: optimised keys and masks annealed
+/// on the lattice's error, at a few N, median of `repeats` runs (seeds 1..=repeats), in one
+/// run so that their ratios hold.
+fn tables(repeats: usize) -> anyhow::Result<()> {
+    use crate::sampling::{ErrorMaskOptimiser, ErrorMaskSpec, KeyOptimiser, KeySpec, PatternKind};
+    println!(
+        "\n## Optimising a 128×128 table (d = 2, defaults; median of {repeats} runs, set-up \
+         included)\n"
+    );
+    println!("| table | N | seconds | E/E_random |\n|---|---|---|---|");
+    let base = |n: usize, seed: u64| KeySpec {
+        spp: n,
+        seed,
+        ..KeySpec::default()
+    };
+    for n in [1usize, 16] {
+        let mut ratios = Vec::new();
+        let times: Vec<f64> = (1..=repeats as u64)
+            .map(|seed| {
+                let mut opt = KeyOptimiser::new(&base(n, seed))?;
+                let s = opt.run();
+                ratios.push(s.energy_ratio);
+                Ok(s.seconds)
+            })
+            .collect::<anyhow::Result<_>>()?;
+        println!(
+            "| optimised keys | {n} | {:.3} | {:.4} |",
+            median(times),
+            median(ratios)
+        );
+    }
+    for n in [1usize, 4, 16, 32] {
+        let mut ratios = Vec::new();
+        let times: Vec<f64> = (1..=repeats as u64)
+            .map(|seed| {
+                let spec = ErrorMaskSpec::new(PatternKind::Lattice, n, base(n, seed));
+                let mut opt = ErrorMaskOptimiser::new(&spec)?;
+                let s = opt.run();
+                ratios.push(s.energy_ratio);
+                Ok(s.seconds)
+            })
+            .collect::<anyhow::Result<_>>()?;
+        println!(
+            "| lattice mask on error | {n} | {:.3} | {:.4} |",
+            median(times),
+            median(ratios)
+        );
+    }
+    Ok(())
+}
+
 fn local_pair(rng: &mut Rng, size: usize, radius: usize) -> (usize, usize) {
     let p = rng.index(size * size);
     loop {

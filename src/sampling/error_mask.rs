@@ -30,8 +30,9 @@ use crate::mask::Mask;
 use crate::rng::derive_seed;
 
 /// Versions the masks an [`ErrorMaskSpec`] gives: caches and sidecars hold it. Bump it when a
-/// change makes a spec's mask differ.
-pub const ERROR_MASK_VERSION: u32 = 1;
+/// change makes a spec's mask differ (2: lattices of up to 8192 points searched for their own N
+/// rather than reduced from the extensible vector).
+pub const ERROR_MASK_VERSION: u32 = 2;
 
 const VALUES_STREAM: u64 = 0xE55A_1DE5;
 const PATTERN_STREAM: u64 = 0x9A77_E2A5;

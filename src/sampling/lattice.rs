@@ -2,19 +2,24 @@
 //! of d integers coprime with N (so every 1-D projection is the N strata 0, 1/N, …, (N−1)/N).
 //!
 //! The vector is chosen by N and d ([`generating_vector`]):
-//! - N a Fibonacci number F_m and d = 2: the Fibonacci lattice z = (1, F_{m−1}), the best
-//!   2-D lattice for smooth integrands (Niederreiter 1992, §5.3);
-//! - N a power of two: the first four components are Hickernell, Hong, L'Écuyer and Lemieux's
-//!   extensible vector (1, 364981, 245389, 97823) reduced mod N (2000, "Extensible lattice
-//!   sequences for quasi-Monte Carlo quadrature"; the vector OpenQMC's lattice samplers use),
-//!   so that every power-of-two prefix of the radical-inverse ordering is itself a lattice;
-//! - otherwise, and for components past those: component-by-component construction
-//!   (Sloan & Reztsov 2002) minimising the worst-case error P₂ of the unweighted Korobov space
-//!   of smoothness α = 2, e² = −1 + (1/N) Σ_k Π_j (1 + 2π² B₂({k z_j / N})), B₂(x) = x² − x + 1/6.
+//! - N a Fibonacci number F_m and d ≥ 2: the Fibonacci lattice z = (1, F_{m−1}) in the first
+//!   two dimensions, the best 2-D lattice for smooth integrands (Niederreiter 1992, §5.3);
+//! - N ≤ [`MAX_SEARCHED_LATTICE`]: component-by-component construction (Sloan & Reztsov 2002)
+//!   of every other component, minimising the worst-case error P₂ of the unweighted Korobov
+//!   space of smoothness α = 2, e² = −1 + (1/N) Σ_k Π_j (1 + 2π² B₂({k z_j / N})),
+//!   B₂(x) = x² − x + 1/6;
+//! - larger powers of two (d ≤ 4): Hickernell, Hong, L'Écuyer and Lemieux's extensible vector
+//!   (1, 364981, 245389, 97823) reduced mod N (2000, "Extensible lattice sequences for
+//!   quasi-Monte Carlo quadrature"; the vector OpenQMC's lattice samplers use at every N).
+//!
+//! A vector searched for its own N beats the extensible one where they differ: on random
+//! half-plane edges in 2-D the randomly shifted 32-point lattice has half the mean squared error
+//! with the searched z₂ = 7 as with the extensible one's 21 (docs/notes/samplers.md).
 //!
 //! Points are ordered by the bit reversal of k (over ⌈log₂ N⌉ bits): for N = 2^m this is the
 //! radical-inverse ordering, whose first 2^j points are the lattice of 2^j points with
-//! z mod 2^j; for other N it still spreads every prefix along the first dimension.
+//! z mod 2^j (a progressive ordering: every power-of-two prefix is a lattice); for other N it
+//! still spreads every prefix along the first dimension.
 
 use crate::error::{Error, Result};
 use crate::mask::MAX_DIM;
@@ -23,7 +28,7 @@ use crate::mask::MAX_DIM;
 pub const HICKERNELL_VECTOR: [u64; 4] = [1, 364_981, 245_389, 97_823];
 
 /// The largest N whose generating vector is searched component by component (the search costs
-/// O(d N²)); powers of two take the extensible vector up to d = 4 at any size.
+/// O(d N²)); larger powers of two take the extensible vector up to d = 4.
 pub const MAX_SEARCHED_LATTICE: usize = 1 << 13;
 
 /// The Fibonacci number index m with F_m = n (F_1 = F_2 = 1), for n ≥ 2.
@@ -99,7 +104,7 @@ pub fn generating_vector(n: usize, dim: usize) -> Result<Vec<u64>> {
         return Ok(vec![0; dim]);
     }
     let mut z: Vec<u64> = Vec::with_capacity(dim);
-    if n.is_power_of_two() {
+    if n > MAX_SEARCHED_LATTICE && n.is_power_of_two() {
         z.extend(HICKERNELL_VECTOR.iter().take(dim).map(|&g| g % nn));
     } else if let (Some((previous, _)), true) = (fibonacci_index(nn), dim >= 2) {
         z.extend([1, previous]);
@@ -170,7 +175,7 @@ mod tests {
     #[test]
     fn vectors_follow_the_rules_and_are_coprime() {
         assert_eq!(generating_vector(13, 2).unwrap(), vec![1, 8]);
-        assert_eq!(generating_vector(16, 4).unwrap(), vec![1, 5, 13, 15]);
+        assert_eq!(generating_vector(89, 3).unwrap()[..2], [1, 55]);
         assert_eq!(
             generating_vector(1 << 20, 4).unwrap(),
             HICKERNELL_VECTOR.to_vec()

@@ -268,13 +268,20 @@ mod tests {
                 (p.point(i)[0] - want[0]).abs() < 1e-6 && (p.point(i)[1] - want[1]).abs() < 1e-6
             );
         }
-        // (1, 364981, 245389, 97823) mod 16 = (1, 5, 13, 15); point 1 is k = 8: (1/2, 8·5 mod 16
-        // = 8 → 1/2, 8·13 mod 16 = 8, 8·15 mod 16 = 8).
-        let p = Pattern::lattice(16, 4).unwrap();
+        // Above the searched sizes, (1, 364981, 245389, 97823) mod 2^14, all odd: point 1 is
+        // k = 2^13, so every value is 1/2; point 2 is k = 2^12, (1, 1, 1, 3) mod 4 / 4.
+        let p = Pattern::lattice(1 << 14, 4).unwrap();
         assert_eq!(p.point(0), &[0.0, 0.0, 0.0, 0.0]);
         assert_eq!(p.point(1), &[0.5, 0.5, 0.5, 0.5]);
-        // Point 2 is k = 4: (4, 20, 52, 60) mod 16 / 16 = (1/4, 1/4, 1/4, 3/4).
         assert_eq!(p.point(2), &[0.25, 0.25, 0.25, 0.75]);
+        // A searched vector's points are frac(k z / N) in the same order.
+        let z = crate::sampling::lattice::generating_vector(24, 3).unwrap();
+        let p = Pattern::lattice(24, 3).unwrap();
+        for (i, &k) in crate::sampling::lattice::point_order(24).iter().enumerate() {
+            for (j, &zj) in z.iter().enumerate() {
+                assert!((p.point(i)[j] - ((k * zj) % 24) as f32 / 24.0).abs() < 1e-6);
+            }
+        }
     }
 
     /// Every 1-D projection of a rank-1 lattice (components coprime with N) holds one point
