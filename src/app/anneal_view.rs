@@ -6,7 +6,7 @@ use std::sync::Arc;
 use super::anneal_worker::{
     AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunFlags, RunState,
 };
-use super::explorer::{MaskViews, Series};
+use super::views::{MaskViews, Series};
 use super::volume_worker::{VolumeCommand, VolumeWorker};
 use crate::mask::{GenerateSpec, VolumeSpec};
 

@@ -9,7 +9,8 @@ use anyhow::Context as _;
 
 use super::anneal_worker::RunState;
 use super::dialog::{DialogKind, DialogOutcome};
-use super::explorer::{Explorer, Imported, MaskViews};
+use super::explorer::Explorer;
+use super::views::{Imported, MaskViews};
 use super::messages::Topic;
 use super::settings::MaskSource;
 use crate::io::{

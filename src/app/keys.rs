@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use egui::{TextureHandle, TextureOptions};
 
-use super::explorer::Series;
+use super::views::Series;
 use super::images::spectrum_image;
 use super::key_worker::{self, KeyCommand, KeyEvent, KeyProgress, KeyWorker};
 use crate::sampling::{KeySpec, SobolKeys};

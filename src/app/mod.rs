@@ -35,16 +35,18 @@ mod stats;
 mod ui;
 #[cfg(test)]
 mod ui_tests;
+mod views;
 mod volume_settings;
 mod volume_worker;
 mod worker;
 
 pub use anneal_worker::{AnnealSnapshot, RunState};
 pub use dialog::{DialogKind, NO_DIALOG};
-pub use explorer::{Explorer, Series};
+pub use explorer::Explorer;
 pub use frames_worker::FrameFigures;
 pub use keys::KeyRun;
 pub use render_worker::ErrorSample;
+pub use views::Series;
 pub use settings::{
     Channel, FrameChoice, FrameFilter, FramesSettings, ImageZoom, MaskSource, MethodChoice,
     PreviewMode, ProposalChoice, ScheduleChoice, Settings, Tab, VolumeEnergyChoice, TARGET_SPP,

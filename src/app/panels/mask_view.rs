@@ -4,7 +4,7 @@
 use eframe::egui;
 use egui::{Slider, TextureHandle, TextureOptions, Ui};
 
-use super::super::explorer::MaskViews;
+use super::super::views::MaskViews;
 use super::super::images;
 use super::super::settings::{Channel, ImageZoom, MaskSource, ViewSettings};
 use super::pixels::{factor, zoom_control, ExactImage};

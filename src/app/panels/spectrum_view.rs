@@ -4,7 +4,7 @@ use eframe::egui;
 use egui::Ui;
 use egui_plot::HLine;
 
-use super::super::explorer::MaskViews;
+use super::super::views::MaskViews;
 use super::super::images::{LOG_POWER_MAX, LOG_POWER_MIN};
 use super::super::settings::{ImageZoom, ViewSettings};
 use super::mask_view::draw_exact;
