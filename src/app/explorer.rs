@@ -1,4 +1,4 @@
-//! The explorer's state and logic: a few state groups ([`AnnealView`], [`PreviewState`], the
+//! The explorer's state and logic: a few state groups ([`AnnealState`], [`PreviewState`], the
 //! imported mask, the file dialog), each owning its worker and polled every frame (never
 //! blocking), and the actions (restart, parameter changes, import, export) that the panels
 //! and tests call.
@@ -11,14 +11,14 @@ use std::time::{Duration, Instant};
 use egui::{ColorImage, TextureHandle, TextureOptions};
 
 use super::analysis_worker::{self, AnalysisRequest, AnalysisWorker};
-use super::anneal_view::AnnealView;
+use super::anneal_state::AnnealState;
 use super::anneal_worker::{self, AnnealCommand, AnnealSnapshot, RunState};
 use super::frames_state::FramesState;
 use super::frames_worker;
-use super::keys::KeyRun;
+use super::key_state::KeyRun;
 use super::messages::{Messages, Topic};
 use super::preview_state::{PreviewNote, PreviewState};
-use super::render_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
+use super::preview_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
 use super::settings::{MaskSource, Settings};
 use super::stats::FrameStats;
 use super::views::{Imported, Series};
@@ -51,7 +51,7 @@ pub struct Explorer {
     pub settings: Settings,
     pub(super) ctx: egui::Context,
     /// The run being annealed: worker, description, snapshot, histories, views.
-    pub(super) anneal: AnnealView,
+    pub(super) anneal: AnnealState,
     /// The preview: its worker, images and error curves.
     pub(super) preview: PreviewState,
     /// The preview's Frames mode: its worker, images and figures against frame.
@@ -121,7 +121,7 @@ impl Explorer {
         let mut app = Explorer {
             settings,
             ctx: ctx.clone(),
-            anneal: AnnealView::default(),
+            anneal: AnnealState::default(),
             preview: PreviewState::default(),
             sequences: FramesState::default(),
             frames_refusal: None,
@@ -140,8 +140,8 @@ impl Explorer {
             wake_rx,
             wake_tx,
         };
-        if render_worker::scene_dims(&app.settings.preview.scene).is_none() {
-            app.settings.preview.scene = render_worker::scene_list()
+        if preview_worker::scene_dims(&app.settings.preview.scene).is_none() {
+            app.settings.preview.scene = preview_worker::scene_list()
                 .first()
                 .map(|s| s.0.clone())
                 .unwrap_or_default();
@@ -158,7 +158,7 @@ impl Explorer {
             Ok(w) => app.analysis = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
-        match render_worker::spawn(app.waker()) {
+        match preview_worker::spawn(app.waker()) {
             Ok(w) => app.preview.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
@@ -302,7 +302,8 @@ impl Explorer {
     /// The sample dimension d of the next run: the scene's unless set explicitly.
     pub fn run_dim(&self) -> usize {
         if self.settings.run.dim_from_scene {
-            render_worker::scene_dims(&self.settings.preview.scene).unwrap_or(self.settings.run.dim)
+            preview_worker::scene_dims(&self.settings.preview.scene)
+                .unwrap_or(self.settings.run.dim)
         } else {
             self.settings.run.dim
         }
@@ -442,7 +443,7 @@ impl Explorer {
     /// none too, so that they are compared at the same spp; the images shown stay until the
     /// new ones come.
     pub fn refresh_preview_mask(&mut self) {
-        let dims = render_worker::scene_dims(&self.settings.preview.scene);
+        let dims = preview_worker::scene_dims(&self.settings.preview.scene);
         let mask = self.selected_mask().filter(|m| Some(m.dim()) == dims);
         self.preview.set_mask(mask);
     }
@@ -486,7 +487,7 @@ impl Explorer {
     pub fn key_spec(&self) -> crate::sampling::KeySpec {
         let p = &self.settings.preview;
         crate::sampling::KeySpec {
-            dim: render_worker::scene_dims(&p.scene).unwrap_or(2),
+            dim: preview_worker::scene_dims(&p.scene).unwrap_or(2),
             spp: p.target_spp as usize,
             width: p.key_size,
             height: p.key_size,
@@ -546,7 +547,7 @@ impl Explorer {
         self.preview.send(PreviewCommand::Step);
     }
 
-    /// The image of `mode` kept at `spp` (one of `render_worker::KEPT_SPP`), if reached.
+    /// The image of `mode` kept at `spp` (one of `preview_worker::KEPT_SPP`), if reached.
     pub fn preview_kept(&self, mode: SamplerKind, spp: u32) -> Option<&TextureHandle> {
         self.preview.kept(mode, spp)
     }

@@ -10,9 +10,9 @@ use anyhow::Context as _;
 use super::anneal_worker::RunState;
 use super::dialog::{DialogKind, DialogOutcome};
 use super::explorer::Explorer;
-use super::views::{Imported, MaskViews};
 use super::messages::Topic;
 use super::settings::MaskSource;
+use super::views::{Imported, MaskViews};
 use crate::io::{
     read_mask, read_volume, read_volume_npy, slice_set, volume_paths, write_mask, write_volume,
     Format, RunRecord, Sidecar, VolumeSidecar,

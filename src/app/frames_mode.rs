@@ -85,7 +85,7 @@ impl Explorer {
             self.preview_rests_for_frames = shown;
             let render = self.settings.preview.render;
             self.preview
-                .send(super::render_worker::PreviewCommand::Pause(
+                .send(super::preview_worker::PreviewCommand::Pause(
                     shown || !render,
                 ));
         }

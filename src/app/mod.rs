@@ -13,7 +13,7 @@
 use eframe::egui;
 
 mod analysis_worker;
-mod anneal_view;
+mod anneal_state;
 mod anneal_worker;
 mod dialog;
 mod explorer;
@@ -23,13 +23,13 @@ mod frames_settings;
 mod frames_state;
 mod frames_worker;
 mod images;
+mod key_state;
 mod key_worker;
-mod keys;
 mod measure;
 mod messages;
 mod panels;
 mod preview_state;
-mod render_worker;
+mod preview_worker;
 mod settings;
 mod stats;
 mod ui;
@@ -44,13 +44,13 @@ pub use anneal_worker::{AnnealSnapshot, RunState};
 pub use dialog::{DialogKind, NO_DIALOG};
 pub use explorer::Explorer;
 pub use frames_worker::FrameFigures;
-pub use keys::KeyRun;
-pub use render_worker::ErrorSample;
-pub use views::Series;
+pub use key_state::KeyRun;
+pub use preview_worker::ErrorSample;
 pub use settings::{
     Channel, FrameChoice, FrameFilter, FramesSettings, ImageZoom, MaskSource, MethodChoice,
     PreviewMode, ProposalChoice, ScheduleChoice, Settings, Tab, VolumeEnergyChoice, TARGET_SPP,
 };
+pub use views::Series;
 
 /// The window icon: a 64×64 d = 3 blue-noise mask made by the project's generator
 /// (assets/README.md), shown as colour.

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use egui::{TextureHandle, TextureOptions};
 
-use super::render_worker::{
+use super::preview_worker::{
     ErrorSample, PreviewCommand, PreviewConfig, PreviewEvent, PreviewRound, PreviewWorker,
 };
 use crate::mask::Mask;
@@ -52,7 +52,7 @@ pub struct PreviewState {
     generation: u64,
     /// The latest image per offset mode.
     pub(super) slots: [Option<PreviewSlot>; SamplerKind::COUNT],
-    /// Images kept at `render_worker::KEPT_SPP` since the accumulations last started.
+    /// Images kept at `preview_worker::KEPT_SPP` since the accumulations last started.
     kept: Vec<KeptImage>,
     /// Error against time per offset mode.
     pub errors: [Vec<ErrorSample>; SamplerKind::COUNT],

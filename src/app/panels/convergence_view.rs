@@ -3,7 +3,7 @@
 use eframe::egui;
 use egui::Ui;
 
-use super::super::anneal_view::AnnealView;
+use super::super::anneal_state::AnnealState;
 use super::super::anneal_worker::{AnnealSnapshot, RunState};
 use super::plots::{dim_colour, log_points, plot, Entry};
 
@@ -11,7 +11,7 @@ use super::plots::{dim_colour, log_points, plot, Entry};
 /// low-frequency histories.
 pub struct ConvergencePanel<'a> {
     /// The run being annealed.
-    pub anneal: &'a AnnealView,
+    pub anneal: &'a AnnealState,
 }
 
 impl ConvergencePanel<'_> {

@@ -4,9 +4,9 @@
 use eframe::egui;
 use egui::{Slider, TextureHandle, TextureOptions, Ui};
 
-use super::super::views::MaskViews;
 use super::super::images;
 use super::super::settings::{Channel, ImageZoom, MaskSource, ViewSettings};
+use super::super::views::MaskViews;
 use super::pixels::{factor, zoom_control, ExactImage};
 use super::Action;
 

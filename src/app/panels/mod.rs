@@ -12,7 +12,7 @@
 //! | [`convergence_view::ConvergencePanel`] | the run's snapshot and histories | – |
 //! | [`preview_view::PreviewPanel`] | preview images and errors, keys | preview settings |
 //! | [`frames_view::FramesPanel`] | the frames' images and figures | preview settings |
-//! | [`keys_view::SamplersPanel`] | keys, preview images and errors | preview settings |
+//! | [`samplers_view::SamplersPanel`] | keys, preview images and errors | preview settings |
 //!
 //! What a panel asks the explorer to do (restart, hand a mask to the preview, export...) it
 //! pushes as an [`Action`]; the explorer carries the actions out once the panel is drawn.
@@ -30,11 +30,11 @@ pub mod bars;
 pub mod controls;
 pub mod convergence_view;
 pub mod frames_view;
-pub mod keys_view;
 pub mod mask_view;
 pub mod pixels;
 pub mod plots;
 pub mod preview_view;
+pub mod samplers_view;
 pub mod spectrum_view;
 
 /// Something a panel asks the explorer to do (an `Explorer` method of the same name).

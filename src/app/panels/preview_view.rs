@@ -7,9 +7,9 @@ use eframe::egui;
 use egui::{ComboBox, TextureHandle, Ui, Vec2};
 
 use super::super::frames_state::FramesState;
-use super::super::keys::KeyRun;
+use super::super::key_state::KeyRun;
 use super::super::preview_state::PreviewState;
-use super::super::render_worker::{scene_dims, scene_list, KEPT_SPP};
+use super::super::preview_worker::{scene_dims, scene_list, KEPT_SPP};
 use super::super::settings::{PreviewMode, PreviewSettings};
 use super::frames_view::FramesPanel;
 use super::pixels::{factor, zoom_control, ExactImage};

@@ -4,9 +4,9 @@ use eframe::egui;
 use egui::Ui;
 use egui_plot::HLine;
 
-use super::super::views::MaskViews;
 use super::super::images::{LOG_POWER_MAX, LOG_POWER_MIN};
 use super::super::settings::{ImageZoom, ViewSettings};
+use super::super::views::MaskViews;
 use super::mask_view::draw_exact;
 use super::plots::{dim_colour, legend, log_points, plot, Entry};
 

@@ -7,9 +7,9 @@ use std::sync::Arc;
 
 use egui::{TextureHandle, TextureOptions};
 
-use super::views::Series;
 use super::images::spectrum_image;
 use super::key_worker::{self, KeyCommand, KeyEvent, KeyProgress, KeyWorker};
+use super::views::Series;
 use crate::sampling::{KeySpec, SobolKeys};
 
 /// State of the optimised keys.

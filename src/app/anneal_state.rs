@@ -12,7 +12,7 @@ use crate::mask::{GenerateSpec, VolumeSpec};
 
 /// The run being annealed, as the UI sees it.
 #[derive(Default)]
-pub struct AnnealView {
+pub struct AnnealState {
     /// The `annealer` worker (`None` if it could not start).
     pub(super) worker: Option<AnnealWorker>,
     /// The `volume-annealer` worker, which runs volumes (Frames T > 1).
@@ -49,7 +49,7 @@ pub struct AnnealPoll {
     pub running: bool,
 }
 
-impl AnnealView {
+impl AnnealState {
     /// Sends a command to the worker that runs the current run (queued if its channel is
     /// full): a volume's run takes Pause and Resume; σ changes restart it (see
     /// `Explorer::apply_settings`).

@@ -6,7 +6,7 @@
 use eframe::egui;
 use egui::{ComboBox, Ui};
 
-use super::super::keys::KeyRun;
+use super::super::key_state::KeyRun;
 use super::super::preview_state::PreviewState;
 use super::super::settings::{PreviewSettings, TARGET_SPP};
 use super::convergence_view::format_count;
