@@ -1,12 +1,13 @@
 //! The annealed mask's state in the UI: the `annealer` worker, the run's description and
-//! latest snapshot, the convergence histories and the mask's views, with its own poll.
+//! latest snapshot and the convergence histories, with its own poll (the mask's views are
+//! [`super::views::Masks::annealed`]).
 
 use std::sync::Arc;
 
 use super::anneal_worker::{
     AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunFlags, RunState,
 };
-use super::views::{MaskViews, Series};
+use super::views::Series;
 use super::volume_worker::{VolumeCommand, VolumeWorker};
 use crate::mask::{GenerateSpec, VolumeSpec};
 
@@ -29,8 +30,6 @@ pub struct AnnealState {
     pub energy_history: Series,
     /// Low-frequency power (mean over dimensions) against annealing seconds.
     pub lf_history: Series,
-    /// The annealed mask's textures and analysis.
-    pub(super) views: MaskViews,
     /// Shared with the annealer's thread: whether a run steps (the workers then ask for fewer
     /// repaints) and how many snapshots wait in the channel.
     pub(super) flags: Arc<RunFlags>,
@@ -109,8 +108,8 @@ impl AnnealState {
         }
     }
 
-    /// Drains the worker (never blocks): the latest snapshot becomes the status and the
-    /// annealed mask, the energy history grows.
+    /// Drains the worker (never blocks): the latest snapshot becomes the status (and, in the
+    /// explorer, the annealed mask), the energy history grows.
     pub fn poll(&mut self) -> AnnealPoll {
         let mut events = Vec::new();
         if let Some(w) = &mut self.worker {
@@ -165,9 +164,6 @@ impl AnnealState {
             .as_ref()
             .is_some_and(|p| p.state == RunState::Running);
         poll.running = s.state == RunState::Running;
-        self.views.set_mask(s.mask.clone(), s.volume.clone());
-        self.views.analysis_stale = true;
-        self.views.images_stale = true;
         self.status = Some(s);
         poll
     }

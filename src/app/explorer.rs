@@ -1,6 +1,6 @@
-//! The explorer's state and logic: a few state groups ([`AnnealState`], [`PreviewState`], the
-//! imported mask, the file dialog), each owning its worker and polled every frame (never
-//! blocking), and the actions (restart, parameter changes, import, export) that the panels
+//! The explorer's state and logic: a few state groups ([`AnnealState`], [`PreviewState`],
+//! [`FramesState`], [`KeyRun`], the [`AnalysisState`], the file dialog), each owning its
+//! worker and polled every frame (never blocking), the two masks the views show ([`Masks`]), and the actions (restart, parameter changes, import, export) that the panels
 //! and tests call.
 
 use eframe::egui;
@@ -21,7 +21,7 @@ use super::preview_state::{PreviewNote, PreviewState};
 use super::preview_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
 use super::settings::{MaskSource, Settings};
 use super::stats::FrameStats;
-use super::views::{Imported, Series};
+use super::views::{MaskViews, Masks, Series};
 use super::volume_worker;
 use crate::mask::{EnergyParams, GenerateSpec, Mask};
 use crate::sampling::SamplerKind;
@@ -43,6 +43,25 @@ const SOFTWARE_ANNEALING_REPAINT_PERIOD: Duration = Duration::from_millis(1000);
 /// with two frames.
 const RUN_END_REPAINT_DELAY: Duration = Duration::from_millis(1);
 
+/// The `analysis` worker, shared by the annealed and the imported mask's views, and when the
+/// annealed mask was last sent to it.
+struct AnalysisState {
+    /// The worker (`None` if it could not start).
+    worker: Option<AnalysisWorker>,
+    /// When the annealed mask was last sent for analysis.
+    last_request: Instant,
+}
+
+/// Worker failures already reported, one flag per worker: each failure is reported once.
+#[derive(Default)]
+struct FailuresSeen {
+    annealer: bool,
+    analysis: bool,
+    preview: bool,
+    frames: bool,
+    volume_annealer: bool,
+}
+
 /// The explorer application: the settings, one state group per part of the work (each with
 /// its own poll, called every frame from [`Explorer::poll_workers`]) and the status bar's
 /// messages.
@@ -50,32 +69,26 @@ pub struct Explorer {
     /// Persisted settings.
     pub settings: Settings,
     pub(super) ctx: egui::Context,
-    /// The run being annealed: worker, description, snapshot, histories, views.
+    /// The run being annealed: worker, description, snapshot, histories.
     pub(super) anneal: AnnealState,
+    /// The annealed and the imported mask, with their views.
+    pub(super) masks: Masks,
     /// The preview: its worker, images and error curves.
     pub(super) preview: PreviewState,
     /// The preview's Frames mode: its worker, images and figures against frame.
     pub(super) sequences: FramesState,
-    /// The last refusal of the Frames settings shown (said once, not every frame).
-    pub(super) frames_refusal: Option<String>,
-    /// The progressive passes were paused because the Frames mode is shown.
-    pub(super) preview_rests_for_frames: bool,
     /// What the preview and the Frames mode were last told: yield to the annealer.
     yielding: bool,
-    /// The imported mask and its views.
-    pub(super) imported: Option<Imported>,
     /// The file dialog, if one is open.
     pub(super) dialog: super::dialog::FileDialog,
-    /// The `analysis` worker, shared by the annealed and the imported mask's views.
-    pub(super) analysis: Option<AnalysisWorker>,
-    /// When the annealed mask was last sent for analysis.
-    pub(super) last_analysis: Instant,
+    /// The spectra and layers of both masks.
+    analysis: AnalysisState,
     /// The status bar's messages, each belonging to an action.
     pub(super) messages: Messages,
     /// The optimised keys (Samplers tab, and the preview's Optimised accumulation).
     pub keys: KeyRun,
-    /// Worker failures already reported (annealer, analysis, preview, frames, volume annealer).
-    pub(super) failures_seen: [bool; 5],
+    /// Worker failures already reported.
+    failures_seen: FailuresSeen,
     pub(super) frames: FrameStats,
     /// The window is drawn by a software renderer (repaints are then rarer while annealing).
     software_renderer: Arc<AtomicBool>,
@@ -122,18 +135,18 @@ impl Explorer {
             settings,
             ctx: ctx.clone(),
             anneal: AnnealState::default(),
+            masks: Masks::default(),
             preview: PreviewState::default(),
             sequences: FramesState::default(),
-            frames_refusal: None,
-            preview_rests_for_frames: false,
             yielding: false,
-            imported: None,
             dialog: super::dialog::FileDialog::default(),
-            analysis: None,
-            last_analysis: Instant::now(),
+            analysis: AnalysisState {
+                worker: None,
+                last_request: Instant::now(),
+            },
             messages: Messages::default(),
             keys: KeyRun::default(),
-            failures_seen: [false; 5],
+            failures_seen: FailuresSeen::default(),
             frames: FrameStats::default(),
             software_renderer: Arc::default(),
             clear_paints_panels: false,
@@ -155,7 +168,7 @@ impl Explorer {
             Err(e) => app.report(format!("{e:#}")),
         }
         match analysis_worker::spawn(app.waker()) {
-            Ok(w) => app.analysis = Some(w),
+            Ok(w) => app.analysis.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
         match preview_worker::spawn(app.waker()) {
@@ -196,7 +209,7 @@ impl Explorer {
     /// True when the annealed mask's spectra and layers are those of the latest snapshot
     /// (nothing is on its way), so the views show a settled state.
     pub fn analysis_is_current(&self) -> bool {
-        let v = &self.anneal.views;
+        let v = &self.masks.annealed;
         match (&self.anneal.status, &v.analysis) {
             (Some(s), Some(a)) => {
                 !v.analysis_in_flight && !v.analysis_stale && Arc::ptr_eq(&s.mask, &a.mask)
@@ -212,7 +225,10 @@ impl Explorer {
 
     /// The imported mask, if one was imported.
     pub fn imported_mask(&self) -> Option<Arc<Mask>> {
-        self.imported.as_ref().and_then(|i| i.views.mask.clone())
+        self.masks
+            .imported
+            .as_ref()
+            .and_then(|i| i.views.mask.clone())
     }
 
     /// The mask the blue preview accumulates with (`None`: blue is not rendered).
@@ -226,21 +242,20 @@ impl Explorer {
         &self.preview.errors
     }
 
+    /// The views the panels show: the chosen mask's ([`Masks::shown`]).
+    pub(super) fn shown_views(&self) -> &MaskViews {
+        self.masks.shown(self.settings.view.source)
+    }
+
     /// For a volume shown by the views: the frame t shown and the frame count T.
     pub fn shown_frame(&self) -> Option<(usize, usize)> {
-        let views = match (self.settings.view.source, &self.imported) {
-            (MaskSource::Imported, Some(i)) => &i.views,
-            _ => &self.anneal.views,
-        };
+        let views = self.shown_views();
         views.volume.as_ref().map(|v| (views.frame, v.frames()))
     }
 
     /// The temporal spectra of the volume the views show (one per dimension), once analysed.
     pub fn shown_temporal_spectra(&self) -> Option<&[crate::spectrum::TemporalSpectrum]> {
-        let views = match (self.settings.view.source, &self.imported) {
-            (MaskSource::Imported, Some(i)) => &i.views,
-            _ => &self.anneal.views,
-        };
+        let views = self.shown_views();
         let a = views.analysis.as_ref()?;
         let same = match (&views.volume, &a.volume) {
             (Some(v), Some(w)) => Arc::ptr_eq(v, w),
@@ -251,10 +266,7 @@ impl Explorer {
 
     /// The size in texels of the x–t slice drawn for the volume the views show, and its row.
     pub fn shown_xt_slice(&self) -> Option<([usize; 2], usize)> {
-        let views = match (self.settings.view.source, &self.imported) {
-            (MaskSource::Imported, Some(i)) => &i.views,
-            _ => &self.anneal.views,
-        };
+        let views = self.shown_views();
         views
             .xt_texture
             .as_ref()
@@ -264,12 +276,8 @@ impl Explorer {
     /// True when every view of `source`'s mask shows that mask: its image is drawn, and its
     /// spectra and layers are its own.
     pub fn views_show(&self, source: MaskSource) -> bool {
-        let views = match source {
-            MaskSource::Annealed => &self.anneal.views,
-            MaskSource::Imported => match &self.imported {
-                Some(i) => &i.views,
-                None => return false,
-            },
+        let Some(views) = self.masks.of(source) else {
+            return false;
         };
         match (&views.mask, &views.analysis) {
             (Some(m), Some(a)) => {
@@ -421,7 +429,7 @@ impl Explorer {
             },
         };
         let stop = self.settings.preview.max_spp;
-        let paused = !self.settings.preview.render || self.preview_rests_for_frames;
+        let paused = !self.settings.preview.render || self.sequences.preview_rests;
         self.preview
             .send(PreviewCommand::SetTarget(self.settings.preview.target_spp));
         if self.preview.configure(config, stop, paused) {
@@ -433,10 +441,9 @@ impl Explorer {
 
     /// The mask the views and the blue preview use now.
     pub fn selected_mask(&self) -> Option<Arc<Mask>> {
-        match self.settings.view.source {
-            MaskSource::Annealed => self.anneal.views.mask.clone(),
-            MaskSource::Imported => self.imported.as_ref().and_then(|i| i.views.mask.clone()),
-        }
+        self.masks
+            .of(self.settings.view.source)
+            .and_then(|v| v.mask.clone())
     }
 
     /// Hands the selected mask to the preview. Every accumulation starts again, white and
@@ -578,34 +585,55 @@ impl Explorer {
         if let Some(keys) = self.keys.poll(&self.ctx) {
             self.send_keys(Some(keys));
         }
+        let seen = &mut self.failures_seen;
         let failures = [
-            self.anneal
-                .worker
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
-            self.analysis
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
-            self.preview
-                .worker
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
-            self.sequences
-                .worker
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
-            self.anneal
-                .volume_worker
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
+            (
+                self.anneal
+                    .worker
+                    .as_mut()
+                    .and_then(|w| w.failure().map(str::to_owned)),
+                &mut seen.annealer,
+            ),
+            (
+                self.analysis
+                    .worker
+                    .as_mut()
+                    .and_then(|w| w.failure().map(str::to_owned)),
+                &mut seen.analysis,
+            ),
+            (
+                self.preview
+                    .worker
+                    .as_mut()
+                    .and_then(|w| w.failure().map(str::to_owned)),
+                &mut seen.preview,
+            ),
+            (
+                self.sequences
+                    .worker
+                    .as_mut()
+                    .and_then(|w| w.failure().map(str::to_owned)),
+                &mut seen.frames,
+            ),
+            (
+                self.anneal
+                    .volume_worker
+                    .as_mut()
+                    .and_then(|w| w.failure().map(str::to_owned)),
+                &mut seen.volume_annealer,
+            ),
         ];
-        for (i, failure) in failures.into_iter().enumerate() {
+        let mut new_failures = Vec::new();
+        for (failure, seen) in failures {
             if let Some(message) = failure {
-                if !self.failures_seen[i] {
-                    self.failures_seen[i] = true;
-                    self.report(message);
+                if !*seen {
+                    *seen = true;
+                    new_failures.push(message);
                 }
             }
+        }
+        for message in new_failures {
+            self.report(message);
         }
     }
 
@@ -620,6 +648,11 @@ impl Explorer {
         }
         if !poll.updated {
             return;
+        }
+        if let Some(s) = &self.anneal.status {
+            self.masks
+                .annealed
+                .set_mask(s.mask.clone(), s.volume.clone());
         }
         let (was_running, stopped) = (poll.was_running, !poll.running);
         if self.yielding == stopped {
@@ -643,17 +676,13 @@ impl Explorer {
     fn request_analysis(&mut self, source: MaskSource) {
         let layer_dim = self.settings.view.spectrum_dim;
         let generation = self.anneal.generation;
-        let views = match source {
-            MaskSource::Annealed => &mut self.anneal.views,
-            MaskSource::Imported => match &mut self.imported {
-                Some(i) => &mut i.views,
-                None => return,
-            },
+        let Some(views) = self.masks.of_mut(source) else {
+            return;
         };
         if views.analysis_in_flight || !views.analysis_stale {
             return;
         }
-        let (Some(mask), Some(w)) = (views.mask.clone(), &mut self.analysis) else {
+        let (Some(mask), Some(w)) = (views.mask.clone(), &mut self.analysis.worker) else {
             return;
         };
         let mask_seconds = match (source, &self.anneal.status) {
@@ -682,12 +711,15 @@ impl Explorer {
         // The first snapshot of a run is analysed at once, so the low-frequency curve starts
         // where the run does.
         let first = self.anneal.lf_history.points.is_empty();
-        if !running || first || self.last_analysis.elapsed().as_secs_f64() >= ANALYSIS_PERIOD {
+        let due = self.analysis.last_request.elapsed().as_secs_f64() >= ANALYSIS_PERIOD;
+        if !running || first || due {
             self.request_analysis(MaskSource::Annealed);
-            self.last_analysis = Instant::now();
+            self.analysis.last_request = Instant::now();
         }
         self.request_analysis(MaskSource::Imported);
-        let Some(w) = &mut self.analysis else { return };
+        let Some(w) = &mut self.analysis.worker else {
+            return;
+        };
         w.flush();
         let mut results = Vec::new();
         while let Some(a) = w.try_recv() {
@@ -705,12 +737,8 @@ impl Explorer {
                 }
             }
             let ctx = self.ctx.clone();
-            let views = match a.source {
-                MaskSource::Annealed => &mut self.anneal.views,
-                MaskSource::Imported => match &mut self.imported {
-                    Some(i) => &mut i.views,
-                    None => continue,
-                },
+            let Some(views) = self.masks.of_mut(a.source) else {
+                continue;
             };
             views.analysis_in_flight = false;
             set_textures(
@@ -740,7 +768,7 @@ impl Explorer {
 }
 
 /// Updates a list of textures in place (creating or dropping to match the images).
-pub(super) fn set_textures(
+fn set_textures(
     ctx: &egui::Context,
     slots: &mut Vec<TextureHandle>,
     name: &str,

@@ -80,10 +80,9 @@ impl Explorer {
 
     /// The volume the views show, if they show one.
     pub fn selected_volume(&self) -> Option<Arc<Volume>> {
-        match self.settings.view.source {
-            MaskSource::Annealed => self.anneal.views.volume.clone(),
-            MaskSource::Imported => self.imported.as_ref().and_then(|i| i.views.volume.clone()),
-        }
+        self.masks
+            .of(self.settings.view.source)
+            .and_then(|v| v.volume.clone())
     }
 
     /// Writes `volume` in every chosen format next to `stem` with the library's writer: a
@@ -160,7 +159,7 @@ impl Explorer {
             read_mask_or_volume(path).map_err(|e| file_error("import", path, e))?;
         let mut views = MaskViews::default();
         views.set_mask(Arc::new(mask), volume.map(Arc::new));
-        self.imported = Some(Imported {
+        self.masks.imported = Some(Imported {
             path: path.to_owned(),
             views,
         });
@@ -200,7 +199,7 @@ impl Explorer {
     /// was changed while it ran; for an imported mask, only where it came from.
     fn sidecar(&self, mask: &Mask) -> anyhow::Result<Sidecar> {
         let imported = self.settings.view.source == MaskSource::Imported;
-        if let (Some(imported), true) = (&self.imported, imported) {
+        if let (Some(imported), true) = (&self.masks.imported, imported) {
             let mut sidecar = Sidecar::for_mask(mask);
             if let Some(a) = imported
                 .views

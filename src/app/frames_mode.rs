@@ -7,7 +7,7 @@ use super::anneal_worker::RunState;
 use super::explorer::Explorer;
 use super::frames_worker::{FramesConfig, Playback};
 use super::messages::Topic;
-use super::settings::{FrameChoice, MaskSource, PreviewMode};
+use super::settings::{FrameChoice, PreviewMode};
 use crate::render::MAX_FRAME_SPP;
 
 /// The samples per pixel a per-pixel sampler's table is made for when the frames run on.
@@ -58,19 +58,16 @@ impl Explorer {
     /// The selected mask's volume; while a volume is being annealed, the one the frames use
     /// already (if any), so that they do not start again at every snapshot.
     pub(super) fn frames_volume(&self) -> Option<std::sync::Arc<crate::mask::Volume>> {
-        let (views, running) = match (self.settings.view.source, &self.imported) {
-            (MaskSource::Imported, Some(i)) => (&i.views, false),
-            _ => (
-                &self.anneal.views,
-                self.anneal
-                    .status
-                    .as_ref()
-                    .is_some_and(|s| s.state == RunState::Running),
-            ),
-        };
+        let source = self.settings.view.source;
+        let running = !self.masks.shows_imported(source)
+            && self
+                .anneal
+                .status
+                .as_ref()
+                .is_some_and(|s| s.state == RunState::Running);
         match self.sequences.volume().filter(|_| running) {
             Some(v) => Some(v),
-            None => views.volume.clone(),
+            None => self.shown_views().volume.clone(),
         }
     }
 
@@ -81,8 +78,8 @@ impl Explorer {
         // The progressive passes rest while the Frames mode is shown (its frames take the CPU),
         // and go on as they were set when it is left.
         let shown = self.settings.preview.view == PreviewMode::Frames;
-        if shown != self.preview_rests_for_frames {
-            self.preview_rests_for_frames = shown;
+        if shown != self.sequences.preview_rests {
+            self.sequences.preview_rests = shown;
             let render = self.settings.preview.render;
             self.preview
                 .send(super::preview_worker::PreviewCommand::Pause(
@@ -92,7 +89,7 @@ impl Explorer {
         if shown {
             match self.frames_config() {
                 Ok(config) => {
-                    if self.frames_refusal.take().is_some() {
+                    if self.sequences.refusal.take().is_some() {
                         self.messages.clear(Topic::Frames);
                     }
                     let f = &self.settings.preview.frames;
@@ -104,8 +101,8 @@ impl Explorer {
                     self.sequences.sync(config, playback);
                 }
                 Err(why) => {
-                    if self.frames_refusal.as_ref() != Some(&why) {
-                        self.frames_refusal = Some(why.clone());
+                    if self.sequences.refusal.as_ref() != Some(&why) {
+                        self.sequences.refusal = Some(why.clone());
                         self.say(Topic::Frames, why, true);
                     }
                     self.sequences.pause();

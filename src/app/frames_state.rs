@@ -36,6 +36,10 @@ pub struct FramesState {
     pub problems: [Option<String>; 2],
     /// Figures against frame, per side.
     pub figures: [Vec<FrameFigures>; 2],
+    /// The last refusal of the Frames settings shown (said once, not every frame).
+    pub(super) refusal: Option<String>,
+    /// The progressive preview's passes were paused because the Frames mode is shown.
+    pub(super) preview_rests: bool,
 }
 
 impl FramesState {

@@ -14,7 +14,7 @@ use super::panels::preview_view::PreviewPanel;
 use super::panels::samplers_view::SamplersPanel;
 use super::panels::spectrum_view::SpectrumPanel;
 use super::panels::Action;
-use super::settings::{MaskSource, Tab};
+use super::settings::Tab;
 
 /// The panels, each built from the fields of the explorer it borrows.
 impl Explorer {
@@ -29,7 +29,7 @@ impl Explorer {
     fn status_bar(&mut self) -> StatusBar<'_> {
         StatusBar {
             messages: &mut self.messages,
-            analysis_seconds: self.anneal.views.analysis.as_ref().map(|a| a.seconds),
+            analysis_seconds: self.masks.annealed.analysis.as_ref().map(|a| a.seconds),
             frames: &self.frames,
         }
     }
@@ -47,6 +47,7 @@ impl Explorer {
 
     fn source_selector<'a>(&'a mut self, actions: &'a mut Vec<Action>) -> SourceSelector<'a> {
         let imported = self
+            .masks
             .imported
             .as_ref()
             .and_then(|i| i.path.file_name())
@@ -60,10 +61,7 @@ impl Explorer {
 
     fn mask_panel(&mut self) -> MaskPanel<'_> {
         let dim_hint = self.run_dim();
-        let views = match (self.settings.view.source, &mut self.imported) {
-            (MaskSource::Imported, Some(i)) => &mut i.views,
-            _ => &mut self.anneal.views,
-        };
+        let views = self.masks.shown_mut(self.settings.view.source);
         MaskPanel {
             view: &mut self.settings.view,
             views,
@@ -72,10 +70,7 @@ impl Explorer {
     }
 
     fn spectrum_panel(&mut self) -> SpectrumPanel<'_> {
-        let views = match (self.settings.view.source, &mut self.imported) {
-            (MaskSource::Imported, Some(i)) => &mut i.views,
-            _ => &mut self.anneal.views,
-        };
+        let views = self.masks.shown_mut(self.settings.view.source);
         SpectrumPanel {
             views,
             view: &mut self.settings.view,

@@ -1,5 +1,6 @@
 //! The plain value types that the explorer's state groups and panels share: a plotted
-//! [`Series`], one mask's [`MaskViews`] and an [`Imported`] mask. They hold data only (no
+//! [`Series`], one mask's [`MaskViews`], an [`Imported`] mask and the two masks the views can
+//! show ([`Masks`], with the one accessor of the views shown). They hold data only (no
 //! worker, no explorer), so every module can use them without importing the explorer.
 
 use eframe::egui;
@@ -8,7 +9,7 @@ use std::sync::Arc;
 use egui::TextureHandle;
 
 use super::analysis_worker::Analysis;
-use super::settings::Channel;
+use super::settings::{Channel, MaskSource};
 use crate::mask::{Mask, Volume};
 
 /// Most points kept per history line; older points are thinned by half when it is reached.
@@ -112,4 +113,52 @@ pub struct Imported {
     pub path: std::path::PathBuf,
     /// Its views.
     pub views: MaskViews,
+}
+
+/// The two masks the views can show, each with its views: the annealed one (the current run's
+/// latest snapshot) and the imported one.
+#[derive(Default)]
+pub struct Masks {
+    /// The annealed mask's views.
+    pub annealed: MaskViews,
+    /// The imported mask and its views, once one was imported.
+    pub imported: Option<Imported>,
+}
+
+impl Masks {
+    /// The views of `source`'s mask (`None`: Imported, and nothing was imported).
+    pub fn of(&self, source: MaskSource) -> Option<&MaskViews> {
+        match source {
+            MaskSource::Annealed => Some(&self.annealed),
+            MaskSource::Imported => self.imported.as_ref().map(|i| &i.views),
+        }
+    }
+
+    /// [`Self::of`], to change.
+    pub fn of_mut(&mut self, source: MaskSource) -> Option<&mut MaskViews> {
+        match source {
+            MaskSource::Annealed => Some(&mut self.annealed),
+            MaskSource::Imported => self.imported.as_mut().map(|i| &mut i.views),
+        }
+    }
+
+    /// True when the panels show the imported mask: it is chosen and there is one.
+    pub fn shows_imported(&self, source: MaskSource) -> bool {
+        source == MaskSource::Imported && self.imported.is_some()
+    }
+
+    /// The views the panels show when `source` is chosen: its mask's, or the annealed mask's
+    /// while Imported is chosen and nothing was imported (settings saved after an import
+    /// open that way; [`Self::of`] then has no mask to export or preview).
+    pub fn shown(&self, source: MaskSource) -> &MaskViews {
+        self.of(source).unwrap_or(&self.annealed)
+    }
+
+    /// [`Self::shown`], to change.
+    pub fn shown_mut(&mut self, source: MaskSource) -> &mut MaskViews {
+        match (source, &mut self.imported) {
+            (MaskSource::Imported, Some(i)) => &mut i.views,
+            _ => &mut self.annealed,
+        }
+    }
 }
