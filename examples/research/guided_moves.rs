@@ -20,7 +20,7 @@
 //!
 //! `out=DIR` writes each run's mask there (`g{guide}_m{m}_s{seed}_spp{spp}.npy`).
 //!
-//! `cargo run --release --no-default-features --example guided_moves -- size=64 spp=192
+//! `cargo run --release --no-default-features --features research --example guided_moves -- size=64 spp=192
 //! guide=0,3 m=8 seeds=1000,1001 erandom=3.222166e4 ebest=3.104147e4 lfbest=0.0025`
 
 mod common;

@@ -9,7 +9,7 @@
 //! of its window, so a swap's surrogate ΔE is 2⟨c∘δ, F(p) − F(q) − w(p−q)·δ⟩ with δ = φ(s_q) − φ(s_p),
 //! and an accepted swap updates the two windows' fields.
 //!
-//! `cargo run --release --no-default-features --example surrogate_kernel -- size=64 dim=2 m=3
+//! `cargo run --release --no-default-features --features research --example surrogate_kernel -- size=64 dim=2 m=3
 //! spp=1024 polish=32 erandom=3.222166e4 ebest=3.108751e4 lfbest=0.0115`
 //!
 //! `erandom`, `ebest`, `lfbest`: the convergence references (benches/references.json) that the

@@ -9,7 +9,7 @@
 //! d = 1); and volumes made by `generate_volume` with the paper's energy and the filter energy
 //! adapted to the EMA. Ratios are to the R2-shifted mask.
 //!
-//! `cargo run --release --no-default-features --example temporal_ema -- size=64 dim=1
+//! `cargo run --release --no-default-features --features research --example temporal_ema -- size=64 dim=1
 //! alpha=0.1 spp=64 product=1`
 
 use std::time::Instant;

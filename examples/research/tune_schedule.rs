@@ -1,7 +1,7 @@
 //! Sweeps annealing schedules and reports time, energy and low-frequency power per run, the
 //! experiment behind the default schedule (docs/notes/schedule.md).
 //!
-//! `cargo run --release --no-default-features --example tune_schedule -- size=64 dim=2
+//! `cargo run --release --no-default-features --features research --example tune_schedule -- size=64 dim=2
 //! threads=2 spp=128,256 acc=0.2,0.05 end=1e-3 radius=3 tol=1e-4 seeds=1,2 ebest=3.11e4`
 //!
 //! Lists are comma-separated; every combination runs. `ebest=` and `lfbest=` (from a long

@@ -2,7 +2,7 @@
 //! value's K nearest values, anywhere in the mask) into the local ones, with the plain scalar
 //! ΔE, and compare the exact figures at equal attempts.
 //!
-//! `cargo run --release --no-default-features --example value_moves -- size=64 spp=256
+//! `cargo run --release --no-default-features --features research --example value_moves -- size=64 spp=256
 //! frac=0,0.2 k=8 erandom=3.222166e4 ebest=3.108751e4 lfbest=0.0115`
 
 mod common;

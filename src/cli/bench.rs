@@ -6,15 +6,16 @@ use std::time::Instant;
 
 use anyhow::Context;
 
+use crate::mask::energy::delta::swap_delta_scalar;
 use crate::mask::{
     generate_with_progress, AnnealConfig, Annealer, Budget, EnergyParams, GenerateSpec,
     ImageKernel, Init, Mask, Proposal, Schedule, ValueMoves, DEFAULT_LOCAL_RADIUS,
 };
 use crate::rng::Rng;
+use crate::simd::{set_simd_max, simd_level, SimdLevel};
 use crate::tooling::converge::{
     mask_figures, measure_reference, ConvergenceReference, LONG_RUN_FACTOR,
 };
-use crate::tooling::research::{set_simd_max, simd_level, swap_delta_scalar, SimdLevel};
 
 /// Arguments of `bluenoise bench`.
 #[derive(clap::Args, Debug)]

@@ -7,6 +7,8 @@ mod stratified;
 mod void_cluster;
 
 pub use init::Init;
+// The ordered start's curve key, for `tooling::research` only.
+#[cfg(feature = "research")]
 pub use ordered::curve_key;
 pub use stratified::grid_shape;
 pub use void_cluster::{void_and_cluster, DEFAULT_VAC_SIGMA, MAX_VAC_PIXELS};
