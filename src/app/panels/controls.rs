@@ -97,6 +97,174 @@ fn volume_energy(ui: &mut Ui, r: &mut RunSettings) {
     }
 }
 
+/// The energy's σ's (clamped to what the library takes) and sample distance.
+fn energy_settings(ui: &mut Ui, r: &mut RunSettings) {
+    ui.add(
+        Slider::new(&mut r.sigma_image, 0.05..=1000.0)
+            .logarithmic(true)
+            .max_decimals(4)
+            .text("σ_i"),
+    )
+    .on_hover_text("Image-space kernel width in pixels (paper: 2.1). Type a value in the box.");
+    ui.add(
+        Slider::new(&mut r.sigma_sample, 1e-4..=1000.0)
+            .logarithmic(true)
+            .max_decimals(5)
+            .text("σ_s"),
+    )
+    .on_hover_text("Sample-space kernel width (paper: 1). Type a value in the box.");
+    r.sigma_image = r.sigma_image.clamp(0.05, MAX_SIGMA);
+    r.sigma_sample = r.sigma_sample.clamp(1e-4, MAX_SIGMA);
+    ui.checkbox(&mut r.toroidal_samples, "Wrapped sample distance");
+    ui.small("Changing σ continues from the current mask.");
+}
+
+/// The mask's size, frames (with a volume's energy), d, seed and method (void-and-cluster
+/// offered for d = 1 only, `dim` being the next run's d).
+fn mask_settings(ui: &mut Ui, r: &mut RunSettings, dim: usize) {
+    ComboBox::from_label("Width")
+        .selected_text(r.width.to_string())
+        .show_ui(ui, |ui| {
+            for s in SIDES {
+                ui.selectable_value(&mut r.width, s, s.to_string());
+            }
+        });
+    ComboBox::from_label("Height")
+        .selected_text(r.height.to_string())
+        .show_ui(ui, |ui| {
+            for s in SIDES {
+                ui.selectable_value(&mut r.height, s, s.to_string());
+            }
+        });
+    labelled(
+        ui,
+        "Frames (T)",
+        DragValue::new(&mut r.frames).range(1..=crate::mask::MAX_FRAMES),
+    )
+    .on_hover_text(
+        "Slices of a spatiotemporal volume, annealed together (1: one 2-D mask). The \
+         mask view then shows a frame, the spectrum view the temporal spectrum",
+    );
+    if r.frames > 1 {
+        volume_energy(ui, r);
+    }
+    ui.checkbox(&mut r.dim_from_scene, "d from the scene");
+    if !r.dim_from_scene {
+        labelled(ui, "d", DragValue::new(&mut r.dim).range(1..=MAX_DIM));
+    }
+    labelled(ui, "Seed", DragValue::new(&mut r.seed));
+    ComboBox::from_label("Method")
+        .selected_text(r.method.label())
+        .show_ui(ui, |ui| {
+            for m in MethodChoice::ALL {
+                // The library's void-and-cluster makes d = 1 masks only.
+                let offered = m != MethodChoice::VoidAndCluster || dim == 1;
+                ui.add_enabled_ui(offered, |ui| {
+                    ui.selectable_value(&mut r.method, m, m.label())
+                        .on_disabled_hover_text("void-and-cluster makes d = 1 masks");
+                });
+            }
+        });
+}
+
+/// The annealer's settings: proposal (and its radius), value moves, threads, schedule, its
+/// length and the start.
+fn anneal_settings(ui: &mut Ui, r: &mut RunSettings) {
+    ComboBox::from_label("Proposal")
+        .selected_text(r.proposal.label())
+        .show_ui(ui, |ui| {
+            for p in ProposalChoice::ALL {
+                ui.selectable_value(&mut r.proposal, p, p.label());
+            }
+        });
+    if r.proposal == ProposalChoice::Local {
+        labelled(
+            ui,
+            "Radius",
+            DragValue::new(&mut r.local_radius)
+                .range(1..=MAX_LOCAL_RADIUS)
+                .suffix(" px"),
+        );
+    }
+    ui.add(Slider::new(&mut r.value_fraction, 0.0..=1.0).text("Value moves"))
+        .on_hover_text(
+            "Share of swap attempts whose partner holds one of the nearest values, anywhere \
+             in the mask (0 = local partners only). Far faster convergence (BENCHMARKS.md).",
+        );
+    labelled(
+        ui,
+        "Threads",
+        DragValue::new(&mut r.threads).range(1..=MAX_THREADS),
+    )
+    .on_hover_text(
+        "2 (as the CLI) tiles the local swaps; any count ≥ 2 gives the same mask, 1 the \
+         sequential annealer's",
+    );
+    ComboBox::from_label("Schedule")
+        .selected_text(r.schedule.label())
+        .show_ui(ui, |ui| {
+            for s in ScheduleChoice::ALL {
+                ui.selectable_value(&mut r.schedule, s, s.label());
+            }
+        });
+    ComboBox::from_label("Schedule length")
+        .selected_text(format!("{} swaps / pixel", r.swaps_per_pixel))
+        .show_ui(ui, |ui| {
+            for n in SCHEDULE_LENGTHS {
+                ui.selectable_value(&mut r.swaps_per_pixel, n, format!("{n} swaps / pixel"));
+            }
+        });
+    ComboBox::from_label("Start")
+        .selected_text(r.init.to_string())
+        .show_ui(ui, |ui| {
+            for i in [Init::Stratified, Init::Ordered, Init::White] {
+                ui.selectable_value(&mut r.init, i, i.to_string());
+            }
+        });
+}
+
+/// The buttons that switch an annealing run to the best measured method: for d = 1, and for
+/// short runs at d ≥ 2 (`dim` being the next run's d); each shown only where the mask fits
+/// void-and-cluster's limit and the run does not use that method already.
+fn best_method_buttons(ui: &mut Ui, r: &mut RunSettings, dim: usize) {
+    let greedy_ordered = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy);
+    let fits = r.width * r.height <= MAX_VAC_PIXELS;
+    let offer_d1 = dim == 1 && fits && !(greedy_ordered && r.value_fraction == 0.0);
+    let offer_short = dim >= 2 && fits && !(greedy_ordered && r.value_fraction > 0.0);
+    if offer_d1
+        && ui
+            .button(FASTEST_D1)
+            .on_hover_text(
+                "Ordered start and 32 greedy local swaps per pixel: in under 0.1 s at \
+                 64×64, the energy of an anneal 100× longer with a tenth of its \
+                 low-frequency power (BENCHMARKS.md)",
+            )
+            .clicked()
+    {
+        r.init = Init::Ordered;
+        r.schedule = ScheduleChoice::Greedy;
+        r.swaps_per_pixel = 32.0;
+        r.value_fraction = 0.0;
+    }
+    if offer_short
+        && ui
+            .button(FASTEST_SHORT)
+            .on_hover_text(
+                "Ordered start, greedy swaps and value moves: the best masks of short runs \
+                 (128×128 d = 2 at 64 swaps per pixel: lower energy and less low-frequency \
+                 power than annealing, BENCHMARKS.md); annealing keeps improving on long \
+                 schedules",
+            )
+            .clicked()
+    {
+        r.init = Init::Ordered;
+        r.schedule = ScheduleChoice::Greedy;
+        if r.value_fraction == 0.0 {
+            r.value_fraction = ValueMoves::default().fraction;
+        }
+    }
+}
+
 /// The settings side panel: writes the run, export and import settings; asks for the run to
 /// follow a changed run setting, and for exports and imports.
 pub struct SidePanel<'a> {
@@ -125,174 +293,31 @@ impl SidePanel<'_> {
         self.files_section(ui);
     }
 
+    /// The run's settings, one group after another: the energy, the mask, and the chosen
+    /// method's own settings.
     fn run_settings(&mut self, ui: &mut Ui) {
         let dim = self.dim;
         ui.heading("Energy");
         let r = &mut *self.run;
-        ui.add(
-            Slider::new(&mut r.sigma_image, 0.05..=1000.0)
-                .logarithmic(true)
-                .max_decimals(4)
-                .text("σ_i"),
-        )
-        .on_hover_text("Image-space kernel width in pixels (paper: 2.1). Type a value in the box.");
-        ui.add(
-            Slider::new(&mut r.sigma_sample, 1e-4..=1000.0)
-                .logarithmic(true)
-                .max_decimals(5)
-                .text("σ_s"),
-        )
-        .on_hover_text("Sample-space kernel width (paper: 1). Type a value in the box.");
-        r.sigma_image = r.sigma_image.clamp(0.05, MAX_SIGMA);
-        r.sigma_sample = r.sigma_sample.clamp(1e-4, MAX_SIGMA);
-        ui.checkbox(&mut r.toroidal_samples, "Wrapped sample distance");
-        ui.small("Changing σ continues from the current mask.");
-
+        energy_settings(ui, r);
         ui.separator();
         ui.heading("Mask");
-        ComboBox::from_label("Width")
-            .selected_text(r.width.to_string())
-            .show_ui(ui, |ui| {
-                for s in SIDES {
-                    ui.selectable_value(&mut r.width, s, s.to_string());
-                }
-            });
-        ComboBox::from_label("Height")
-            .selected_text(r.height.to_string())
-            .show_ui(ui, |ui| {
-                for s in SIDES {
-                    ui.selectable_value(&mut r.height, s, s.to_string());
-                }
-            });
-        labelled(
-            ui,
-            "Frames (T)",
-            DragValue::new(&mut r.frames).range(1..=crate::mask::MAX_FRAMES),
-        )
-        .on_hover_text(
-            "Slices of a spatiotemporal volume, annealed together (1: one 2-D mask). The \
-             mask view then shows a frame, the spectrum view the temporal spectrum",
-        );
-        if r.frames > 1 {
-            volume_energy(ui, r);
-        }
-        ui.checkbox(&mut r.dim_from_scene, "d from the scene");
-        if !r.dim_from_scene {
-            labelled(ui, "d", DragValue::new(&mut r.dim).range(1..=MAX_DIM));
-        }
-        labelled(ui, "Seed", DragValue::new(&mut r.seed));
-        ComboBox::from_label("Method")
-            .selected_text(r.method.label())
-            .show_ui(ui, |ui| {
-                for m in MethodChoice::ALL {
-                    // The library's void-and-cluster makes d = 1 masks only.
-                    let offered = m != MethodChoice::VoidAndCluster || dim == 1;
-                    ui.add_enabled_ui(offered, |ui| {
-                        ui.selectable_value(&mut r.method, m, m.label())
-                            .on_disabled_hover_text("void-and-cluster makes d = 1 masks");
-                    });
-                }
-            });
-        if r.method == MethodChoice::Anneal {
-            ComboBox::from_label("Proposal")
-                .selected_text(r.proposal.label())
-                .show_ui(ui, |ui| {
-                    for p in ProposalChoice::ALL {
-                        ui.selectable_value(&mut r.proposal, p, p.label());
-                    }
-                });
-            if r.proposal == ProposalChoice::Local {
+        mask_settings(ui, r, dim);
+        match r.method {
+            MethodChoice::Anneal => {
+                anneal_settings(ui, r);
+                best_method_buttons(ui, r, dim);
+            }
+            MethodChoice::VoidAndCluster => {
                 labelled(
                     ui,
-                    "Radius",
-                    DragValue::new(&mut r.local_radius)
-                        .range(1..=MAX_LOCAL_RADIUS)
-                        .suffix(" px"),
+                    "Filter σ",
+                    DragValue::new(&mut r.vac_sigma)
+                        .range(0.5..=8.0)
+                        .speed(0.01),
                 );
             }
-            ui.add(Slider::new(&mut r.value_fraction, 0.0..=1.0).text("Value moves"))
-            .on_hover_text(
-                "Share of swap attempts whose partner holds one of the nearest values, anywhere \
-                 in the mask (0 = local partners only). Far faster convergence (BENCHMARKS.md).",
-            );
-            labelled(
-                ui,
-                "Threads",
-                DragValue::new(&mut r.threads).range(1..=MAX_THREADS),
-            )
-            .on_hover_text(
-                "2 (as the CLI) tiles the local swaps; any count ≥ 2 gives the same mask, 1 the \
-                 sequential annealer's",
-            );
-            ComboBox::from_label("Schedule")
-                .selected_text(r.schedule.label())
-                .show_ui(ui, |ui| {
-                    for s in ScheduleChoice::ALL {
-                        ui.selectable_value(&mut r.schedule, s, s.label());
-                    }
-                });
-            ComboBox::from_label("Schedule length")
-                .selected_text(format!("{} swaps / pixel", r.swaps_per_pixel))
-                .show_ui(ui, |ui| {
-                    for n in SCHEDULE_LENGTHS {
-                        ui.selectable_value(
-                            &mut r.swaps_per_pixel,
-                            n,
-                            format!("{n} swaps / pixel"),
-                        );
-                    }
-                });
-            ComboBox::from_label("Start")
-                .selected_text(r.init.to_string())
-                .show_ui(ui, |ui| {
-                    for i in [Init::Stratified, Init::Ordered, Init::White] {
-                        ui.selectable_value(&mut r.init, i, i.to_string());
-                    }
-                });
-            let greedy_ordered = (r.init, r.schedule) == (Init::Ordered, ScheduleChoice::Greedy);
-            let fits = r.width * r.height <= MAX_VAC_PIXELS;
-            let offer_d1 = dim == 1 && fits && !(greedy_ordered && r.value_fraction == 0.0);
-            let offer_short = dim >= 2 && fits && !(greedy_ordered && r.value_fraction > 0.0);
-            if offer_d1
-                && ui
-                    .button(FASTEST_D1)
-                    .on_hover_text(
-                        "Ordered start and 32 greedy local swaps per pixel: in under 0.1 s at \
-                     64×64, the energy of an anneal 100× longer with a tenth of its \
-                     low-frequency power (BENCHMARKS.md)",
-                    )
-                    .clicked()
-            {
-                r.init = Init::Ordered;
-                r.schedule = ScheduleChoice::Greedy;
-                r.swaps_per_pixel = 32.0;
-                r.value_fraction = 0.0;
-            }
-            if offer_short
-            && ui
-                .button(FASTEST_SHORT)
-                .on_hover_text(
-                    "Ordered start, greedy swaps and value moves: the best masks of short runs \
-                     (128×128 d = 2 at 64 swaps per pixel: lower energy and less low-frequency \
-                     power than annealing, BENCHMARKS.md); annealing keeps improving on long \
-                     schedules",
-                )
-                .clicked()
-        {
-            r.init = Init::Ordered;
-            r.schedule = ScheduleChoice::Greedy;
-            if r.value_fraction == 0.0 {
-                r.value_fraction = ValueMoves::default().fraction;
-            }
-        }
-        } else if r.method == MethodChoice::VoidAndCluster {
-            labelled(
-                ui,
-                "Filter σ",
-                DragValue::new(&mut r.vac_sigma)
-                    .range(0.5..=8.0)
-                    .speed(0.01),
-            );
+            MethodChoice::White => {}
         }
     }
 
