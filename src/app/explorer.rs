@@ -1,7 +1,8 @@
 //! The explorer's state and logic: a few state groups ([`AnnealState`], [`PreviewState`],
 //! [`FramesState`], [`KeyRun`], the [`AnalysisState`], the file dialog), each owning its
-//! worker and polled every frame (never blocking), the two masks the views show ([`Masks`]), and the actions (restart, parameter changes, import, export) that the panels
-//! and tests call.
+//! worker and polled every frame (never blocking), the two masks the views show ([`Masks`]),
+//! and the actions (restart, parameter changes, import, export) that the panels and tests
+//! call.
 
 use eframe::egui;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -23,6 +24,7 @@ use super::settings::{MaskSource, Settings};
 use super::stats::FrameStats;
 use super::views::{MaskViews, Masks, Series};
 use super::volume_worker;
+use super::worker::Worker;
 use crate::mask::{EnergyParams, GenerateSpec, Mask};
 use crate::sampling::SamplerKind;
 
@@ -587,39 +589,12 @@ impl Explorer {
         }
         let seen = &mut self.failures_seen;
         let failures = [
+            (failure_of(&mut self.anneal.worker), &mut seen.annealer),
+            (failure_of(&mut self.analysis.worker), &mut seen.analysis),
+            (failure_of(&mut self.preview.worker), &mut seen.preview),
+            (failure_of(&mut self.sequences.worker), &mut seen.frames),
             (
-                self.anneal
-                    .worker
-                    .as_mut()
-                    .and_then(|w| w.failure().map(str::to_owned)),
-                &mut seen.annealer,
-            ),
-            (
-                self.analysis
-                    .worker
-                    .as_mut()
-                    .and_then(|w| w.failure().map(str::to_owned)),
-                &mut seen.analysis,
-            ),
-            (
-                self.preview
-                    .worker
-                    .as_mut()
-                    .and_then(|w| w.failure().map(str::to_owned)),
-                &mut seen.preview,
-            ),
-            (
-                self.sequences
-                    .worker
-                    .as_mut()
-                    .and_then(|w| w.failure().map(str::to_owned)),
-                &mut seen.frames,
-            ),
-            (
-                self.anneal
-                    .volume_worker
-                    .as_mut()
-                    .and_then(|w| w.failure().map(str::to_owned)),
+                failure_of(&mut self.anneal.volume_worker),
                 &mut seen.volume_annealer,
             ),
         ];
@@ -765,6 +740,13 @@ impl Explorer {
             }
         }
     }
+}
+
+/// Why `worker` failed (its thread panicked), if it did.
+fn failure_of<C: Send + 'static, E: Send + 'static>(
+    worker: &mut Option<Worker<C, E>>,
+) -> Option<String> {
+    worker.as_mut().and_then(|w| w.failure().map(str::to_owned))
 }
 
 /// Updates a list of textures in place (creating or dropping to match the images).
