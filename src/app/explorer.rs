@@ -1,7 +1,8 @@
-//! The explorer's state and logic: a few state groups ([`AnnealView`], [`PreviewState`], the
-//! imported mask, the file dialog), each owning its worker and polled every frame (never
-//! blocking), and the actions (restart, parameter changes, import, export) that the panels
-//! and tests call.
+//! The explorer's state and logic: a few state groups ([`AnnealState`], [`PreviewState`],
+//! [`FramesState`], [`KeyRun`], the [`AnalysisState`], the file dialog), each owning its
+//! worker and polled every frame (never blocking), the two masks the views show ([`Masks`]),
+//! and the actions (restart, parameter changes, import, export) that the panels and tests
+//! call.
 
 use eframe::egui;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -10,23 +11,23 @@ use std::time::{Duration, Instant};
 
 use egui::{ColorImage, TextureHandle, TextureOptions};
 
-use super::analysis_worker::{self, Analysis, AnalysisRequest, AnalysisWorker};
-use super::anneal_view::AnnealView;
+use super::analysis_worker::{self, AnalysisRequest, AnalysisWorker};
+use super::anneal_state::AnnealState;
 use super::anneal_worker::{self, AnnealCommand, AnnealSnapshot, RunState};
 use super::frames_state::FramesState;
 use super::frames_worker;
-use super::keys::KeyRun;
+use super::key_state::KeyRun;
 use super::messages::{Messages, Topic};
 use super::preview_state::{PreviewNote, PreviewState};
-use super::render_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
+use super::preview_worker::{self, ErrorSample, PreviewCommand, PreviewConfig};
 use super::settings::{MaskSource, Settings};
 use super::stats::FrameStats;
+use super::views::{MaskViews, Masks, Series};
 use super::volume_worker;
-use crate::mask::{EnergyParams, GenerateSpec, Mask, Volume};
+use super::worker::Worker;
+use crate::mask::{EnergyParams, GenerateSpec, Mask};
 use crate::sampling::SamplerKind;
 
-/// Most points kept per history line; older points are thinned by half when it is reached.
-const MAX_HISTORY: usize = 4000;
 /// Seconds between automatic preview mask refreshes while annealing runs.
 const AUTO_REFRESH_SECONDS: f64 = 3.0;
 /// Seconds between analysis requests of the annealed mask while the annealer runs (each takes
@@ -44,104 +45,23 @@ const SOFTWARE_ANNEALING_REPAINT_PERIOD: Duration = Duration::from_millis(1000);
 /// with two frames.
 const RUN_END_REPAINT_DELAY: Duration = Duration::from_millis(1);
 
-/// A (time, value) series, thinned to stay under `MAX_HISTORY` points.
-#[derive(Clone, Debug, Default)]
-pub struct Series {
-    /// The points.
-    pub points: Vec<[f64; 2]>,
-    /// Moments marked on the plot (x, what happened), e.g. a σ change.
-    pub marks: Vec<(f64, String)>,
+/// The `analysis` worker, shared by the annealed and the imported mask's views, and when the
+/// annealed mask was last sent to it.
+struct AnalysisState {
+    /// The worker (`None` if it could not start).
+    worker: Option<AnalysisWorker>,
+    /// When the annealed mask was last sent for analysis.
+    last_request: Instant,
 }
 
-impl Series {
-    /// Appends a point if it is finite.
-    pub fn push(&mut self, x: f64, y: f64) {
-        if !(x.is_finite() && y.is_finite()) {
-            return;
-        }
-        if self.points.len() >= MAX_HISTORY {
-            let mut i = 0;
-            self.points.retain(|_| {
-                i += 1;
-                i % 2 == 0
-            });
-        }
-        self.points.push([x, y]);
-    }
-}
-
-/// Textures and figures of one mask (annealed or imported).
+/// Worker failures already reported, one flag per worker: each failure is reported once.
 #[derive(Default)]
-pub struct MaskViews {
-    /// The mask.
-    pub mask: Option<Arc<Mask>>,
-    /// Its image in the chosen channel.
-    pub mask_texture: Option<TextureHandle>,
-    /// The single layer at the chosen level.
-    pub layer_texture: Option<TextureHandle>,
-    /// The latest analysis.
-    pub analysis: Option<Analysis>,
-    /// Spectrum images, one per dimension.
-    pub spectrum_textures: Vec<TextureHandle>,
-    /// Layer strip images.
-    pub strip_textures: Vec<TextureHandle>,
-    /// An analysis request is on its way.
-    pub analysis_in_flight: bool,
-    /// The mask changed since the last request.
-    pub analysis_stale: bool,
-    /// The layer or mask image must be rebuilt.
-    pub images_stale: bool,
-    /// Channel, level (bits) and dimension the images were made with.
-    pub image_key: Option<(super::settings::Channel, u32, usize)>,
-    /// The volume whose slice [`Self::frame`] is [`Self::mask`], when the mask is a volume's.
-    pub volume: Option<Arc<Volume>>,
-    /// The frame t of the volume shown.
-    pub frame: usize,
-    /// The x–t slice image (one row y, every frame) and the (row, channel) it shows.
-    pub xt_texture: Option<(TextureHandle, usize, super::settings::Channel)>,
-}
-
-impl MaskViews {
-    /// Shows `mask`, or for a volume (`mask` its first slice) the slice of the frame shown
-    /// (kept where the new volume has it, else the last).
-    pub fn set_mask(&mut self, mask: Arc<Mask>, volume: Option<Arc<Volume>>) {
-        match volume {
-            Some(v) => {
-                let t = self.frame.min(v.frames() - 1);
-                self.frame = t;
-                self.mask = Some(if t == 0 { mask } else { Arc::new(v.slice(t)) });
-                self.volume = Some(v);
-            }
-            None => {
-                self.mask = Some(mask);
-                self.volume = None;
-                self.frame = 0;
-            }
-        }
-        self.xt_texture = None;
-        self.analysis_stale = true;
-        self.images_stale = true;
-    }
-
-    /// Shows frame `t` of the volume (nothing without one, or at a frame it does not have).
-    pub fn show_frame(&mut self, t: usize) {
-        let Some(v) = &self.volume else { return };
-        if t == self.frame || t >= v.frames() {
-            return;
-        }
-        self.frame = t;
-        self.mask = Some(Arc::new(v.slice(t)));
-        self.analysis_stale = true;
-        self.images_stale = true;
-    }
-}
-
-/// An imported mask.
-pub struct Imported {
-    /// Where it came from.
-    pub path: std::path::PathBuf,
-    /// Its views.
-    pub views: MaskViews,
+struct FailuresSeen {
+    annealer: bool,
+    analysis: bool,
+    preview: bool,
+    frames: bool,
+    volume_annealer: bool,
 }
 
 /// The explorer application: the settings, one state group per part of the work (each with
@@ -151,32 +71,26 @@ pub struct Explorer {
     /// Persisted settings.
     pub settings: Settings,
     pub(super) ctx: egui::Context,
-    /// The run being annealed: worker, description, snapshot, histories, views.
-    pub(super) anneal: AnnealView,
+    /// The run being annealed: worker, description, snapshot, histories.
+    pub(super) anneal: AnnealState,
+    /// The annealed and the imported mask, with their views.
+    pub(super) masks: Masks,
     /// The preview: its worker, images and error curves.
     pub(super) preview: PreviewState,
     /// The preview's Frames mode: its worker, images and figures against frame.
     pub(super) sequences: FramesState,
-    /// The last refusal of the Frames settings shown (said once, not every frame).
-    pub(super) frames_refusal: Option<String>,
-    /// The progressive passes were paused because the Frames mode is shown.
-    pub(super) preview_rests_for_frames: bool,
     /// What the preview and the Frames mode were last told: yield to the annealer.
     yielding: bool,
-    /// The imported mask and its views.
-    pub(super) imported: Option<Imported>,
     /// The file dialog, if one is open.
     pub(super) dialog: super::dialog::FileDialog,
-    /// The `analysis` worker, shared by the annealed and the imported mask's views.
-    pub(super) analysis: Option<AnalysisWorker>,
-    /// When the annealed mask was last sent for analysis.
-    pub(super) last_analysis: Instant,
+    /// The spectra and layers of both masks.
+    analysis: AnalysisState,
     /// The status bar's messages, each belonging to an action.
     pub(super) messages: Messages,
     /// The optimised keys (Samplers tab, and the preview's Optimised accumulation).
     pub keys: KeyRun,
-    /// Worker failures already reported (annealer, analysis, preview, frames, volume annealer).
-    pub(super) failures_seen: [bool; 5],
+    /// Worker failures already reported.
+    failures_seen: FailuresSeen,
     pub(super) frames: FrameStats,
     /// The window is drawn by a software renderer (repaints are then rarer while annealing).
     software_renderer: Arc<AtomicBool>,
@@ -222,27 +136,27 @@ impl Explorer {
         let mut app = Explorer {
             settings,
             ctx: ctx.clone(),
-            anneal: AnnealView::default(),
+            anneal: AnnealState::default(),
+            masks: Masks::default(),
             preview: PreviewState::default(),
             sequences: FramesState::default(),
-            frames_refusal: None,
-            preview_rests_for_frames: false,
             yielding: false,
-            imported: None,
             dialog: super::dialog::FileDialog::default(),
-            analysis: None,
-            last_analysis: Instant::now(),
+            analysis: AnalysisState {
+                worker: None,
+                last_request: Instant::now(),
+            },
             messages: Messages::default(),
             keys: KeyRun::default(),
-            failures_seen: [false; 5],
+            failures_seen: FailuresSeen::default(),
             frames: FrameStats::default(),
             software_renderer: Arc::default(),
             clear_paints_panels: false,
             wake_rx,
             wake_tx,
         };
-        if render_worker::scene_dims(&app.settings.preview.scene).is_none() {
-            app.settings.preview.scene = render_worker::scene_list()
+        if preview_worker::scene_dims(&app.settings.preview.scene).is_none() {
+            app.settings.preview.scene = preview_worker::scene_list()
                 .first()
                 .map(|s| s.0.clone())
                 .unwrap_or_default();
@@ -256,10 +170,10 @@ impl Explorer {
             Err(e) => app.report(format!("{e:#}")),
         }
         match analysis_worker::spawn(app.waker()) {
-            Ok(w) => app.analysis = Some(w),
+            Ok(w) => app.analysis.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
-        match render_worker::spawn(app.waker()) {
+        match preview_worker::spawn(app.waker()) {
             Ok(w) => app.preview.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
@@ -297,7 +211,7 @@ impl Explorer {
     /// True when the annealed mask's spectra and layers are those of the latest snapshot
     /// (nothing is on its way), so the views show a settled state.
     pub fn analysis_is_current(&self) -> bool {
-        let v = &self.anneal.views;
+        let v = &self.masks.annealed;
         match (&self.anneal.status, &v.analysis) {
             (Some(s), Some(a)) => {
                 !v.analysis_in_flight && !v.analysis_stale && Arc::ptr_eq(&s.mask, &a.mask)
@@ -313,7 +227,10 @@ impl Explorer {
 
     /// The imported mask, if one was imported.
     pub fn imported_mask(&self) -> Option<Arc<Mask>> {
-        self.imported.as_ref().and_then(|i| i.views.mask.clone())
+        self.masks
+            .imported
+            .as_ref()
+            .and_then(|i| i.views.mask.clone())
     }
 
     /// The mask the blue preview accumulates with (`None`: blue is not rendered).
@@ -327,21 +244,20 @@ impl Explorer {
         &self.preview.errors
     }
 
+    /// The views the panels show: the chosen mask's ([`Masks::shown`]).
+    pub(super) fn shown_views(&self) -> &MaskViews {
+        self.masks.shown(self.settings.view.source)
+    }
+
     /// For a volume shown by the views: the frame t shown and the frame count T.
     pub fn shown_frame(&self) -> Option<(usize, usize)> {
-        let views = match (self.settings.view.source, &self.imported) {
-            (MaskSource::Imported, Some(i)) => &i.views,
-            _ => &self.anneal.views,
-        };
+        let views = self.shown_views();
         views.volume.as_ref().map(|v| (views.frame, v.frames()))
     }
 
     /// The temporal spectra of the volume the views show (one per dimension), once analysed.
     pub fn shown_temporal_spectra(&self) -> Option<&[crate::spectrum::TemporalSpectrum]> {
-        let views = match (self.settings.view.source, &self.imported) {
-            (MaskSource::Imported, Some(i)) => &i.views,
-            _ => &self.anneal.views,
-        };
+        let views = self.shown_views();
         let a = views.analysis.as_ref()?;
         let same = match (&views.volume, &a.volume) {
             (Some(v), Some(w)) => Arc::ptr_eq(v, w),
@@ -352,10 +268,7 @@ impl Explorer {
 
     /// The size in texels of the x–t slice drawn for the volume the views show, and its row.
     pub fn shown_xt_slice(&self) -> Option<([usize; 2], usize)> {
-        let views = match (self.settings.view.source, &self.imported) {
-            (MaskSource::Imported, Some(i)) => &i.views,
-            _ => &self.anneal.views,
-        };
+        let views = self.shown_views();
         views
             .xt_texture
             .as_ref()
@@ -365,12 +278,8 @@ impl Explorer {
     /// True when every view of `source`'s mask shows that mask: its image is drawn, and its
     /// spectra and layers are its own.
     pub fn views_show(&self, source: MaskSource) -> bool {
-        let views = match source {
-            MaskSource::Annealed => &self.anneal.views,
-            MaskSource::Imported => match &self.imported {
-                Some(i) => &i.views,
-                None => return false,
-            },
+        let Some(views) = self.masks.of(source) else {
+            return false;
         };
         match (&views.mask, &views.analysis) {
             (Some(m), Some(a)) => {
@@ -403,7 +312,8 @@ impl Explorer {
     /// The sample dimension d of the next run: the scene's unless set explicitly.
     pub fn run_dim(&self) -> usize {
         if self.settings.run.dim_from_scene {
-            render_worker::scene_dims(&self.settings.preview.scene).unwrap_or(self.settings.run.dim)
+            preview_worker::scene_dims(&self.settings.preview.scene)
+                .unwrap_or(self.settings.run.dim)
         } else {
             self.settings.run.dim
         }
@@ -521,7 +431,7 @@ impl Explorer {
             },
         };
         let stop = self.settings.preview.max_spp;
-        let paused = !self.settings.preview.render || self.preview_rests_for_frames;
+        let paused = !self.settings.preview.render || self.sequences.preview_rests;
         self.preview
             .send(PreviewCommand::SetTarget(self.settings.preview.target_spp));
         if self.preview.configure(config, stop, paused) {
@@ -533,17 +443,16 @@ impl Explorer {
 
     /// The mask the views and the blue preview use now.
     pub fn selected_mask(&self) -> Option<Arc<Mask>> {
-        match self.settings.view.source {
-            MaskSource::Annealed => self.anneal.views.mask.clone(),
-            MaskSource::Imported => self.imported.as_ref().and_then(|i| i.views.mask.clone()),
-        }
+        self.masks
+            .of(self.settings.view.source)
+            .and_then(|v| v.mask.clone())
     }
 
     /// Hands the selected mask to the preview. Every accumulation starts again, white and
     /// none too, so that they are compared at the same spp; the images shown stay until the
     /// new ones come.
     pub fn refresh_preview_mask(&mut self) {
-        let dims = render_worker::scene_dims(&self.settings.preview.scene);
+        let dims = preview_worker::scene_dims(&self.settings.preview.scene);
         let mask = self.selected_mask().filter(|m| Some(m.dim()) == dims);
         self.preview.set_mask(mask);
     }
@@ -587,7 +496,7 @@ impl Explorer {
     pub fn key_spec(&self) -> crate::sampling::KeySpec {
         let p = &self.settings.preview;
         crate::sampling::KeySpec {
-            dim: render_worker::scene_dims(&p.scene).unwrap_or(2),
+            dim: preview_worker::scene_dims(&p.scene).unwrap_or(2),
             spp: p.target_spp as usize,
             width: p.key_size,
             height: p.key_size,
@@ -647,7 +556,7 @@ impl Explorer {
         self.preview.send(PreviewCommand::Step);
     }
 
-    /// The image of `mode` kept at `spp` (one of `render_worker::KEPT_SPP`), if reached.
+    /// The image of `mode` kept at `spp` (one of `preview_worker::KEPT_SPP`), if reached.
     pub fn preview_kept(&self, mode: SamplerKind, spp: u32) -> Option<&TextureHandle> {
         self.preview.kept(mode, spp)
     }
@@ -678,34 +587,28 @@ impl Explorer {
         if let Some(keys) = self.keys.poll(&self.ctx) {
             self.send_keys(Some(keys));
         }
+        let seen = &mut self.failures_seen;
         let failures = [
-            self.anneal
-                .worker
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
-            self.analysis
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
-            self.preview
-                .worker
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
-            self.sequences
-                .worker
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
-            self.anneal
-                .volume_worker
-                .as_mut()
-                .and_then(|w| w.failure().map(str::to_owned)),
+            (failure_of(&mut self.anneal.worker), &mut seen.annealer),
+            (failure_of(&mut self.analysis.worker), &mut seen.analysis),
+            (failure_of(&mut self.preview.worker), &mut seen.preview),
+            (failure_of(&mut self.sequences.worker), &mut seen.frames),
+            (
+                failure_of(&mut self.anneal.volume_worker),
+                &mut seen.volume_annealer,
+            ),
         ];
-        for (i, failure) in failures.into_iter().enumerate() {
+        let mut new_failures = Vec::new();
+        for (failure, seen) in failures {
             if let Some(message) = failure {
-                if !self.failures_seen[i] {
-                    self.failures_seen[i] = true;
-                    self.report(message);
+                if !*seen {
+                    *seen = true;
+                    new_failures.push(message);
                 }
             }
+        }
+        for message in new_failures {
+            self.report(message);
         }
     }
 
@@ -720,6 +623,11 @@ impl Explorer {
         }
         if !poll.updated {
             return;
+        }
+        if let Some(s) = &self.anneal.status {
+            self.masks
+                .annealed
+                .set_mask(s.mask.clone(), s.volume.clone());
         }
         let (was_running, stopped) = (poll.was_running, !poll.running);
         if self.yielding == stopped {
@@ -743,17 +651,13 @@ impl Explorer {
     fn request_analysis(&mut self, source: MaskSource) {
         let layer_dim = self.settings.view.spectrum_dim;
         let generation = self.anneal.generation;
-        let views = match source {
-            MaskSource::Annealed => &mut self.anneal.views,
-            MaskSource::Imported => match &mut self.imported {
-                Some(i) => &mut i.views,
-                None => return,
-            },
+        let Some(views) = self.masks.of_mut(source) else {
+            return;
         };
         if views.analysis_in_flight || !views.analysis_stale {
             return;
         }
-        let (Some(mask), Some(w)) = (views.mask.clone(), &mut self.analysis) else {
+        let (Some(mask), Some(w)) = (views.mask.clone(), &mut self.analysis.worker) else {
             return;
         };
         let mask_seconds = match (source, &self.anneal.status) {
@@ -782,12 +686,15 @@ impl Explorer {
         // The first snapshot of a run is analysed at once, so the low-frequency curve starts
         // where the run does.
         let first = self.anneal.lf_history.points.is_empty();
-        if !running || first || self.last_analysis.elapsed().as_secs_f64() >= ANALYSIS_PERIOD {
+        let due = self.analysis.last_request.elapsed().as_secs_f64() >= ANALYSIS_PERIOD;
+        if !running || first || due {
             self.request_analysis(MaskSource::Annealed);
-            self.last_analysis = Instant::now();
+            self.analysis.last_request = Instant::now();
         }
         self.request_analysis(MaskSource::Imported);
-        let Some(w) = &mut self.analysis else { return };
+        let Some(w) = &mut self.analysis.worker else {
+            return;
+        };
         w.flush();
         let mut results = Vec::new();
         while let Some(a) = w.try_recv() {
@@ -805,12 +712,8 @@ impl Explorer {
                 }
             }
             let ctx = self.ctx.clone();
-            let views = match a.source {
-                MaskSource::Annealed => &mut self.anneal.views,
-                MaskSource::Imported => match &mut self.imported {
-                    Some(i) => &mut i.views,
-                    None => continue,
-                },
+            let Some(views) = self.masks.of_mut(a.source) else {
+                continue;
             };
             views.analysis_in_flight = false;
             set_textures(
@@ -839,8 +742,15 @@ impl Explorer {
     }
 }
 
+/// Why `worker` failed (its thread panicked), if it did.
+fn failure_of<C: Send + 'static, E: Send + 'static>(
+    worker: &mut Option<Worker<C, E>>,
+) -> Option<String> {
+    worker.as_mut().and_then(|w| w.failure().map(str::to_owned))
+}
+
 /// Updates a list of textures in place (creating or dropping to match the images).
-pub(super) fn set_textures(
+fn set_textures(
     ctx: &egui::Context,
     slots: &mut Vec<TextureHandle>,
     name: &str,

@@ -9,9 +9,10 @@ use anyhow::Context as _;
 
 use super::anneal_worker::RunState;
 use super::dialog::{DialogKind, DialogOutcome};
-use super::explorer::{Explorer, Imported, MaskViews};
+use super::explorer::Explorer;
 use super::messages::Topic;
 use super::settings::MaskSource;
+use super::views::{Imported, MaskViews};
 use crate::io::{
     read_mask, read_volume, read_volume_npy, slice_set, volume_paths, write_mask, write_volume,
     Format, RunRecord, Sidecar, VolumeSidecar,
@@ -79,10 +80,9 @@ impl Explorer {
 
     /// The volume the views show, if they show one.
     pub fn selected_volume(&self) -> Option<Arc<Volume>> {
-        match self.settings.view.source {
-            MaskSource::Annealed => self.anneal.views.volume.clone(),
-            MaskSource::Imported => self.imported.as_ref().and_then(|i| i.views.volume.clone()),
-        }
+        self.masks
+            .of(self.settings.view.source)
+            .and_then(|v| v.volume.clone())
     }
 
     /// Writes `volume` in every chosen format next to `stem` with the library's writer: a
@@ -159,7 +159,7 @@ impl Explorer {
             read_mask_or_volume(path).map_err(|e| file_error("import", path, e))?;
         let mut views = MaskViews::default();
         views.set_mask(Arc::new(mask), volume.map(Arc::new));
-        self.imported = Some(Imported {
+        self.masks.imported = Some(Imported {
             path: path.to_owned(),
             views,
         });
@@ -199,7 +199,7 @@ impl Explorer {
     /// was changed while it ran; for an imported mask, only where it came from.
     fn sidecar(&self, mask: &Mask) -> anyhow::Result<Sidecar> {
         let imported = self.settings.view.source == MaskSource::Imported;
-        if let (Some(imported), true) = (&self.imported, imported) {
+        if let (Some(imported), true) = (&self.masks.imported, imported) {
             let mut sidecar = Sidecar::for_mask(mask);
             if let Some(a) = imported
                 .views
