@@ -506,11 +506,6 @@ impl Explorer {
         }
     }
 
-    /// The spp the keys in use were optimised for (the target when there are none).
-    pub fn keys_target_spp(&self) -> usize {
-        self.keys.target_spp(self.settings.preview.target_spp)
-    }
-
     /// Starts optimising keys for [`Explorer::key_spec`] on the `keys` thread; when they are
     /// finished the preview's Optimised accumulation renders with them.
     pub fn optimise_keys(&mut self) {
