@@ -507,15 +507,16 @@ impl Explorer {
     }
 
     /// Starts optimising keys for [`Explorer::key_spec`] on the `keys` thread; when they are
-    /// finished the preview's Optimised accumulation renders with them.
+    /// finished the preview's Optimised accumulation renders with them, and the same thread
+    /// anneals the lattice's mask for the same spec, that the Lattice accumulation renders with.
     pub fn optimise_keys(&mut self) {
         let spec = self.key_spec();
         let wake = self.waker();
         self.keys.start(spec, wake);
     }
 
-    /// Sets the spp the optimised keys and Heitz's table are made for. Keys for another spp are
-    /// dropped (a run in progress too); new ones are made only by [`Self::optimise_keys`], the
+    /// Sets the spp the optimised keys and Heitz's table are made for. Keys and the lattice's
+    /// mask for another spp are dropped (a run in progress too); new ones are made only by [`Self::optimise_keys`], the
     /// one action that starts the optimiser.
     pub fn set_target_spp(&mut self, spp: u32) {
         if spp == self.settings.preview.target_spp {
@@ -524,6 +525,7 @@ impl Explorer {
         self.settings.preview.target_spp = spp;
         self.keys.clear();
         self.send_keys(None);
+        self.preview.set_lattice_mask(None);
         self.preview.set_target(spp);
     }
 
@@ -561,6 +563,12 @@ impl Explorer {
         self.preview.spp(mode)
     }
 
+    /// The short name of the sampler that rendered a mode's latest image (`Sampler::label`),
+    /// if it has one.
+    pub fn preview_sampler(&self, mode: SamplerKind) -> Option<&'static str> {
+        self.preview.slots[mode.index()].as_ref().map(|s| s.sampler)
+    }
+
     /// The preview mode shown (the toggle), with its spp if an image exists.
     pub fn preview_shown(&self) -> (SamplerKind, Option<u32>) {
         let mode = self.settings.preview.mode;
@@ -579,8 +587,12 @@ impl Explorer {
         self.poll_preview();
         self.poll_frames();
         self.poll_dialog();
-        if let Some(keys) = self.keys.poll(&self.ctx) {
+        let finished = self.keys.poll(&self.ctx);
+        if let Some(keys) = finished.keys {
             self.send_keys(Some(keys));
+        }
+        if let Some(mask) = finished.lattice_mask {
+            self.preview.set_lattice_mask(Some(mask));
         }
         let seen = &mut self.failures_seen;
         let failures = [

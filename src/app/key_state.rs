@@ -1,6 +1,7 @@
 //! The explorer's optimised keys: the key optimiser's worker, its latest progress, the
 //! histories and the error-spectrum image the Samplers tab draws, and the finished table that
-//! the preview's "Optimised" accumulation renders with.
+//! the preview's "Optimised" accumulation renders with; then the rank-1 lattice's mask annealed
+//! on its error for the same spec, that the preview's "Lattice" accumulation renders with.
 
 use eframe::egui;
 use std::sync::Arc;
@@ -8,9 +9,20 @@ use std::sync::Arc;
 use egui::{TextureHandle, TextureOptions};
 
 use super::images::spectrum_image;
-use super::key_worker::{self, KeyCommand, KeyEvent, KeyProgress, KeyWorker};
+use super::key_worker::{
+    self, KeyCommand, KeyEvent, KeyProgress, KeyWorker, LatticeMask, LatticeMaskProgress,
+};
 use super::views::Series;
 use crate::sampling::{KeySpec, SobolKeys};
+
+/// What a poll brought that has just been finished.
+#[derive(Default)]
+pub struct KeyPoll {
+    /// A finished key table.
+    pub keys: Option<Arc<SobolKeys>>,
+    /// A finished lattice's mask.
+    pub lattice_mask: Option<LatticeMask>,
+}
 
 /// State of the optimised keys.
 #[derive(Default)]
@@ -31,16 +43,36 @@ pub struct KeyRun {
     pub keys: Option<Arc<SobolKeys>>,
     /// Whether that table was optimised for every prefix (progressive).
     pub keys_progressive: bool,
+    /// The latest progress of the lattice's mask (the run's second phase).
+    pub lattice_progress: Option<LatticeMaskProgress>,
+    /// The finished lattice's mask the preview renders with.
+    pub lattice_mask: Option<LatticeMask>,
     /// The last error (a bad parameter, a failed thread).
     pub error: Option<String>,
     failure_seen: bool,
 }
 
 impl KeyRun {
-    /// Whether a run is in progress.
+    /// Whether a run is in progress (its key table or then its lattice's mask).
     pub fn running(&self) -> bool {
+        self.keys_running() || self.lattice_running()
+    }
+
+    /// Whether the run's key table is being optimised.
+    pub fn keys_running(&self) -> bool {
         self.spec.is_some()
             && self.progress.as_ref().is_none_or(|p| p.keys.is_none())
+            && self.error.is_none()
+    }
+
+    /// Whether the run's key table is finished and its lattice's mask is being annealed.
+    pub fn lattice_running(&self) -> bool {
+        self.spec.is_some()
+            && self.progress.as_ref().is_some_and(|p| p.keys.is_some())
+            && self
+                .lattice_progress
+                .as_ref()
+                .is_none_or(|p| p.mask.is_none())
             && self.error.is_none()
     }
 
@@ -68,6 +100,7 @@ impl KeyRun {
         self.generation += 1;
         self.spec = Some(spec.clone());
         self.progress = None;
+        self.lattice_progress = None;
         self.error = None;
         self.energy_history = Series::default();
         self.lf_history = Series::default();
@@ -79,7 +112,7 @@ impl KeyRun {
         }
     }
 
-    /// Drops the run in progress and the finished table.
+    /// Drops the run in progress, the finished table and the lattice's mask.
     pub fn clear(&mut self) {
         self.generation += 1;
         if let Some(w) = &mut self.worker {
@@ -88,15 +121,20 @@ impl KeyRun {
         self.spec = None;
         self.progress = None;
         self.keys = None;
+        self.lattice_progress = None;
+        self.lattice_mask = None;
         self.energy_history = Series::default();
         self.lf_history = Series::default();
     }
 
-    /// Drains the worker (never blocks); returns a table that has just been finished.
-    pub fn poll(&mut self, ctx: &egui::Context) -> Option<Arc<SobolKeys>> {
-        let w = self.worker.as_mut()?;
+    /// Drains the worker (never blocks); returns a table and a lattice's mask that have just
+    /// been finished.
+    pub fn poll(&mut self, ctx: &egui::Context) -> KeyPoll {
+        let mut finished = KeyPoll::default();
+        let Some(w) = self.worker.as_mut() else {
+            return finished;
+        };
         w.flush();
-        let mut finished = None;
         while let Some(event) = w.try_recv() {
             match event {
                 KeyEvent::Progress(p) if p.generation == self.generation => {
@@ -124,11 +162,19 @@ impl KeyRun {
                     if let Some(keys) = &p.keys {
                         self.keys = Some(keys.clone());
                         self.keys_progressive = p.spec.progressive;
-                        finished = Some(keys.clone());
+                        finished.keys = Some(keys.clone());
                     }
                     self.progress = Some(KeyProgress { spectrum, ..*p });
                 }
                 KeyEvent::Progress(_) => {}
+                KeyEvent::LatticeMask(p) if p.generation == self.generation => {
+                    if let Some(mask) = &p.mask {
+                        self.lattice_mask = Some(mask.clone());
+                        finished.lattice_mask = Some(mask.clone());
+                    }
+                    self.lattice_progress = Some(*p);
+                }
+                KeyEvent::LatticeMask(_) => {}
                 KeyEvent::Error {
                     generation,
                     message,

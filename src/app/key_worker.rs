@@ -1,13 +1,18 @@
 //! The key optimiser on the `keys` thread: owns a [`KeyOptimiser`], steps it a phase at a time
 //! between commands, and sends its progress (energy, the spectrum of the pixels' errors, and
-//! the key table when the schedule ends) at a bounded rate.
+//! the key table when the schedule ends) at a bounded rate. Once the key table is sent, the
+//! same run anneals the rank-1 lattice's mask on its error for the same spec
+//! ([`ErrorMaskOptimiser`], the Lattice sampler's) and sends its progress and the mask.
 
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::worker::Worker;
-use crate::sampling::{KeyOptimiser, KeySpec, KeyStats, SobolKeys};
+use crate::mask::Mask;
+use crate::sampling::{
+    ErrorMaskOptimiser, ErrorMaskSpec, KeyOptimiser, KeySpec, KeyStats, PatternKind, SobolKeys,
+};
 use crate::spectrum::{low_frequency_power, power_spectrum, radial_profile, RadialProfile};
 
 /// Most progress messages per second.
@@ -83,11 +88,36 @@ pub struct KeyProgress {
     pub keys: Option<Arc<SobolKeys>>,
 }
 
+/// A mask annealed on the error of the rank-1 lattice of `spp` points (what
+/// [`crate::sampling::SamplerKind::Lattice`] is built from).
+#[derive(Clone, Debug)]
+pub struct LatticeMask {
+    /// The mask (its d is the scene's the keys were optimised for).
+    pub mask: Arc<Mask>,
+    /// N: the lattice's points, the spp it was annealed for.
+    pub spp: usize,
+}
+
+/// Where the second phase of a run stands: the lattice's mask, annealed on its error.
+#[derive(Clone, Debug)]
+pub struct LatticeMaskProgress {
+    /// Run tag (the key table's).
+    pub generation: u64,
+    /// The mask's parameters (the key table's, for the lattice of its spp).
+    pub spec: ErrorMaskSpec,
+    /// The annealer's figures.
+    pub stats: KeyStats,
+    /// The mask, once its schedule has ended.
+    pub mask: Option<LatticeMask>,
+}
+
 /// Messages from the key optimiser.
 #[derive(Debug)]
 pub enum KeyEvent {
     /// Progress of the run.
     Progress(Box<KeyProgress>),
+    /// Progress of the lattice's mask (after the key table is finished).
+    LatticeMask(Box<LatticeMaskProgress>),
     /// The run could not start (a bad parameter, in one line).
     Error {
         /// Tag.
@@ -136,10 +166,29 @@ pub fn error_spectrum(opt: &KeyOptimiser) -> ErrorSpectrum {
     }
 }
 
+/// What the thread is optimising: the key table, then the lattice's mask for the same spec.
+enum Phase {
+    Keys(KeyOptimiser),
+    LatticeMask(ErrorMaskOptimiser),
+}
+
+/// The spec of the lattice's mask that follows the key table of `spec`: the same tile, d,
+/// seed, integrands, σ_i and schedule, for the lattice of `spec.spp` points.
+pub fn lattice_mask_spec(spec: &KeySpec) -> ErrorMaskSpec {
+    ErrorMaskSpec::new(PatternKind::Lattice, spec.spp, spec.clone())
+}
+
 fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + Send + Sync>) {
-    let mut current: Option<(u64, KeyOptimiser)> = None;
+    let mut current: Option<(u64, Phase)> = None;
     let mut last_progress = Instant::now() - Duration::from_secs(1);
     let mut last_spectrum = last_progress;
+    let error = |generation: u64, message: String| {
+        let _ = tx.send(KeyEvent::Error {
+            generation,
+            message,
+        });
+        wake();
+    };
     loop {
         let command = if current.is_some() {
             match rx.try_recv() {
@@ -156,25 +205,54 @@ fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + 
         match command {
             Some(KeyCommand::Start { generation, spec }) => match KeyOptimiser::new(&spec) {
                 Ok(opt) => {
-                    current = Some((generation, opt));
+                    current = Some((generation, Phase::Keys(opt)));
                     last_progress = Instant::now() - Duration::from_secs(1);
                     last_spectrum = last_progress;
                 }
                 Err(e) => {
                     current = None;
-                    let message = e.to_string();
-                    let _ = tx.send(KeyEvent::Error {
-                        generation,
-                        message,
-                    });
-                    wake();
+                    error(generation, e.to_string());
                 }
             },
             Some(KeyCommand::Stop) => current = None,
             None => {}
         }
-        let Some((generation, opt)) = &mut current else {
+        let Some((generation, phase)) = &mut current else {
             continue;
+        };
+        let generation = *generation;
+        let opt = match phase {
+            Phase::Keys(opt) => opt,
+            Phase::LatticeMask(opt) => {
+                // One phase of the mask's annealer, as for the keys.
+                let stats = opt.step(1);
+                let finished = opt.finished();
+                let now = Instant::now();
+                if !finished
+                    && now.duration_since(last_progress).as_secs_f64() < 1.0 / PROGRESS_RATE_HZ
+                {
+                    continue;
+                }
+                last_progress = now;
+                let progress = LatticeMaskProgress {
+                    generation,
+                    spec: opt.spec().clone(),
+                    stats,
+                    mask: finished.then(|| LatticeMask {
+                        mask: Arc::new(opt.mask()),
+                        spp: opt.spec().anneal.spp,
+                    }),
+                };
+                if finished {
+                    // The mask must arrive: a blocking send (fails only when the UI is gone).
+                    let _ = tx.send(KeyEvent::LatticeMask(Box::new(progress)));
+                    current = None;
+                } else {
+                    let _ = tx.try_send(KeyEvent::LatticeMask(Box::new(progress)));
+                }
+                wake();
+                continue;
+            }
         };
         // One phase (a few attempts per pixel: tens of milliseconds at 128×128).
         let stats = opt.step(1);
@@ -192,7 +270,7 @@ fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + 
             None
         };
         let progress = KeyProgress {
-            generation: *generation,
+            generation,
             spec: opt.spec().clone(),
             stats,
             spectrum,
@@ -202,11 +280,21 @@ fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + 
         if finished {
             // The last message must arrive: a blocking send (fails only when the UI is gone).
             let _ = tx.send(KeyEvent::Progress(Box::new(progress)));
-            current = None;
+            wake();
+            // Then the lattice's mask for the same spec.
+            let spec = lattice_mask_spec(opt.spec());
+            current = match ErrorMaskOptimiser::new(&spec) {
+                Ok(mask_opt) => Some((generation, Phase::LatticeMask(mask_opt))),
+                Err(e) => {
+                    error(generation, format!("the lattice's mask: {e}"));
+                    None
+                }
+            };
+            last_progress = Instant::now() - Duration::from_secs(1);
         } else {
             // Progress may be dropped when the UI is behind; the next one follows soon.
             let _ = tx.try_send(KeyEvent::Progress(Box::new(progress)));
+            wake();
         }
-        wake();
     }
 }

@@ -21,6 +21,8 @@ pub struct PreviewSlot {
     pub pass_seconds: f64,
     /// Seconds of all passes.
     pub total_seconds: f64,
+    /// The short name of the sampler that rendered it (`Sampler::label`).
+    pub sampler: &'static str,
     /// The image.
     pub texture: TextureHandle,
 }
@@ -98,13 +100,15 @@ impl PreviewState {
         true
     }
 
-    /// Hands `mask` to the blue accumulation; every accumulation starts again, white and none
-    /// too, so that they are compared at the same spp; the images shown stay until new ones
-    /// come (blue's goes at once when there is no mask).
+    /// Hands `mask` to the blue accumulation and the lattice's with the paper's mask; every
+    /// accumulation starts again, white and none too, so that they are compared at the same
+    /// spp; the images shown stay until new ones come (those two go at once when there is no
+    /// mask).
     pub fn set_mask(&mut self, mask: Option<Arc<Mask>>) {
         self.generation += 1;
         if mask.is_none() {
             self.slots[SamplerKind::Blue.index()] = None;
+            self.slots[SamplerKind::LatticePaper.index()] = None;
         }
         self.clear_curves();
         self.mask_sent = Some(Instant::now());
@@ -123,6 +127,19 @@ impl PreviewState {
         self.clear_curves();
         let generation = self.generation;
         self.send(PreviewCommand::SetKeys { generation, keys });
+    }
+
+    /// Hands the lattice's error-annealed mask to the preview (`None`: the Lattice
+    /// accumulation is not rendered); every accumulation starts again, so that all stay at one
+    /// spp.
+    pub fn set_lattice_mask(&mut self, mask: Option<super::key_worker::LatticeMask>) {
+        self.generation += 1;
+        if mask.is_none() {
+            self.slots[SamplerKind::Lattice.index()] = None;
+        }
+        self.clear_curves();
+        let generation = self.generation;
+        self.send(PreviewCommand::SetLatticeMask { generation, mask });
     }
 
     /// The spp Heitz's table is taken for; every accumulation starts again.
@@ -218,6 +235,7 @@ impl PreviewState {
                     slot.spp = round.spp;
                     slot.pass_seconds = m.pass_seconds;
                     slot.total_seconds = m.total_seconds;
+                    slot.sampler = m.sampler;
                 }
                 None => {
                     let texture =
@@ -226,6 +244,7 @@ impl PreviewState {
                         spp: round.spp,
                         pass_seconds: m.pass_seconds,
                         total_seconds: m.total_seconds,
+                        sampler: m.sampler,
                         texture,
                     });
                 }

@@ -13,13 +13,16 @@ use std::time::{Duration, Instant};
 
 use egui::ColorImage;
 
+use super::key_worker::LatticeMask;
 use super::worker::Worker;
 use crate::mask::Mask;
 use crate::render::{
     measure, reference_renderer, scenes, LinearImage, ReferenceCache, Renderer, Scene,
     DEFAULT_LOWPASS_SIGMA,
 };
-use crate::sampling::{SamplerInputs, SamplerKind, SamplerNeeds, SobolKeys, HEITZ_SAMPLES};
+use crate::sampling::{
+    PatternKind, SamplerInputs, SamplerKind, SamplerNeeds, SobolKeys, HEITZ_SAMPLES,
+};
 
 /// Most image updates per second.
 pub const FRAME_RATE_HZ: f64 = 15.0;
@@ -62,8 +65,9 @@ pub enum PreviewCommand {
         /// What to render.
         config: PreviewConfig,
     },
-    /// The mask for blue offsets (restarts only the blue accumulation). `None`: no mask of the
-    /// scene's d is available; blue is not rendered.
+    /// The mask for blue offsets and the lattice with the paper's mask (restarts every
+    /// accumulation). `None`: no mask of the scene's d is available; those two are not
+    /// rendered.
     SetMask {
         /// Tag of every following frame.
         generation: u64,
@@ -77,6 +81,15 @@ pub enum PreviewCommand {
         generation: u64,
         /// The keys.
         keys: Option<Arc<SobolKeys>>,
+    },
+    /// The mask annealed on the lattice's error (restarts every accumulation). `None`, or a
+    /// mask of another d or spp than the scene's and the target's: the Lattice accumulation is
+    /// not rendered.
+    SetLatticeMask {
+        /// Tag of every following frame.
+        generation: u64,
+        /// The mask and the lattice's N it was annealed for.
+        mask: Option<LatticeMask>,
     },
     /// The spp Heitz's table is taken for (restarts every accumulation).
     SetTarget(u32),
@@ -113,6 +126,9 @@ pub struct ModeImage {
     pub pass_seconds: f64,
     /// Seconds of all its passes.
     pub total_seconds: f64,
+    /// The short name of the sampler that rendered it (`Sampler::label`: the registry's name
+    /// of most, `blue`, `white`, `none` or `sobol` of the others).
+    pub sampler: &'static str,
     /// The tonemapped image.
     pub image: ColorImage,
     /// Errors of its passes since the previous round (empty without a reference).
@@ -214,6 +230,7 @@ struct Preview {
     scene: Option<Scene>,
     mask: Option<Arc<Mask>>,
     keys: Option<Arc<SobolKeys>>,
+    lattice_mask: Option<LatticeMask>,
     target_spp: u32,
     modes: [Option<Accumulation>; SamplerKind::COUNT],
     /// Samples per pixel of every accumulation (they move in lock-step).
@@ -242,6 +259,7 @@ impl Preview {
             scene: None,
             mask: None,
             keys: None,
+            lattice_mask: None,
             target_spp: 4,
             modes: Default::default(),
             spp: 0,
@@ -358,6 +376,11 @@ impl Preview {
                 self.keys = keys;
                 self.rebuild_all();
             }
+            PreviewCommand::SetLatticeMask { generation, mask } => {
+                self.generation = generation;
+                self.lattice_mask = mask;
+                self.rebuild_all();
+            }
             PreviewCommand::SetTarget(spp) => {
                 if spp != self.target_spp {
                     self.target_spp = spp;
@@ -471,8 +494,8 @@ impl Preview {
         let (Some(scene), Some(config)) = (&self.scene, &self.config) else {
             return;
         };
-        // What the registry builds the sampler from: the annealed mask, the optimised keys
-        // (the Samplers tab's), the target spp of the per-spp tables.
+        // What the registry builds the sampler from: the annealed mask, the optimised keys and
+        // the lattice's mask (the Samplers tab's), the target spp of the per-spp samplers.
         let dim = scene.dim();
         let mut inputs = SamplerInputs::new(
             dim,
@@ -490,7 +513,15 @@ impl Preview {
                 Some(keys) if keys.dim() == dim => inputs.keys = Some((**keys).clone()),
                 _ => return,
             },
-            // The error-annealed masks are the CLI's (not in the explorer's toggle).
+            // The Samplers tab's lattice's mask, when it was annealed for this d and N.
+            SamplerNeeds::ErrorMask {
+                pattern: PatternKind::Lattice,
+            } => match &self.lattice_mask {
+                Some(m) if m.mask.dim() == dim && m.spp == inputs.spp => {
+                    inputs.mask = Some((*m.mask).clone())
+                }
+                _ => return,
+            },
             SamplerNeeds::ErrorMask { .. } => return,
         }
         // Not rendered where the sampler cannot serve the scene (captions say why).
@@ -596,6 +627,7 @@ impl Preview {
                     mode,
                     pass_seconds: acc.last_pass,
                     total_seconds: acc.total_seconds,
+                    sampler: acc.renderer.sampler().label(),
                     image: srgb_image(&acc.renderer),
                     errors: acc.errors.clone(),
                 })

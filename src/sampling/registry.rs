@@ -245,13 +245,7 @@ impl SamplerKind {
     /// Whether the explorer's preview renders it. Progressive keys are the Optimised
     /// accumulation with "progressive" ticked; random keys are `report`'s reference only.
     pub fn in_explorer(self) -> bool {
-        !matches!(
-            self,
-            SamplerKind::Progressive
-                | SamplerKind::SobolWhite
-                | SamplerKind::Lattice
-                | SamplerKind::LatticePaper
-        )
+        !matches!(self, SamplerKind::Progressive | SamplerKind::SobolWhite)
     }
 
     /// Offsets of a shared pattern, or per-pixel sequences.

@@ -1,5 +1,5 @@
 //! The progressive preview: a toggle over the registry's samplers (Blue / White / None /
-//! Optimised / Heitz 2019 / ZSobol / OpenQMC's), split view, where to stop (spp) and
+//! Optimised / Heitz 2019 / ZSobol / OpenQMC's / the lattices), split view, where to stop (spp) and
 //! one pass at a time, the paper's blue-vs-white figure at 1 and 9 spp, spp and pass time of
 //! each image, and error against time once a reference exists.
 
@@ -50,12 +50,17 @@ const IMAGE_GAP: f32 = 8.0;
 /// Height kept under each image for its caption, in points.
 const CAPTION_HEIGHT: f32 = 24.0;
 
-/// How a table's sampler goes on past the spp it was made for, for the caption ("" within it).
+/// How a table's sampler goes on past the spp it was made for, for the caption ("" within it):
+/// the keys' spp, and the target spp of Heitz's table and of the lattices' N.
 fn beyond_table(mode: SamplerKind, spp: u32, keys_spp: u32, heitz_spp: u32) -> String {
     match mode {
         SamplerKind::Optimised if spp > keys_spp => format!(
             " (past its {keys_spp}-sample block each pixel goes on in the aligned group of \
              blocks around it: unbiased, blue only within the block)"
+        ),
+        SamplerKind::Lattice | SamplerKind::LatticePaper if spp > heitz_spp => format!(
+            " (past its {heitz_spp} points each further {heitz_spp} passes shift the lattice by \
+             a random vector shared by all pixels: unbiased, blue only within the first)"
         ),
         SamplerKind::Heitz2019 if spp as usize >= crate::sampling::HEITZ_SAMPLES => format!(
             " (stopped: the table holds {} samples a pixel)",
@@ -289,7 +294,7 @@ impl PreviewImages<'_> {
                 }
                 _ => "Blue offsets · waiting for a mask".to_owned(),
             },
-            SamplerKind::Optimised => match (&keys.keys, keys.running()) {
+            SamplerKind::Optimised => match (&keys.keys, keys.keys_running()) {
                 (_, true) => "Optimised keys · optimising (Samplers tab)".to_owned(),
                 (Some(k), false) if k.dim() != d => format!(
                     "Optimised keys have d = {}; the scene needs d = {d}: optimise again",
@@ -297,11 +302,50 @@ impl PreviewImages<'_> {
                 ),
                 _ => "Optimised keys · none yet: \"Optimise keys\" on the Samplers tab".to_owned(),
             },
+            SamplerKind::Lattice => self.lattice_caption(&name, d),
+            SamplerKind::LatticePaper => match (other_check(mode, d, self.settings), self.mask_dim)
+            {
+                (Err(why), _) => format!("{name} cannot render this scene: {why}"),
+                (Ok(()), Some(m)) if m != d => {
+                    format!("{name} needs a mask with d = {d}; this one has d = {m}")
+                }
+                _ => format!("{name} · waiting for a mask"),
+            },
             // The registry's limits say why a sampler cannot serve the scene.
-            other => match other.check(d.max(1), self.settings.target_spp as usize) {
+            other => match other_check(other, d, self.settings) {
                 Err(why) => format!("{name} cannot render this scene: {why}"),
                 Ok(()) => format!("{name} · starting"),
             },
+        }
+    }
+
+    /// Why the Lattice accumulation has no image: the registry's limits, or what its mask (the
+    /// Samplers tab's "Optimise keys" anneals it after the keys) lacks.
+    fn lattice_caption(&self, name: &str, d: usize) -> String {
+        let keys = self.keys;
+        let target = self.settings.target_spp as usize;
+        if let Err(why) = other_check(SamplerKind::Lattice, d, self.settings) {
+            return format!("{name} cannot render this scene: {why}");
+        }
+        match &keys.lattice_mask {
+            _ if keys.keys_running() => {
+                format!("{name} · its mask is annealed after the keys (Samplers tab)")
+            }
+            _ if keys.lattice_running() => format!("{name} · annealing its mask (Samplers tab)"),
+            Some(m) if m.mask.dim() != d => format!(
+                "{name}: its mask has d = {}; the scene needs d = {d}: \"Optimise keys\" again",
+                m.mask.dim()
+            ),
+            Some(m) if m.spp != target => format!(
+                "{name}: its mask was annealed for {} spp; the target is {target} spp: \
+                 \"Optimise keys\" again",
+                m.spp
+            ),
+            Some(_) => format!("{name} · starting"),
+            None => format!(
+                "{name} · no mask yet: \"Optimise keys\" on the Samplers tab anneals one after \
+                 the keys"
+            ),
         }
     }
 
@@ -442,6 +486,15 @@ impl PreviewImages<'_> {
     }
 }
 
+/// The registry's limits for `mode` on a scene of `d` at the target spp.
+fn other_check(
+    mode: SamplerKind,
+    d: usize,
+    settings: &PreviewSettings,
+) -> crate::error::Result<()> {
+    mode.check(d.max(1), settings.target_spp as usize)
+}
+
 /// The samplers the explorer shows, in toggle order (the registry's).
 pub fn explorer_kinds() -> impl Iterator<Item = SamplerKind> {
     SamplerKind::ALL.into_iter().filter(|k| k.in_explorer())
@@ -457,8 +510,8 @@ const PALETTE: [egui::Color32; 6] = [
     egui::Color32::from_rgb(150, 150, 150),
 ];
 
-/// The colour of a sampler's lines in the error plot: the first five keep theirs, the others
-/// take one of [`PALETTE`] by their place in the registry.
+/// The colour of a sampler's lines in the error plot: the first five and the lattice with the
+/// paper's mask keep theirs, the others take one of [`PALETTE`] by their place in the registry.
 pub fn mode_colour(mode: SamplerKind) -> egui::Color32 {
     match mode {
         SamplerKind::Blue => egui::Color32::from_rgb(90, 150, 240),
@@ -466,6 +519,8 @@ pub fn mode_colour(mode: SamplerKind) -> egui::Color32 {
         SamplerKind::None => egui::Color32::from_rgb(230, 160, 60),
         SamplerKind::Optimised => egui::Color32::from_rgb(110, 200, 90),
         SamplerKind::Heitz2019 => egui::Color32::from_rgb(200, 110, 220),
+        // Its place in the registry would give it ZSobol's colour.
+        SamplerKind::LatticePaper => egui::Color32::from_rgb(120, 120, 255),
         other => PALETTE[other.index() % PALETTE.len()],
     }
 }

@@ -1,4 +1,5 @@
-//! The Samplers tab: a target spp and "Optimise keys" run the key optimiser on its thread with live
+//! The Samplers tab: a target spp and "Optimise keys" run the key optimiser on its thread (then
+//! the annealer of the rank-1 lattice's mask on its error, for the same spec) with live
 //! views (E / E_random and the errors' low-frequency power against time, the mean power
 //! spectrum of the pixels' errors on the test integrands and its radial average), beside the
 //! optimised keys and Heitz et al. 2019's table rendering the preview scene at the same spp.
@@ -17,7 +18,7 @@ use super::Action;
 use crate::sampling::SamplerKind;
 
 /// The button that starts the key optimiser (a table of the size and schedule chosen beside
-/// it, for the preview scene's d and the target spp).
+/// it, for the preview scene's d and the target spp), and after it the lattice's mask.
 pub const OPTIMISE_KEYS: &str = "Optimise keys";
 
 /// The Samplers tab: writes the key table's settings (target spp, size, schedule,
@@ -116,7 +117,9 @@ impl SamplersPanel<'_> {
             .add_enabled(!running, egui::Button::new(OPTIMISE_KEYS))
             .on_hover_text(
                 "Anneal a 128×128 table of Owen-scrambled Sobol keys so that the pixels' errors \
-                 on random test integrands form blue noise at the target spp",
+                 on random test integrands form blue noise at the target spp; then, for the same \
+                 table, the mask that shifts a rank-1 lattice of the target spp points (the \
+                 preview's Lattice)",
             )
             .clicked()
         {
@@ -135,10 +138,12 @@ impl SamplersPanel<'_> {
             return;
         };
         ui.add(egui::ProgressBar::new(p.stats.progress as f32).show_percentage());
-        let state = if p.keys.is_some() {
-            "finished"
-        } else {
+        let state = if p.keys.is_none() {
             "optimising"
+        } else if keys.lattice_running() {
+            "finished; annealing the lattice's mask"
+        } else {
+            "finished"
         };
         egui::Grid::new("key-figures")
             .num_columns(2)
@@ -171,7 +176,32 @@ impl SamplersPanel<'_> {
                     ui.end_row();
                 }
             });
+        lattice_figures(keys, ui);
     }
+}
+
+/// The run's second phase: the lattice's mask annealed on its error, once the keys are done.
+fn lattice_figures(keys: &KeyRun, ui: &mut Ui) {
+    let Some(p) = &keys.lattice_progress else {
+        if keys.lattice_running() {
+            ui.label("Lattice's mask: starting");
+        }
+        return;
+    };
+    let a = &p.spec.anneal;
+    let state = if p.mask.is_some() {
+        "finished"
+    } else {
+        "annealing on its error"
+    };
+    ui.horizontal_wrapped(|ui| {
+        ui.label(format!(
+            "Lattice's mask ({}×{}, d = {}, N = {} points): {state} · E / E_random {:.4} · \
+             {:.2} s",
+            a.width, a.height, a.dim, a.spp, p.stats.energy_ratio, p.stats.seconds
+        ));
+        ui.add(egui::ProgressBar::new(p.stats.progress as f32).show_percentage());
+    });
 }
 
 /// E / E_random and the errors' low-frequency power against time.
