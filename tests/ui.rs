@@ -1308,6 +1308,92 @@ fn the_samplers_tab_optimises_keys_and_compares_them_with_heitz_at_equal_spp() {
     h.get_by_label_contains("Heitz 2019 (1 spp table) · 4 spp");
 }
 
+/// "Optimise keys" also anneals the rank-1 lattice's mask on its error for the same spec once
+/// the key table is done (the Samplers tab says which phase runs); the preview's Lattice toggle
+/// says what it waits for until then and renders with a lattice sampler built from that mask
+/// at the target spp after.
+#[test]
+fn optimise_keys_anneals_the_lattices_mask_and_the_lattice_toggle_renders_with_it() {
+    let mut settings = small_settings();
+    settings.view.tab = Tab::Preview;
+    settings.preview.max_spp = Some(4);
+    settings.preview.key_size = 32;
+    settings.preview.key_attempts = 32.0;
+    let mut h = app_harness(settings);
+    h.run_steps(2);
+    h.get_by_label("Lattice").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings.preview.mode, SamplerKind::Lattice);
+    h.get_by_label_contains("Lattice (4 spp) · no mask yet");
+    assert_eq!(h.state().preview_spp(SamplerKind::Lattice), None);
+
+    h.get_by_label("Samplers").click();
+    h.run_steps(2);
+    h.get_by_label("Optimise keys").click();
+    drive(&mut h, "the keys, then the lattice's mask", this, |a| {
+        a.keys.lattice_running() || a.keys.lattice_mask.is_some()
+    });
+    drive(&mut h, "the lattice's mask", this, |a| {
+        a.keys.lattice_mask.is_some()
+    });
+    let a = h.state();
+    assert!(a.keys.keys.is_some(), "the keys came first");
+    assert!(!a.keys.running(), "both phases are done");
+    let lattice = a.keys.lattice_mask.clone().unwrap();
+    let mask = &lattice.mask;
+    assert_eq!(
+        (lattice.spp, mask.dim(), mask.width(), mask.height()),
+        (4, 2, 32, 32),
+        "N = the target spp, d = the scene's, the key table's tile"
+    );
+    let progress = a.keys.lattice_progress.as_ref().expect("its figures shown");
+    assert!(progress.stats.progress >= 1.0);
+    assert!(
+        progress.stats.energy_ratio < 1.0,
+        "the mask's error energy fell below white noise's: {}",
+        progress.stats.energy_ratio
+    );
+    h.step();
+    h.get_by_label_contains("Lattice's mask (32×32, d = 2, N = 4 points): finished");
+
+    h.get_by_label("Preview").click();
+    drive(&mut h, "the lattice at 4 spp", this, |a| {
+        a.preview_shown() == (SamplerKind::Lattice, Some(4))
+    });
+    assert_eq!(
+        h.state().preview_sampler(SamplerKind::Lattice),
+        Some("lattice")
+    );
+    h.step();
+    h.get_by_label_contains("Lattice (4 spp) · 4 spp");
+}
+
+/// The lattice with the paper's mask renders from the annealed mask, like Blue, at the target
+/// spp's N.
+#[test]
+fn the_lattice_with_the_papers_mask_renders_once_a_mask_exists() {
+    let mut settings = small_settings();
+    settings.view.tab = Tab::Preview;
+    settings.preview.max_spp = Some(4);
+    let mut h = app_harness(settings);
+    drive(&mut h, "a blue preview image", this, |a| {
+        a.preview_spp(SamplerKind::Blue).is_some_and(|spp| spp > 0)
+    });
+    h.get_by_label("Lattice (paper's mask)").click();
+    drive(
+        &mut h,
+        "the lattice with the paper's mask at 4 spp",
+        this,
+        |a| a.preview_shown() == (SamplerKind::LatticePaper, Some(4)),
+    );
+    assert_eq!(
+        h.state().preview_sampler(SamplerKind::LatticePaper),
+        Some("lattice-paper")
+    );
+    h.step();
+    h.get_by_label_contains("Lattice (paper's mask) (4 spp) · 4 spp");
+}
+
 /// Each message belongs to its action and the action's next outcome replaces it: a failed
 /// import takes the place of "imported …", a good one clears the error, a scene change clears
 /// "imported …", the error names the path once, and the no-dialog hint fits the action.
