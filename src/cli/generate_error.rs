@@ -1,6 +1,7 @@
 //! `bluenoise generate --energy error`: a mask whose values are arranged on the error of the
-//! pattern they shift ([`ErrorMaskOptimiser`], after Belcour & Heitz 2021), written with its
-//! sidecar; `--from` such a sidecar makes it again bit for bit.
+//! pattern they shift ([`ErrorMaskOptimiser`](crate::sampling::ErrorMaskOptimiser), after
+//! Belcour & Heitz 2021), written with its sidecar; `--from` such a sidecar makes it again bit
+//! for bit.
 
 use std::path::Path;
 
