@@ -103,11 +103,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         energy_bound: energy.neglected_bound + energy.rounding_bound,
         energy_random,
         energy_ratio: energy_random.map(|r| energy.value / r),
-        low_frequency_power: spectra
-            .dims
-            .iter()
-            .map(|d| d.values.low_frequency_power)
-            .collect(),
+        low_frequency_power: spectra.low_frequency_powers(),
         layers: spectra
             .dims
             .iter()

@@ -72,11 +72,7 @@ pub fn analyze_volume(
             energy,
             energy_random,
             energy_ratio: energy_random.map(|r| energy / r),
-            low_frequency_power: spectra
-                .dims
-                .iter()
-                .map(|d| d.values.low_frequency_power)
-                .collect(),
+            low_frequency_power: spectra.low_frequency_powers(),
         });
     }
     let ratios: Vec<f64> = slices.iter().filter_map(|s| s.energy_ratio).collect();

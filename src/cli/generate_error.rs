@@ -143,11 +143,7 @@ pub fn run(args: &Args, spec: ErrorMaskSpec) -> anyhow::Result<()> {
     sidecar.swaps = Some(stats.attempts);
     sidecar.swaps_accepted = Some(stats.accepted);
     sidecar.seconds = Some(stats.seconds);
-    sidecar.low_frequency_power = spectra
-        .dims
-        .iter()
-        .map(|d| d.values.low_frequency_power)
-        .collect();
+    sidecar.low_frequency_power = spectra.low_frequency_powers();
     let extra = &mut sidecar.extra;
     extra.insert("error_mask".into(), serde_json::to_value(&spec)?);
     extra.insert("error_mask_version".into(), ERROR_MASK_VERSION.into());

@@ -57,11 +57,7 @@ impl Sidecar {
         sidecar.params = Some(spec.params);
         sidecar.seconds = Some(run.seconds);
         sidecar.energy = Some(energy.value);
-        sidecar.low_frequency_power = spectra
-            .dims
-            .iter()
-            .map(|d| d.values.low_frequency_power)
-            .collect();
+        sidecar.low_frequency_power = spectra.low_frequency_powers();
         let extra = &mut sidecar.extra;
         match spec.method {
             Method::Anneal => {

@@ -69,6 +69,16 @@ pub struct MaskSpectra {
     pub dims: Vec<DimensionSpectrum>,
 }
 
+impl MaskSpectra {
+    /// The low-frequency power of each dimension, in order.
+    pub fn low_frequency_powers(&self) -> Vec<f64> {
+        self.dims
+            .iter()
+            .map(|d| d.values.low_frequency_power)
+            .collect()
+    }
+}
+
 /// The plan and bin table for one grid size.
 struct SizedState {
     fft: Fft2d,

@@ -62,12 +62,7 @@ pub struct MaskFigures {
 pub fn mask_figures(mask: &Mask, params: &EnergyParams) -> Result<MaskFigures> {
     let energy = crate::mask::energy_fast(mask, params)?.value;
     let spectra = SpectrumAnalyzer::new().analyze(mask);
-    let lf = spectra
-        .dims
-        .iter()
-        .map(|d| d.values.low_frequency_power)
-        .sum::<f64>()
-        / spectra.dims.len() as f64;
+    let lf = spectra.low_frequency_powers().iter().sum::<f64>() / spectra.dims.len() as f64;
     Ok(MaskFigures {
         energy,
         low_frequency_power: lf,
