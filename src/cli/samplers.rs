@@ -280,12 +280,27 @@ pub(crate) fn anneal_error_mask(
     spec: &ErrorMaskSpec,
     quiet: bool,
 ) -> anyhow::Result<(Mask, crate::sampling::KeyStats)> {
-    let bar = progress_bar(quiet);
     let mut opt = ErrorMaskOptimiser::new(spec)?;
-    let chunk = (spec.anneal.width * spec.anneal.height) as u64 * 4;
-    let mut stats = opt.step(0);
-    while !opt.finished() {
-        stats = opt.step(chunk);
+    let pixels = spec.anneal.width * spec.anneal.height;
+    let stats = run_schedule(pixels, quiet, "annealed on error", |n| {
+        (opt.step(n), opt.finished())
+    });
+    Ok((opt.mask(), stats))
+}
+
+/// Steps an error-driven optimiser (`step(budget)` returns its stats and whether its schedule
+/// has ended) to the end in chunks of 4 attempts per pixel, with a progress bar on a terminal,
+/// and unless `quiet` says `done` with the final E/E_random and time; returns the last stats.
+fn run_schedule(
+    pixels: usize,
+    quiet: bool,
+    done: &str,
+    mut step: impl FnMut(u64) -> (crate::sampling::KeyStats, bool),
+) -> crate::sampling::KeyStats {
+    let bar = progress_bar(quiet);
+    let (mut stats, mut finished) = step(0);
+    while !finished {
+        (stats, finished) = step(pixels as u64 * 4);
         bar.set_position((stats.progress * 1000.0) as u64);
         bar.set_message(format!(
             "E/E_random = {:.4}  acceptance {:.3}",
@@ -295,11 +310,11 @@ pub(crate) fn anneal_error_mask(
     bar.finish_and_clear();
     if !quiet {
         eprintln!(
-            "annealed on error: E/E_random {:.4}, {:.2} s",
+            "{done}: E/E_random {:.4}, {:.2} s",
             stats.energy_ratio, stats.seconds
         );
     }
-    Ok((opt.mask(), stats))
+    stats
 }
 
 /// The optimised keys of `spec`: read from `cache` when it holds them, otherwise optimised
@@ -331,25 +346,10 @@ pub(crate) fn optimised_keys(
             );
         }
     }
-    let bar = progress_bar(quiet);
     let mut opt = KeyOptimiser::new(spec)?;
-    let chunk = (spec.width * spec.height) as u64 * 4;
-    while !opt.finished() {
-        let s = opt.step(chunk);
-        bar.set_position((s.progress * 1000.0) as u64);
-        bar.set_message(format!(
-            "E/E_random = {:.4}  acceptance {:.3}",
-            s.energy_ratio, s.acceptance
-        ));
-    }
-    bar.finish_and_clear();
-    if !quiet {
-        eprintln!(
-            "optimised: E/E_random {:.4}, {:.2} s",
-            opt.energy_ratio(),
-            opt.step(0).seconds
-        );
-    }
+    run_schedule(spec.width * spec.height, quiet, "optimised", |n| {
+        (opt.step(n), opt.finished())
+    });
     let keys = opt.keys();
     if let (Some(dir), Some(path)) = (cache, &path) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
