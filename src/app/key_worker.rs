@@ -228,9 +228,7 @@ fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + 
                 let stats = opt.step(1);
                 let finished = opt.finished();
                 let now = Instant::now();
-                if !finished
-                    && now.duration_since(last_progress).as_secs_f64() < 1.0 / PROGRESS_RATE_HZ
-                {
+                if !due(finished, last_progress, now) {
                     continue;
                 }
                 last_progress = now;
@@ -243,12 +241,9 @@ fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + 
                         spp: opt.spec().anneal.spp,
                     }),
                 };
+                deliver(&tx, KeyEvent::LatticeMask(Box::new(progress)), finished);
                 if finished {
-                    // The mask must arrive: a blocking send (fails only when the UI is gone).
-                    let _ = tx.send(KeyEvent::LatticeMask(Box::new(progress)));
                     current = None;
-                } else {
-                    let _ = tx.try_send(KeyEvent::LatticeMask(Box::new(progress)));
                 }
                 wake();
                 continue;
@@ -258,7 +253,7 @@ fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + 
         let stats = opt.step(1);
         let finished = opt.finished();
         let now = Instant::now();
-        if !finished && now.duration_since(last_progress).as_secs_f64() < 1.0 / PROGRESS_RATE_HZ {
+        if !due(finished, last_progress, now) {
             continue;
         }
         let spectrum = if finished
@@ -277,10 +272,9 @@ fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + 
             keys: finished.then(|| Arc::new(opt.keys())),
         };
         last_progress = now;
+        deliver(&tx, KeyEvent::Progress(Box::new(progress)), finished);
+        wake();
         if finished {
-            // The last message must arrive: a blocking send (fails only when the UI is gone).
-            let _ = tx.send(KeyEvent::Progress(Box::new(progress)));
-            wake();
             // Then the lattice's mask for the same spec.
             let spec = lattice_mask_spec(opt.spec());
             current = match ErrorMaskOptimiser::new(&spec) {
@@ -291,10 +285,22 @@ fn run(rx: Receiver<KeyCommand>, tx: SyncSender<KeyEvent>, wake: Arc<dyn Fn() + 
                 }
             };
             last_progress = Instant::now() - Duration::from_secs(1);
-        } else {
-            // Progress may be dropped when the UI is behind; the next one follows soon.
-            let _ = tx.try_send(KeyEvent::Progress(Box::new(progress)));
-            wake();
         }
+    }
+}
+
+/// Whether a progress message is due at `now`: always at a phase's end, else at most
+/// `PROGRESS_RATE_HZ` times a second.
+fn due(finished: bool, last_progress: Instant, now: Instant) -> bool {
+    finished || now.duration_since(last_progress).as_secs_f64() >= 1.0 / PROGRESS_RATE_HZ
+}
+
+/// Sends `event`: a phase's last message blocking, since it must arrive (it fails only when the
+/// UI is gone); the others only when the UI has room, since the next one follows soon.
+fn deliver(tx: &SyncSender<KeyEvent>, event: KeyEvent, last: bool) {
+    if last {
+        let _ = tx.send(event);
+    } else {
+        let _ = tx.try_send(event);
     }
 }
