@@ -39,6 +39,17 @@ fn a_volume_is_written_as_npy_and_made_again_from_its_sidecar_bit_for_bit() {
             "f.npy",
             vec!["--temporal", "ema:0.2", "--combine", "product"],
         ),
+        (
+            "e.npy",
+            vec![
+                "--energy",
+                "error",
+                "--temporal",
+                "box:3",
+                "--integrands",
+                "8",
+            ],
+        ),
     ] {
         let mut args = vec!["generate"];
         args.extend(SMALL);
@@ -53,6 +64,31 @@ fn a_volume_is_written_as_npy_and_made_again_from_its_sidecar_bit_for_bit() {
             serde_json::from_str(&std::fs::read_to_string(d.join(&json_name)).unwrap()).unwrap();
         assert_eq!(json["frames"], 5);
         assert_eq!(json["format"], "npy");
+        if name == "e.npy" {
+            // The error annealer's spec, and every pixel walking its lattice: each frame is
+            // frame 0 shifted by frac(t · z / 5) per dimension (z coprime with 5).
+            assert_eq!(json["error_volume"]["temporal"]["kind"], "box");
+            assert_eq!(json["error_volume"]["integrands"], 8);
+            assert!(json["spec"].is_null());
+            for t in 1..5 {
+                let steps: Vec<i64> = v
+                    .slice_values(t)
+                    .iter()
+                    .zip(v.slice_values(0))
+                    .map(|(&a, &b)| {
+                        ((a as f64 - b as f64).rem_euclid(1.0) * 5.0).round() as i64 % 5
+                    })
+                    .collect();
+                for k in 0..2 {
+                    let first = steps[k];
+                    assert!(first % 5 != 0, "frame {t} repeats frame 0 in dimension {k}");
+                    assert!(
+                        steps.iter().skip(k).step_by(2).all(|&s| s == first),
+                        "frame {t}, dimension {k}: {steps:?}"
+                    );
+                }
+            }
+        }
         let again = format!("again_{name}");
         let o = bluenoise(d, &["generate", "--from", &json_name, "--out", &again]);
         assert!(o.status.success(), "{}", stderr(&o));
@@ -131,6 +167,22 @@ fn bad_volume_input_is_refused_by_name_and_nothing_is_written() {
             "spatial_weight",
         ),
         (vec!["--sigma-t", "1"], "--frames"),
+        (
+            vec!["--frames", "4", "--energy", "error", "--spp", "17"],
+            "spp",
+        ),
+        (
+            vec!["--frames", "4", "--energy", "error", "--temporal", "ema:2"],
+            "alpha",
+        ),
+        (
+            vec!["--frames", "4", "--energy", "error", "--pattern", "sobol"],
+            "--pattern",
+        ),
+        (
+            vec!["--frames", "4", "--energy", "error", "--sigma-t", "2"],
+            "--sigma-t",
+        ),
         (vec!["--frames", "4", "--out", "v.exr"], "EXR"),
     ] {
         let mut args = vec!["generate", "--size", "8"];

@@ -272,6 +272,9 @@ pub fn spec_from(path: &std::path::Path) -> anyhow::Result<GenerateSpec> {
 
 /// Runs `bluenoise generate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(spec) = super::generate_error::error_volume_run(&args)? {
+        return super::generate_error::run_volume(&args, spec);
+    }
     if let Some(spec) = super::generate_error::error_run(&args)? {
         return super::generate_error::run(&args, spec);
     }

@@ -6,8 +6,11 @@ use std::path::Path;
 
 use anyhow::Context;
 
-use crate::io::{write_mask, Sidecar};
-use crate::sampling::{ErrorMaskSpec, KeySpec, PatternKind, ERROR_MASK_VERSION};
+use crate::io::{write_mask, write_volume, Format, Sidecar, VolumeSidecar};
+use crate::mask::{Filter, VolumeStats};
+use crate::sampling::{
+    ErrorMaskSpec, ErrorVolumeSpec, KeySpec, PatternKind, ERROR_MASK_VERSION, ERROR_VOLUME_VERSION,
+};
 use crate::spectrum::SpectrumAnalyzer;
 
 use super::generate::{out_format, Args};
@@ -23,14 +26,15 @@ pub struct ErrorArgs {
     /// jittered grid).
     #[arg(long)]
     pub pattern: Option<String>,
-    /// --energy error: the pattern's size N, the spp the mask is made for [default: 16].
+    /// --energy error: the pattern's size N, the spp the mask is made for [default: 16]; with
+    /// --frames, the samples per pixel per frame (1..=16) [default: 1].
     #[arg(long)]
     pub spp: Option<usize>,
     /// --energy error: spread every power-of-two prefix of the pattern (and N) at once, so the
     /// mask serves every such spp.
     #[arg(long)]
     pub progressive: bool,
-    /// --energy error: the number of test integrands T [default: 64].
+    /// --energy error: the number of test integrands [default: 64; 256 for a volume].
     #[arg(long)]
     pub integrands: Option<usize>,
 }
@@ -55,11 +59,6 @@ pub fn error_run(args: &Args) -> anyhow::Result<Option<ErrorMaskSpec>> {
         }
         return Ok(None);
     }
-    if args.volume.frames.is_some() {
-        anyhow::bail!(
-            "--energy error makes 2-D masks: drop --frames (volumes take paper or filter)"
-        );
-    }
     if args.swaps.is_some() || args.seconds.is_some() {
         anyhow::bail!(
             "an error-annealed mask runs its schedule to the end: use --swaps-per-pixel, not --swaps or --seconds"
@@ -71,21 +70,171 @@ pub fn error_run(args: &Args) -> anyhow::Result<Option<ErrorMaskSpec>> {
             format!("--pattern {name} is not a pattern: lattice, sobol or grid")
         })?,
     };
+    let spec = ErrorMaskSpec::new(pattern, e.spp.unwrap_or(16), anneal_settings(args));
+    spec.validate()?;
+    Ok(Some(spec))
+}
+
+/// The error annealer's settings the flags give (its `spp` is set by the caller).
+fn anneal_settings(args: &Args) -> KeySpec {
     let d = KeySpec::default();
-    let anneal = KeySpec {
+    KeySpec {
         width: args.width.unwrap_or(args.size),
         height: args.height.unwrap_or(args.size),
         dim: args.dim,
         seed: args.seed,
         sigma_image: args.energy.sigma_i,
-        integrands: e.integrands.unwrap_or(d.integrands),
+        integrands: args.error.integrands.unwrap_or(d.integrands),
         attempts_per_pixel: args.swaps_per_pixel.unwrap_or(d.attempts_per_pixel),
-        progressive: e.progressive,
+        progressive: args.error.progressive,
         ..d
+    }
+}
+
+/// The error-annealed volume `args` ask for (`--energy error --frames T`), or `None` for another
+/// kind of run: from the flags, or from a `--from` sidecar of such a volume.
+pub fn error_volume_run(args: &Args) -> anyhow::Result<Option<ErrorVolumeSpec>> {
+    if let Some(from) = &args.from {
+        return volume_spec_from(from);
+    }
+    let v = &args.volume;
+    let Some(frames) = v.frames else {
+        return Ok(None);
     };
-    let spec = ErrorMaskSpec::new(pattern, e.spp.unwrap_or(16), anneal);
+    if v.volume_energy != Some(super::generate_volume::VolumeEnergyArg::Error) {
+        return Ok(None);
+    }
+    let refused = [
+        (
+            args.error.pattern.is_some(),
+            "--pattern",
+            "the frames' pattern is the time lattice",
+        ),
+        (
+            args.error.progressive,
+            "--progressive",
+            "a volume is made for its --spp per frame",
+        ),
+        (
+            v.spatial.is_some(),
+            "--spatial",
+            "the spatial filter is σ_i's Gaussian",
+        ),
+        (
+            v.combine.is_some(),
+            "--combine",
+            "there is one error energy",
+        ),
+        (
+            v.sigma_t.is_some(),
+            "--sigma-t",
+            "σ_t belongs to --energy paper",
+        ),
+        (
+            v.start.is_some(),
+            "--start",
+            "the base mask starts stratified",
+        ),
+    ];
+    if let Some((_, flag, why)) = refused.iter().find(|(g, _, _)| *g) {
+        anyhow::bail!("{flag} is not an option of --energy error --frames: {why}");
+    }
+    if args.swaps.is_some() || args.seconds.is_some() {
+        anyhow::bail!(
+            "an error-annealed volume runs its schedule to the end: use --swaps-per-pixel, not --swaps or --seconds"
+        );
+    }
+    let temporal =
+        Filter::parse(v.temporal.as_deref().unwrap_or("ema:0.1"), true).context("--temporal")?;
+    let anneal = KeySpec {
+        spp: args.error.spp.unwrap_or(1),
+        integrands: args
+            .error
+            .integrands
+            .unwrap_or(crate::sampling::DEFAULT_VOLUME_INTEGRANDS),
+        ..anneal_settings(args)
+    };
+    let spec = ErrorVolumeSpec {
+        frames,
+        temporal,
+        anneal,
+    };
     spec.validate()?;
     Ok(Some(spec))
+}
+
+/// The spec a volume sidecar at `path` (or beside the volume or slice `path`) records, when it
+/// is an error-annealed volume's; `None` for other files.
+fn volume_spec_from(path: &Path) -> anyhow::Result<Option<ErrorVolumeSpec>> {
+    let json = super::generate_volume::sidecar_of(path);
+    let Ok(text) = std::fs::read_to_string(&json) else {
+        return Ok(None);
+    };
+    let Ok(sidecar) = VolumeSidecar::from_json(&text, &json) else {
+        return Ok(None);
+    };
+    let Some(spec) = sidecar.error_volume else {
+        return Ok(None);
+    };
+    if sidecar.error_volume_version != Some(ERROR_VOLUME_VERSION) {
+        anyhow::bail!(
+            "{} was made by version {} of the volume error annealer and this build makes \
+             version {ERROR_VOLUME_VERSION}: it cannot be made again bit for bit",
+            json.display(),
+            sidecar
+                .error_volume_version
+                .map_or("?".to_string(), |v| v.to_string())
+        );
+    }
+    spec.validate()
+        .with_context(|| format!("{} cannot be made again", json.display()))?;
+    Ok(Some(spec))
+}
+
+/// Runs `bluenoise generate --energy error --frames T` (or `--from` such a volume's sidecar).
+pub fn run_volume(args: &Args, spec: ErrorVolumeSpec) -> anyhow::Result<()> {
+    let format = out_format(args)?;
+    if format == Format::Exr {
+        anyhow::bail!(
+            "{}: a volume is written as .npy or PNG slices, not EXR",
+            args.out.display()
+        );
+    }
+    let (volume, stats, z) = super::samplers::anneal_error_volume(&spec, args.quiet)?;
+    let mut sidecar = VolumeSidecar::for_run(
+        &volume,
+        None,
+        Some(VolumeStats {
+            attempts: stats.attempts,
+            accepted: stats.accepted,
+            energy: stats.energy,
+            temperature: stats.temperature,
+            progress: stats.progress,
+            converged: true,
+            drift: stats.drift,
+        }),
+        Some(stats.seconds),
+        "bluenoise generate",
+    );
+    sidecar.error_volume = Some(spec.clone());
+    sidecar.error_volume_version = Some(ERROR_VOLUME_VERSION);
+    write_volume(&args.out, &volume, format, &sidecar, args.overwrite)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    if !args.quiet {
+        eprintln!(
+            "wrote {} ({}x{}x{}, d = {}, time lattice z = {z:?}, on the error of {} spp per frame under {}: E/E_random {:.4}, {:.2} s)",
+            args.out.display(),
+            volume.width(),
+            volume.height(),
+            volume.frames(),
+            volume.dim(),
+            spec.anneal.spp,
+            spec.temporal,
+            stats.energy_ratio,
+            stats.seconds
+        );
+    }
+    Ok(())
 }
 
 /// The spec a sidecar at `path` (or beside the mask `path`) records, when it is an

@@ -23,9 +23,11 @@ pub struct VolumeArgs {
     pub frames: Option<usize>,
     /// The energy: for volumes `paper` (the in-frame energy plus exp(−Δt²/σ_t² − ‖Δs‖^{d/2}/σ_s²)
     /// for each pixel's pairs over time) or `filter` (the squared response to --spatial and
-    /// --temporal, Donnelly et al. 2024; a filter flag implies it); for 2-D masks `error` (the
-    /// values arranged on the error of the --pattern they shift at --spp, after Belcour & Heitz
-    /// 2021; the paper's energy otherwise).
+    /// --temporal, Donnelly et al. 2024; a filter flag implies it) or `error` (every pixel walks
+    /// a rank-1 lattice over the frames from its base value, the base mask arranged on the error
+    /// of the frames at --spp each accumulated by --temporal, ema:0.1 by default); for 2-D masks
+    /// `error` (the values arranged on the error of the --pattern they shift at --spp, after
+    /// Belcour & Heitz 2021; the paper's energy otherwise).
     #[arg(long = "energy", value_enum)]
     pub volume_energy: Option<VolumeEnergyArg>,
     /// σ_t of the paper's energy, in frames.
@@ -35,7 +37,8 @@ pub struct VolumeArgs {
     #[arg(long)]
     pub spatial: Option<String>,
     /// The filter energy's temporal filter: ema:α, gauss:σ, box:n or binomial:n (gauss:1 by
-    /// default); ema:0.1 adapts the volume to an exponential moving average of α = 0.1.
+    /// default); ema:0.1 adapts the volume to an exponential moving average of α = 0.1. With
+    /// --energy error, the filter the frames are accumulated with (ema:0.1 by default).
     #[arg(long)]
     pub temporal: Option<String>,
     /// How the filter energy combines the two: separate:w (w·spatial + (1 − w)·temporal,
@@ -114,9 +117,8 @@ pub fn volume_run(args: &Args) -> anyhow::Result<Option<VolumeSpec>> {
     };
     let energy = match kind {
         VolumeEnergyArg::Error => {
-            anyhow::bail!(
-                "--energy error makes 2-D masks: drop --frames (volumes take paper or filter)"
-            )
+            // `generate_error::error_volume_run` takes these runs before this point.
+            anyhow::bail!("--energy error --frames is made by the error annealer")
         }
         VolumeEnergyArg::Paper => VolumeEnergy::Paper {
             params: mask.params,
@@ -187,7 +189,7 @@ fn volume_sidecar_at(path: &Path) -> anyhow::Result<Option<VolumeSidecar>> {
 
 /// The sidecar path of `path`: itself for .json; `prefix.json` for a slice `prefix_<k>.png`
 /// when that exists; else the file with the extension .json.
-fn sidecar_of(path: &Path) -> PathBuf {
+pub(super) fn sidecar_of(path: &Path) -> PathBuf {
     if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"))

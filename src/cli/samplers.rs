@@ -288,6 +288,23 @@ pub(crate) fn anneal_error_mask(
     Ok((opt.mask(), stats))
 }
 
+/// The volume `spec` describes, annealed on the filtered frames' error (progress bar and closing
+/// line as for the masks), with the last stats and the time lattice's generator.
+pub(crate) fn anneal_error_volume(
+    spec: &crate::sampling::ErrorVolumeSpec,
+    quiet: bool,
+) -> anyhow::Result<(crate::mask::Volume, crate::sampling::KeyStats, Vec<usize>)> {
+    let mut opt = crate::sampling::ErrorVolumeOptimiser::new(spec)?;
+    let pixels = spec.anneal.width * spec.anneal.height;
+    let stats = run_schedule(
+        pixels,
+        quiet,
+        "annealed on the filtered frames' error",
+        |n| (opt.step(n), opt.finished()),
+    );
+    Ok((opt.volume(), stats, opt.generator().to_vec()))
+}
+
 /// Steps an error-driven optimiser (`step(budget)` returns its stats and whether its schedule
 /// has ended) to the end in chunks of 4 attempts per pixel, with a progress bar on a terminal,
 /// and unless `quiet` says `done` with the final E/E_random and time; returns the last stats.

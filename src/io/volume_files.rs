@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::mask::{Volume, VolumeSpec, VolumeStats, MAX_FRAMES};
+use crate::sampling::ErrorVolumeSpec;
 
 use super::atomic::{check_overwrite, TempFile};
 use super::sidecar::{sidecar_path, VERSION};
@@ -42,6 +43,12 @@ pub struct VolumeSidecar {
     pub seconds: Option<f64>,
     /// What wrote it.
     pub tool: String,
+    /// The spec of a volume annealed on the filtered frames' error (its `spec` is `None`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_volume: Option<ErrorVolumeSpec>,
+    /// The version of that annealer ([`crate::sampling::ERROR_VOLUME_VERSION`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_volume_version: Option<u32>,
 }
 
 impl VolumeSidecar {
@@ -66,6 +73,8 @@ impl VolumeSidecar {
             stats,
             seconds,
             tool: tool.to_string(),
+            error_volume: None,
+            error_volume_version: None,
         }
     }
 

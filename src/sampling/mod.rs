@@ -21,6 +21,7 @@
 
 mod error_anneal;
 mod error_mask;
+mod error_volume;
 mod heitz;
 mod integrands;
 mod key_spec;
@@ -37,6 +38,10 @@ mod zsobol;
 
 pub use error_anneal::KeyStats;
 pub use error_mask::{ErrorMaskOptimiser, ErrorMaskSpec, ERROR_MASK_VERSION};
+pub use error_volume::{
+    time_lattice, ErrorVolumeOptimiser, ErrorVolumeSpec, DEFAULT_VOLUME_INTEGRANDS,
+    ERROR_VOLUME_VERSION, MAX_ERROR_VOLUME_SPP,
+};
 pub use heitz::{Heitz2019, HEITZ_DIMS, HEITZ_SAMPLES, HEITZ_TILE};
 pub use integrands::TestIntegrands;
 pub use key_spec::KeySpec;
