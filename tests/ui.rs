@@ -490,6 +490,62 @@ fn a_volume_is_exported_with_its_sidecar_made_again_by_the_cli_and_imported_back
     assert!(!dir.path().join("exr.npy").exists());
 }
 
+/// The error energy chosen by its label anneals the library's volume (every frame the base
+/// mask shifted), and its export's sidecar makes it again through the CLI, bit for bit.
+#[test]
+fn an_error_volume_chosen_by_label_is_the_librarys_and_the_cli_makes_it_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut settings = small_settings();
+    settings.run.frames = 4;
+    let mut h = app_harness(settings);
+    drive(&mut h, "the paper volume's first snapshot", this, |a| {
+        a.status().is_some_and(|s| s.volume.is_some())
+    });
+    h.get_by_label("Volume energy").click();
+    h.run_steps(2);
+    h.get_by_label("error (accumulated frames)").click();
+    h.run_steps(2);
+    h.get_by_label("Accumulated by");
+    drive(&mut h, "the error volume's run to end", this, |a| {
+        a.current_error_volume_spec().is_some()
+            && a.status()
+                .is_some_and(|s| s.volume.is_some() && s.state == RunState::Converged)
+    });
+    let spec = h.state().current_error_volume_spec().unwrap().clone();
+    assert_eq!(
+        (spec.frames, spec.anneal.width, spec.anneal.dim),
+        (4, 32, 2)
+    );
+    assert_eq!(spec.temporal.to_string(), "ema:0.1");
+    let volume = h.state().status().unwrap().volume.clone().unwrap();
+    let mut library = bluenoise::sampling::ErrorVolumeOptimiser::new(&spec).unwrap();
+    library.run();
+    assert_eq!(*volume, library.volume());
+    assert_ne!(volume.slice(1), volume.slice(0));
+
+    h.state_mut().settings.export.path = dir.path().join("ev").display().to_string();
+    h.step();
+    h.get_by_label("Export to path").click();
+    h.step();
+    assert!(h.state().errors().is_empty(), "{:?}", h.state().errors());
+    let sidecar: bluenoise::io::VolumeSidecar =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("ev.json")).unwrap())
+            .unwrap();
+    assert_eq!(sidecar.error_volume.as_ref(), Some(&spec));
+    assert!(sidecar.spec.is_none());
+    let again = dir.path().join("again.npy");
+    let out = generate_from(&dir.path().join("ev.json"), &again);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("ev.npy")).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
+}
+
 #[test]
 fn a_bad_volume_setting_is_refused_by_name_and_the_run_goes_on() {
     let mut settings = small_settings();

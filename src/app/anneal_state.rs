@@ -8,8 +8,9 @@ use super::anneal_worker::{
     AnnealCommand, AnnealEvent, AnnealSnapshot, AnnealWorker, RunFlags, RunState,
 };
 use super::views::Series;
+use super::volume_settings::VolumeRunSpec;
 use super::volume_worker::{VolumeCommand, VolumeWorker};
-use crate::mask::{GenerateSpec, VolumeSpec};
+use crate::mask::GenerateSpec;
 
 /// The run being annealed, as the UI sees it.
 #[derive(Default)]
@@ -19,7 +20,7 @@ pub struct AnnealState {
     /// The `volume-annealer` worker, which runs volumes (Frames T > 1).
     pub(super) volume_worker: Option<VolumeWorker>,
     /// The current run's volume description, when it is a volume's.
-    pub(super) volume_spec: Option<VolumeSpec>,
+    pub(super) volume_spec: Option<VolumeRunSpec>,
     /// Tag of the current run; snapshots of replaced runs are ignored.
     pub(super) generation: u64,
     /// The current run's description (with the σ's in use now).
@@ -68,7 +69,7 @@ impl AnnealState {
     }
 
     /// A new tag and fresh histories for the run of `spec`.
-    fn begin(&mut self, spec: GenerateSpec, volume: Option<VolumeSpec>) -> u64 {
+    fn begin(&mut self, spec: GenerateSpec, volume: Option<VolumeRunSpec>) -> u64 {
         self.generation += 1;
         self.spec = Some(spec);
         self.volume_spec = volume;
@@ -95,11 +96,11 @@ impl AnnealState {
     /// Begins a new run of the volume `volume` on the `volume-annealer` (`spec`: the 2-D
     /// description of the same settings, which the top bar and the export read); the 2-D
     /// annealer pauses.
-    pub fn start_volume(&mut self, spec: GenerateSpec, volume: VolumeSpec) {
+    pub fn start_volume(&mut self, spec: GenerateSpec, volume: VolumeRunSpec) {
         if let Some(w) = &mut self.worker {
             w.send(AnnealCommand::Pause);
         }
-        let generation = self.begin(spec, Some(volume));
+        let generation = self.begin(spec, Some(volume.clone()));
         if let Some(w) = &mut self.volume_worker {
             w.send(VolumeCommand::Start {
                 generation,

@@ -358,9 +358,16 @@ impl Explorer {
         }
     }
 
-    /// The volume description of the current run, when it is a volume's.
+    /// The volume description of the current run, when it is a volume of the paper's or the
+    /// filter energy.
     pub fn current_volume_spec(&self) -> Option<&crate::mask::VolumeSpec> {
-        self.anneal.volume_spec.as_ref()
+        self.anneal.volume_spec.as_ref().and_then(|v| v.anneal())
+    }
+
+    /// The description of the current run, when it is a volume annealed on the accumulated
+    /// frames' error.
+    pub fn current_error_volume_spec(&self) -> Option<&crate::sampling::ErrorVolumeSpec> {
+        self.anneal.volume_spec.as_ref().and_then(|v| v.error())
     }
 
     /// Restarts if a setting that defines the run (size, d, seed, method...) changed;

@@ -125,14 +125,14 @@ impl Explorer {
         Ok(written)
     }
 
-    /// The sidecar of the volume shown: for the annealed one the run's spec (only once its
-    /// schedule has ended: before, no spec makes it) and statistics; for an imported one,
-    /// none.
+    /// The sidecar of the volume shown: for the annealed one the run's spec (the mask
+    /// annealer's or the error volume's, only once its schedule has ended: before, no spec
+    /// makes it) and statistics; for an imported one, none.
     fn volume_sidecar(&self, volume: &Volume) -> VolumeSidecar {
         let annealed = self.settings.view.source == MaskSource::Annealed;
         let status = self.anneal.status.as_ref().filter(|_| annealed);
         let ended = status.is_some_and(|s| s.state == RunState::Converged);
-        let spec = self.anneal.volume_spec.filter(|_| ended);
+        let run = self.anneal.volume_spec.as_ref().filter(|_| ended);
         let stats = status.map(|s| VolumeStats {
             attempts: s.swaps_tried,
             accepted: s.swaps_accepted,
@@ -142,13 +142,18 @@ impl Explorer {
             converged: ended,
             drift: s.drift,
         });
-        VolumeSidecar::for_run(
+        let mut sidecar = VolumeSidecar::for_run(
             volume,
-            spec,
+            run.and_then(|r| r.anneal()).copied(),
             stats,
             status.map(|s| s.anneal_seconds),
             "bluenoise explorer",
-        )
+        );
+        if let Some(error) = run.and_then(|r| r.error()) {
+            sidecar.error_volume = Some(error.clone());
+            sidecar.error_volume_version = Some(crate::sampling::ERROR_VOLUME_VERSION);
+        }
+        sidecar
     }
 
     /// Reads a mask written by this or another tool, or a volume (.npy of shape (T, H, W, d),

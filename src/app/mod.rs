@@ -48,7 +48,8 @@ pub use key_state::KeyRun;
 pub use preview_worker::ErrorSample;
 pub use settings::{
     Channel, FrameChoice, FrameFilter, FramesSettings, ImageZoom, MaskSource, MethodChoice,
-    PreviewMode, ProposalChoice, ScheduleChoice, Settings, Tab, VolumeEnergyChoice, TARGET_SPP,
+    PreviewMode, ProposalChoice, ScheduleChoice, Settings, Tab, VolumeEnergyChoice, VolumeRunSpec,
+    TARGET_SPP,
 };
 pub use views::Series;
 

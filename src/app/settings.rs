@@ -5,7 +5,7 @@ use crate::sampling::SamplerKind;
 use serde::{Deserialize, Serialize};
 
 pub use super::frames_settings::{FrameChoice, FrameFilter, FramesSettings, PreviewMode};
-pub use super::volume_settings::VolumeEnergyChoice;
+pub use super::volume_settings::{VolumeEnergyChoice, VolumeRunSpec};
 
 use crate::mask::{
     EnergyParams, GenerateSpec, Init, Method, Proposal, SampleDistance, Schedule, ValueMoves,
@@ -202,6 +202,8 @@ pub struct RunSettings {
     pub temporal_filter: String,
     /// How the filter energy combines the two: separate:w or product.
     pub combine: String,
+    /// The filter the error energy's frames are accumulated with (ema:α, box:n, ...).
+    pub accumulate_filter: String,
 }
 
 impl RunSettings {
@@ -281,6 +283,7 @@ impl Default for RunSettings {
             spatial_filter: "gauss:1".to_owned(),
             temporal_filter: "gauss:1".to_owned(),
             combine: "separate:0.5".to_owned(),
+            accumulate_filter: "ema:0.1".to_owned(),
         }
     }
 }

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::settings::{MethodChoice, RunSettings};
 use crate::mask::{check_frames, Combine, Filter, VolumeEnergy, VolumeSpec};
+use crate::sampling::{ErrorVolumeSpec, KeySpec};
 
 /// The energy of a volume (the library's [`VolumeEnergy`], by name).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -14,27 +15,71 @@ pub enum VolumeEnergyChoice {
     Paper,
     /// The squared response to a spatial and a temporal filter (Donnelly et al. 2024).
     Filter,
+    /// Every pixel walks a lattice over the frames; the base mask is arranged on the error of
+    /// the frames accumulated by a filter (`bluenoise generate --energy error --frames T`).
+    Error,
 }
 
 impl VolumeEnergyChoice {
     /// All choices, in menu order.
-    pub const ALL: [VolumeEnergyChoice; 2] =
-        [VolumeEnergyChoice::Paper, VolumeEnergyChoice::Filter];
+    pub const ALL: [VolumeEnergyChoice; 3] = [
+        VolumeEnergyChoice::Paper,
+        VolumeEnergyChoice::Filter,
+        VolumeEnergyChoice::Error,
+    ];
 
     /// The name shown in the UI.
     pub fn label(self) -> &'static str {
         match self {
             VolumeEnergyChoice::Paper => "paper (σ_t)",
             VolumeEnergyChoice::Filter => "filter",
+            VolumeEnergyChoice::Error => "error (accumulated frames)",
+        }
+    }
+}
+
+/// What the volume annealer runs: a volume of the mask annealer's energies, or one annealed on
+/// the accumulated frames' error.
+#[derive(Clone, Debug, PartialEq)]
+pub enum VolumeRunSpec {
+    /// The paper's or the filter energy ([`crate::mask::VolumeAnnealer`]).
+    Anneal(VolumeSpec),
+    /// The error energy ([`crate::sampling::ErrorVolumeOptimiser`]).
+    Error(ErrorVolumeSpec),
+}
+
+impl VolumeRunSpec {
+    /// Frames T.
+    pub fn frames(&self) -> usize {
+        match self {
+            VolumeRunSpec::Anneal(s) => s.frames,
+            VolumeRunSpec::Error(s) => s.frames,
+        }
+    }
+
+    /// The mask annealer's volume spec, when it is one.
+    pub fn anneal(&self) -> Option<&VolumeSpec> {
+        match self {
+            VolumeRunSpec::Anneal(s) => Some(s),
+            VolumeRunSpec::Error(_) => None,
+        }
+    }
+
+    /// The error volume's spec, when it is one.
+    pub fn error(&self) -> Option<&ErrorVolumeSpec> {
+        match self {
+            VolumeRunSpec::Error(s) => Some(s),
+            VolumeRunSpec::Anneal(_) => None,
         }
     }
 }
 
 impl RunSettings {
     /// The volume these settings describe for sample dimension `dim` (what `bluenoise generate
-    /// --frames T` makes of the same choices), `None` at T = 1 (a 2-D mask), or why they are
-    /// refused, naming the value.
-    pub fn volume_spec(&self, dim: usize) -> Result<Option<VolumeSpec>, String> {
+    /// --frames T` makes of the same choices: the error energy at 1 spp per frame, with its
+    /// default integrands and schedule), `None` at T = 1 (a 2-D mask), or why they are refused,
+    /// naming the value.
+    pub fn volume_spec(&self, dim: usize) -> Result<Option<VolumeRunSpec>, String> {
         if self.frames == 1 {
             return Ok(None);
         }
@@ -48,6 +93,25 @@ impl RunSettings {
         }
         let mask = self.spec(dim);
         let energy = match self.volume_energy {
+            VolumeEnergyChoice::Error => {
+                let temporal = Filter::parse(&self.accumulate_filter, true)
+                    .map_err(|e| format!("accumulated by: {e}"))?;
+                let spec = ErrorVolumeSpec {
+                    frames: self.frames,
+                    temporal,
+                    anneal: KeySpec {
+                        width: mask.width,
+                        height: mask.height,
+                        dim,
+                        spp: 1,
+                        seed: mask.seed,
+                        sigma_image: mask.params.sigma_image,
+                        ..ErrorVolumeSpec::default().anneal
+                    },
+                };
+                spec.validate().map_err(|e| e.to_string())?;
+                return Ok(Some(VolumeRunSpec::Error(spec)));
+            }
             VolumeEnergyChoice::Paper => VolumeEnergy::Paper {
                 params: mask.params,
                 sigma_time: self.sigma_time,
@@ -80,6 +144,6 @@ impl RunSettings {
             ..VolumeSpec::default()
         };
         spec.validate().map_err(|e| e.to_string())?;
-        Ok(Some(spec))
+        Ok(Some(VolumeRunSpec::Anneal(spec)))
     }
 }

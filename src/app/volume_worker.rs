@@ -1,4 +1,5 @@
-//! The background volume annealer: owns a [`VolumeAnnealer`] on the `volume-annealer` thread,
+//! The background volume annealer: owns a [`VolumeAnnealer`] (or, for the error energy, an
+//! [`ErrorVolumeOptimiser`]) on the `volume-annealer` thread,
 //! steps it in short chunks between commands, and sends the same snapshots as the 2-D
 //! annealer ([`AnnealSnapshot`], with the volume and its first slice as the mask) at a
 //! bounded rate, so that the top bar, the convergence plots and the views follow a volume's
@@ -10,8 +11,12 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::anneal_worker::{AnnealEvent, AnnealSnapshot, RunFlags, RunState, SNAPSHOT_RATE_HZ};
+use super::volume_settings::VolumeRunSpec;
 use super::worker::Worker;
-use crate::mask::{EnergyParams, Schedule, StepStats, VolumeAnnealer, VolumeEnergy, VolumeSpec};
+use crate::mask::{
+    EnergyParams, Schedule, StepStats, Volume, VolumeAnnealer, VolumeEnergy, VolumeStats,
+};
+use crate::sampling::{ErrorVolumeOptimiser, KeyStats};
 
 /// Target duration of one chunk between command checks.
 const CHUNK_SECONDS: f64 = 0.004;
@@ -28,7 +33,7 @@ pub enum VolumeCommand {
         /// Tag of every snapshot of this run.
         generation: u64,
         /// What to build.
-        spec: VolumeSpec,
+        spec: VolumeRunSpec,
     },
     /// Stop stepping (the volume is kept).
     Pause,
@@ -71,10 +76,100 @@ pub fn spawn(
     )
 }
 
+/// The two kinds of volume run, stepped alike.
+enum Annealing {
+    /// The paper's or the filter energy.
+    Volume(Box<VolumeAnnealer>),
+    /// The error energy, with its last stats (the optimiser reports them as it steps).
+    Error {
+        optimiser: Box<ErrorVolumeOptimiser>,
+        last: VolumeStats,
+    },
+}
+
+/// An error optimiser's stats as a volume's.
+fn volume_stats(s: &KeyStats, finished: bool) -> VolumeStats {
+    VolumeStats {
+        attempts: s.attempts,
+        accepted: s.accepted,
+        energy: s.energy,
+        temperature: s.temperature,
+        progress: s.progress,
+        converged: finished,
+        drift: s.drift,
+    }
+}
+
+impl Annealing {
+    fn new(spec: &VolumeRunSpec) -> crate::error::Result<Annealing> {
+        Ok(match spec {
+            VolumeRunSpec::Anneal(s) => Annealing::Volume(Box::new(VolumeAnnealer::new(s)?)),
+            VolumeRunSpec::Error(s) => {
+                let mut optimiser = Box::new(ErrorVolumeOptimiser::new(s)?);
+                let stats = optimiser.step(0);
+                let last = volume_stats(&stats, optimiser.finished());
+                Annealing::Error { optimiser, last }
+            }
+        })
+    }
+
+    fn energy(&self) -> f64 {
+        match self {
+            Annealing::Volume(a) => a.energy(),
+            Annealing::Error { optimiser, .. } => optimiser.energy(),
+        }
+    }
+
+    fn schedule_attempts(&self) -> u64 {
+        match self {
+            Annealing::Volume(a) => a.schedule_attempts(),
+            Annealing::Error { optimiser, .. } => optimiser.spec().anneal.total_attempts(),
+        }
+    }
+
+    fn stats(&self) -> VolumeStats {
+        match self {
+            Annealing::Volume(a) => a.stats(),
+            Annealing::Error { last, .. } => *last,
+        }
+    }
+
+    fn step(&mut self, budget: u64) -> VolumeStats {
+        match self {
+            Annealing::Volume(a) => a.step(budget),
+            Annealing::Error { optimiser, last } => {
+                let stats = optimiser.step(budget);
+                *last = volume_stats(&stats, optimiser.finished());
+                *last
+            }
+        }
+    }
+
+    fn volume(&self) -> Volume {
+        match self {
+            Annealing::Volume(a) => a.volume(),
+            Annealing::Error { optimiser, .. } => optimiser.volume(),
+        }
+    }
+
+    /// The uphill acceptance the schedule starts at, when it has one.
+    fn start_acceptance(&self) -> Option<f64> {
+        match self {
+            Annealing::Volume(a) => match a.spec().schedule {
+                Schedule::Geometric {
+                    start_acceptance, ..
+                } => Some(start_acceptance),
+                Schedule::Greedy { .. } => None,
+            },
+            Annealing::Error { optimiser, .. } => Some(optimiser.spec().anneal.start_acceptance),
+        }
+    }
+}
+
 /// A volume's run in progress.
 struct VolumeRun {
     generation: u64,
-    annealer: VolumeAnnealer,
+    annealer: Annealing,
     state: RunState,
     params: EnergyParams,
     start_energy: f64,
@@ -138,11 +233,11 @@ impl VolumeAnnealing {
 
     fn handle(&mut self, command: VolumeCommand) {
         match command {
-            VolumeCommand::Start { generation, spec } => match VolumeAnnealer::new(&spec) {
+            VolumeCommand::Start { generation, spec } => match Annealing::new(&spec) {
                 Ok(annealer) => {
-                    let params = match spec.energy {
-                        VolumeEnergy::Paper { params, .. } => params,
-                        VolumeEnergy::Filter { .. } => EnergyParams::default(),
+                    let params = match spec.anneal().map(|s| s.energy) {
+                        Some(VolumeEnergy::Paper { params, .. }) => params,
+                        _ => EnergyParams::default(),
                     };
                     let start_energy = annealer.energy();
                     let most = (annealer.schedule_attempts() / MIN_CHUNKS_PER_SCHEDULE).max(1);
@@ -255,12 +350,7 @@ impl VolumeAnnealing {
         } else {
             (stats.attempts, run.anneal_seconds)
         };
-        let start_acceptance = match run.annealer.spec().schedule {
-            Schedule::Geometric {
-                start_acceptance, ..
-            } => Some(start_acceptance),
-            Schedule::Greedy { .. } => None,
-        };
+        let start_acceptance = run.annealer.start_acceptance();
         let snapshot = AnnealSnapshot {
             generation: run.generation,
             state: run.state,
@@ -321,7 +411,7 @@ impl VolumeAnnealing {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mask::generate_volume;
+    use crate::mask::{generate_volume, VolumeSpec};
 
     #[test]
     fn a_volume_run_ends_with_the_librarys_volume() {
@@ -337,8 +427,19 @@ mod tests {
         let mut w = spawn(|| {}, || {}, flags.clone()).unwrap();
         w.send(VolumeCommand::Start {
             generation: 7,
-            spec,
+            spec: VolumeRunSpec::Anneal(spec),
         });
+        let s = run_to_end(&mut w, &flags);
+        let volume = s.volume.clone().unwrap();
+        assert_eq!(*volume, generate_volume(&spec).unwrap());
+        assert_eq!(*s.mask, volume.slice(0));
+        assert!(s.swaps_tried >= spec.attempts_per_frame() * 3);
+        assert!(s.energy < s.start_energy);
+        assert!(s.exact_energy.is_some());
+    }
+
+    /// Snapshots of generation 7 until the run ends; the last one.
+    fn run_to_end(w: &mut VolumeWorker, flags: &RunFlags) -> Box<AnnealSnapshot> {
         let mut last = None;
         for _ in 0..2000 {
             match w.recv_timeout(Duration::from_millis(10)) {
@@ -357,12 +458,44 @@ mod tests {
         }
         let s = last.expect("snapshots");
         assert_eq!(s.state, RunState::Converged);
+        s
+    }
+
+    /// The error energy's run ends with the library's volume of the same spec, its energy
+    /// below the start's.
+    #[test]
+    fn an_error_volume_run_ends_with_the_librarys_volume() {
+        let spec = crate::sampling::ErrorVolumeSpec {
+            frames: 6,
+            anneal: crate::sampling::KeySpec {
+                width: 12,
+                height: 10,
+                dim: 2,
+                integrands: 16,
+                attempts_per_pixel: 32.0,
+                ..crate::sampling::ErrorVolumeSpec::default().anneal
+            },
+            ..crate::sampling::ErrorVolumeSpec::default()
+        };
+        let flags = Arc::new(RunFlags::default());
+        let mut w = spawn(|| {}, || {}, flags.clone()).unwrap();
+        w.send(VolumeCommand::Start {
+            generation: 7,
+            spec: VolumeRunSpec::Error(spec.clone()),
+        });
+        let s = run_to_end(&mut w, &flags);
+        let mut library = ErrorVolumeOptimiser::new(&spec).unwrap();
+        library.run();
         let volume = s.volume.clone().unwrap();
-        assert_eq!(*volume, generate_volume(&spec).unwrap());
+        assert_eq!(*volume, library.volume());
         assert_eq!(*s.mask, volume.slice(0));
-        assert!(s.swaps_tried >= spec.attempts_per_frame() * 3);
-        assert!(s.energy < s.start_energy);
-        assert!(s.exact_energy.is_some());
+        assert!(s.swaps_tried >= spec.anneal.total_attempts());
+        assert!(
+            s.energy < s.start_energy,
+            "{} vs {}",
+            s.energy,
+            s.start_energy
+        );
     }
 
     #[test]
@@ -374,7 +507,7 @@ mod tests {
         let mut w = spawn(|| {}, || {}, Arc::default()).unwrap();
         w.send(VolumeCommand::Start {
             generation: 1,
-            spec,
+            spec: VolumeRunSpec::Anneal(spec),
         });
         match w.recv_timeout(Duration::from_secs(10)) {
             Some(AnnealEvent::Error { message, .. }) => {

@@ -55,7 +55,8 @@ fn committed_text(ui: &mut Ui, label: &str, value: &mut String, hint: &str) {
     }
 }
 
-/// A volume's energy: the paper's with σ_t, or the filter energy's filters and combination.
+/// A volume's energy: the paper's with σ_t, the filter energy's filters and combination, or the
+/// error energy's accumulation filter.
 fn volume_energy(ui: &mut Ui, r: &mut RunSettings) {
     ComboBox::from_label("Volume energy")
         .selected_text(r.volume_energy.label())
@@ -92,6 +93,19 @@ fn volume_energy(ui: &mut Ui, r: &mut RunSettings) {
                 "Combine",
                 &mut r.combine,
                 "separate:w (w·spatial + (1 − w)·temporal) or product (Enter to apply)",
+            );
+        }
+        VolumeEnergyChoice::Error => {
+            committed_text(
+                ui,
+                "Accumulated by",
+                &mut r.accumulate_filter,
+                "the filter the frames are accumulated with: ema:α (TAA), box:n, gauss:σ or \
+                 binomial:n (Enter to apply)",
+            );
+            ui.small(
+                "Every pixel walks a lattice over the frames; the mask is arranged on the \
+                 error of the frames at 1 spp under this filter.",
             );
         }
     }
