@@ -36,7 +36,7 @@ pub use metrics::{
     blur_wrapped, error_spectrum, lowpass_rmse, measure, rmse, ErrorMetrics, RadialSpectrum,
     DEFAULT_LOWPASS_SIGMA, MAX_LOWPASS_SIGMA,
 };
-pub use oracle::{oracle_keys, OracleSpec};
+pub use oracle::{oracle_keys, oracle_volume, OracleSpec, VolumeOracleSpec, VOLUME_ORACLE_FRAMES};
 pub use reference::{
     reference_key, reference_renderer, render_reference, ReferenceCache, ReferenceHeader,
     DEFAULT_REFERENCE_SPP, REFERENCE_FORMAT,

@@ -18,16 +18,19 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
+use super::frames::MAX_SEQUENCE_FRAMES;
 use super::image::LinearImage;
 use super::integrator::{Hit, Prepared};
 use super::metrics::gaussian_kernel;
 use super::scene::Scene;
 use crate::error::{Error, Result};
 use crate::mask::MAX_DIM;
+use crate::mask::{check_frames, unit_f32, wrap_add, Filter, Mask, Volume};
 use crate::rng::{derive_seed, Rng};
-use crate::sampling::SobolKeys;
+use crate::sampling::{time_lattice, SobolKeys};
 
 const ANNEAL_STREAM: u64 = 0x0AC1_E000;
+const VALUES_STREAM: u64 = 0x0AC1_E7A1;
 
 /// Settings of [`oracle_keys`].
 #[derive(Clone, Debug, PartialEq)]
@@ -109,8 +112,8 @@ impl Image<'_> {
     }
 }
 
-fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Keys of a `reference`-sized tile arranged to minimise the low-pass error of `scene`'s
@@ -125,50 +128,18 @@ pub fn oracle_keys(scene: &Scene, reference: &LinearImage, spec: &OracleSpec) ->
 impl<'a> Image<'a> {
     /// Validates the settings and prepares the scene (see [`oracle_keys`]).
     fn new(scene: &Scene, reference: &'a LinearImage, spec: &OracleSpec) -> Result<Self> {
-        scene.validate()?;
         let (width, height) = (reference.width, reference.height);
+        check_swaps(
+            scene,
+            width,
+            height,
+            spec.sigma,
+            spec.attempts_per_pixel,
+            spec.radius,
+        )?;
         let dim = scene.dim();
-        if dim == 0 {
-            return Err(Error::invalid(
-                "scene",
-                &scene.name,
-                "it consumes no sample dimensions: every arrangement of keys renders the same",
-            ));
-        }
-        if !(spec.sigma.is_finite() && spec.sigma > 0.0 && spec.sigma <= 16.0) {
-            return Err(Error::invalid(
-                "oracle sigma",
-                spec.sigma,
-                "must be in (0, 16]",
-            ));
-        }
-        if !(spec.attempts_per_pixel.is_finite()
-            && spec.attempts_per_pixel >= 0.0
-            && spec.attempts_per_pixel <= 1e4)
-        {
-            return Err(Error::invalid(
-                "oracle attempts per pixel",
-                spec.attempts_per_pixel,
-                "must be in [0, 10000]",
-            ));
-        }
-        if spec.radius == 0 || 2 * spec.radius + 1 > width.min(height) {
-            return Err(Error::invalid(
-                "oracle radius",
-                spec.radius,
-                format!("must be at least 1 and fit a {width}x{height} image"),
-            ));
-        }
         let keys = SobolKeys::new(width, height, dim, spec.spp, spec.seed)?;
-        let prepared = Prepared::new(scene, width, height);
-        let cache = prepared.caches_primary_hits().then(|| {
-            (0..width * height)
-                .into_par_iter()
-                .map(|p| {
-                    prepared.static_hit(&prepared.pinhole_ray(p % width, p / width, width, height))
-                })
-                .collect()
-        });
+        let (prepared, cache) = prepare(scene, width, height);
         Ok(Image {
             prepared,
             cache,
@@ -182,15 +153,237 @@ impl<'a> Image<'a> {
     }
 }
 
+/// Checks what every oracle takes, naming a bad value: a valid scene with sample dimensions, σ
+/// in (0, 16], attempts per pixel in [0, 10⁴], a partner radius that fits the image.
+fn check_swaps(
+    scene: &Scene,
+    width: usize,
+    height: usize,
+    sigma: f64,
+    attempts_per_pixel: f64,
+    radius: usize,
+) -> Result<()> {
+    scene.validate()?;
+    if scene.dim() == 0 {
+        return Err(Error::invalid(
+            "scene",
+            &scene.name,
+            "it consumes no sample dimensions: every arrangement of keys renders the same",
+        ));
+    }
+    if !(sigma.is_finite() && sigma > 0.0 && sigma <= 16.0) {
+        return Err(Error::invalid("oracle sigma", sigma, "must be in (0, 16]"));
+    }
+    if !(attempts_per_pixel.is_finite() && (0.0..=1e4).contains(&attempts_per_pixel)) {
+        return Err(Error::invalid(
+            "oracle attempts per pixel",
+            attempts_per_pixel,
+            "must be in [0, 10000]",
+        ));
+    }
+    if radius == 0 || 2 * radius + 1 > width.min(height) {
+        return Err(Error::invalid(
+            "oracle radius",
+            radius,
+            format!("must be at least 1 and fit a {width}x{height} image"),
+        ));
+    }
+    Ok(())
+}
+
+/// The scene prepared for `width × height`, with its primary hits when it caches them.
+fn prepare(scene: &Scene, width: usize, height: usize) -> (Prepared, Option<Vec<Option<Hit>>>) {
+    let prepared = Prepared::new(scene, width, height);
+    let cache = prepared.caches_primary_hits().then(|| {
+        (0..width * height)
+            .into_par_iter()
+            .map(|p| {
+                prepared.static_hit(&prepared.pinhole_ray(p % width, p / width, width, height))
+            })
+            .collect()
+    });
+    (prepared, cache)
+}
+
+/// Frames of a [`VolumeOracleSpec`] whose accumulated error is minimised.
+pub const VOLUME_ORACLE_FRAMES: usize = 8;
+
+/// Settings of [`oracle_volume`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct VolumeOracleSpec {
+    /// Frames T of the volume (its time lattice's period).
+    pub frames: usize,
+    /// The EMA's weight on the new frame.
+    pub alpha: f64,
+    /// The first and last frames of the sequence measured; the energy is the squared low-pass
+    /// error of the accumulated image at [`VOLUME_ORACLE_FRAMES`] frames spread evenly between.
+    pub first: usize,
+    /// See `first`.
+    pub last: usize,
+    /// Seed of the base values and the swaps.
+    pub seed: u64,
+    /// σ of the low-pass Gaussian, pixels.
+    pub sigma: f64,
+    /// Swap attempts per pixel.
+    pub attempts_per_pixel: f64,
+    /// Partners within this many pixels along each axis.
+    pub radius: usize,
+}
+
+impl VolumeOracleSpec {
+    /// The report's frames: T = 64, ema:0.1, frames 16–63, σ = 1, 32 attempts per pixel,
+    /// radius 3.
+    pub fn new(seed: u64) -> Self {
+        VolumeOracleSpec {
+            frames: 64,
+            alpha: 0.1,
+            first: 16,
+            last: 63,
+            seed,
+            sigma: 1.0,
+            attempts_per_pixel: 32.0,
+            radius: 3,
+        }
+    }
+
+    /// The frames whose accumulated error the energy holds.
+    pub fn measured(&self) -> [usize; VOLUME_ORACLE_FRAMES] {
+        let span = self.last - self.first;
+        std::array::from_fn(|k| self.first + k * span / (VOLUME_ORACLE_FRAMES - 1))
+    }
+}
+
+/// A bound for the volumes of `generate --energy error --frames T`: a `reference`-sized volume
+/// whose pixels walk the same time lattice (V(p, t) = m(p) ⊕ frac(t·z/T), z chosen for the
+/// EMA's weights), with the base values (a stratified set) arranged over the image by swaps of
+/// neighbouring pixels to minimise the squared low-pass error of `scene`'s frames at 1 spp,
+/// accumulated by the EMA, at the frames of [`VolumeOracleSpec::measured`]: each attempt
+/// renders the two pixels' whole sequences with each other's values. It knows the image, so no
+/// renderer can use it; a tile annealed on test integrands can only come as low.
+pub fn oracle_volume(
+    scene: &Scene,
+    reference: &LinearImage,
+    spec: &VolumeOracleSpec,
+) -> Result<Volume> {
+    let (width, height) = (reference.width, reference.height);
+    check_swaps(
+        scene,
+        width,
+        height,
+        spec.sigma,
+        spec.attempts_per_pixel,
+        spec.radius,
+    )?;
+    check_frames(spec.frames)?;
+    if !(spec.alpha > 0.0 && spec.alpha <= 1.0) {
+        return Err(Error::invalid("alpha", spec.alpha, "must be in (0, 1]"));
+    }
+    if spec.last < spec.first + VOLUME_ORACLE_FRAMES - 1 || spec.last > MAX_SEQUENCE_FRAMES {
+        return Err(Error::invalid(
+            "oracle frames",
+            format!("{}..{}", spec.first, spec.last),
+            format!(
+                "need at least {VOLUME_ORACLE_FRAMES} frames, the last at most {MAX_SEQUENCE_FRAMES}"
+            ),
+        ));
+    }
+    let dim = scene.dim();
+    let t = spec.frames;
+    let values = Mask::stratified(width, height, dim, derive_seed(spec.seed, VALUES_STREAM))?;
+    let z = time_lattice(t, dim, 1, &Filter::Ema { alpha: spec.alpha }.wrapped(t));
+    let shift = |s: usize, j: usize| unit_f32((s * z[j] % t) as f64 / t as f64);
+    let (prepared, cache) = prepare(scene, width, height);
+    let measured = spec.measured();
+    let alpha = spec.alpha as f32;
+    let error = |p: usize, item: u32| -> [f64; 3 * VOLUME_ORACLE_FRAMES] {
+        let (x, y) = (p % width, p / width);
+        let v = values.pixel(item as usize);
+        let hit = cache.as_ref().map(|c| &c[p]);
+        let r = &reference.data[p * 3..p * 3 + 3];
+        let mut out = [0.0f64; 3 * VOLUME_ORACLE_FRAMES];
+        let mut s = [0.0f32; MAX_DIM];
+        let mut acc = Vec3::ZERO;
+        let mut k = 0;
+        for frame in 0..=spec.last {
+            for (j, o) in s[..dim].iter_mut().enumerate() {
+                *o = wrap_add(v[j], shift(frame % t, j));
+            }
+            let c = prepared.radiance(x, y, width, height, hit, &s[..dim]);
+            let c = if c.is_finite() { c } else { Vec3::ZERO };
+            acc = if frame == 0 {
+                c
+            } else {
+                acc * (1.0 - alpha) + c * alpha
+            };
+            if k < VOLUME_ORACLE_FRAMES && frame == measured[k] {
+                for ch in 0..3 {
+                    out[3 * k + ch] = f64::from(acc[ch] - r[ch]);
+                }
+                k += 1;
+            }
+        }
+        out
+    };
+    let swaps = Swaps {
+        sigma: spec.sigma,
+        attempts_per_pixel: spec.attempts_per_pixel,
+        radius: spec.radius,
+        seed: spec.seed,
+    };
+    let start: Vec<u32> = (0..(width * height) as u32).collect();
+    let (perm, _, _) = anneal_items(width, height, start, swaps, error);
+    let mut out = Vec::with_capacity(width * height * dim * t);
+    for frame in 0..t {
+        for &item in &perm {
+            let v = values.pixel(item as usize);
+            out.extend((0..dim).map(|j| wrap_add(v[j], shift(frame, j))));
+        }
+    }
+    Volume::new(width, height, t, dim, out)
+}
+
+/// The swaps of an oracle's anneal: how many per pixel, how far, the low-pass σ and the seed.
+#[derive(Clone, Copy, Debug)]
+struct Swaps {
+    sigma: f64,
+    attempts_per_pixel: f64,
+    radius: usize,
+    seed: u64,
+}
+
 /// The anneal of [`oracle_keys`]: the final keys, each pixel's error with its key and F = A ∗ e.
 #[allow(clippy::type_complexity)]
 fn anneal(img: &Image, spec: &OracleSpec) -> (Vec<u32>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let (width, height) = (img.width, img.height);
+    let swaps = Swaps {
+        sigma: spec.sigma,
+        attempts_per_pixel: spec.attempts_per_pixel,
+        radius: spec.radius,
+        seed: spec.seed,
+    };
+    anneal_items(
+        img.width,
+        img.height,
+        img.keys.keys().to_vec(),
+        swaps,
+        |p, key| img.error(p, key),
+    )
+}
+
+/// Swaps of neighbouring pixels' items (keys, mask values) minimising Σ_p Σ_q A(p − q)
+/// ⟨e(p), e(q)⟩ over error vectors of N values, `error(p, item)` pixel p's error with `item`:
+/// the final items, each pixel's error with its item and F = A ∗ e.
+#[allow(clippy::type_complexity)]
+fn anneal_items<const N: usize>(
+    width: usize,
+    height: usize,
+    mut perm: Vec<u32>,
+    spec: Swaps,
+    error: impl Fn(usize, u32) -> [f64; N] + Sync,
+) -> (Vec<u32>, Vec<[f64; N]>, Vec<[f64; N]>) {
     let pixels = width * height;
-    let mut perm: Vec<u32> = img.keys.keys().to_vec();
-    let mut err: Vec<[f64; 3]> = (0..pixels)
+    let mut err: Vec<[f64; N]> = (0..pixels)
         .into_par_iter()
-        .map(|p| img.error(p, perm[p]))
+        .map(|p| error(p, perm[p]))
         .collect();
     // A(dx, dy) = a(dx) a(dy); a window of offsets −R..=R per axis, wrapped.
     let a = autocorrelation(spec.sigma);
@@ -213,10 +406,10 @@ fn anneal(img: &Image, spec: &OracleSpec) -> (Vec<u32>, Vec<[f64; 3]>, Vec<[f64;
             })
         })
     };
-    let mut field = vec![[0.0f64; 3]; pixels];
+    let mut field = vec![[0.0f64; N]; pixels];
     field.par_iter_mut().enumerate().for_each(|(p, f)| {
         for (q, w) in window(p) {
-            for c in 0..3 {
+            for c in 0..N {
                 f[c] += w * err[q][c];
             }
         }
@@ -239,12 +432,12 @@ fn anneal(img: &Image, spec: &OracleSpec) -> (Vec<u32>, Vec<[f64; 3]>, Vec<[f64;
                  dx: isize,
                  dy: isize,
                  perm: &[u32],
-                 err: &[[f64; 3]],
-                 field: &[[f64; 3]]| {
-        let ep = img.error(p, perm[q]);
-        let eq = img.error(q, perm[p]);
-        let dp = [ep[0] - err[p][0], ep[1] - err[p][1], ep[2] - err[p][2]];
-        let dq = [eq[0] - err[q][0], eq[1] - err[q][1], eq[2] - err[q][2]];
+                 err: &[[f64; N]],
+                 field: &[[f64; N]]| {
+        let ep = error(p, perm[q]);
+        let eq = error(q, perm[p]);
+        let dp: [f64; N] = std::array::from_fn(|c| ep[c] - err[p][c]);
+        let dq: [f64; N] = std::array::from_fn(|c| eq[c] - err[q][c]);
         let de = 2.0 * dot(&dp, &field[p])
             + 2.0 * dot(&dq, &field[q])
             + a0 * (dot(&dp, &dp) + dot(&dq, &dq))
@@ -276,7 +469,7 @@ fn anneal(img: &Image, spec: &OracleSpec) -> (Vec<u32>, Vec<[f64; 3]>, Vec<[f64;
         err[q] = eq;
         for (s, d) in [(p, dp), (q, dq)] {
             for (t, w) in window(s) {
-                for c in 0..3 {
+                for c in 0..N {
                     field[t][c] += w * d[c];
                 }
             }
@@ -355,6 +548,92 @@ mod tests {
             (energy - measured).abs() < 1e-6 * measured.max(1e-12),
             "{energy} vs {measured}"
         );
+    }
+
+    /// The volume oracle's frames walk the time lattice from each pixel's base value, and the
+    /// arrangement lowers the low-pass error of the accumulated frames it was made for against
+    /// the same values unarranged (the stratified start: measured 0.22×; required below 0.5×).
+    #[test]
+    fn the_volume_oracle_lowers_the_accumulated_low_pass_error() {
+        use crate::render::{measure_frames, Accumulate, FrameMethod, FrameRenderer};
+        let scene = SceneId::SoftShadows.scene();
+        let (w, h) = (32, 32);
+        let reference = render_reference(&scene, w, h, 1024, 5).unwrap();
+        let spec = VolumeOracleSpec {
+            frames: 16,
+            first: 4,
+            last: 15,
+            attempts_per_pixel: 16.0,
+            ..VolumeOracleSpec::new(2)
+        };
+        let oracle = oracle_volume(&scene, &reference, &spec).unwrap();
+        let z = time_lattice(16, 2, 1, &Filter::Ema { alpha: 0.1 }.wrapped(16));
+        for t in 0..16 {
+            for (a, b) in oracle
+                .slice_values(t)
+                .chunks(2)
+                .zip(oracle.slice_values(0).chunks(2))
+            {
+                for j in 0..2 {
+                    let step =
+                        ((a[j] as f64 - b[j] as f64).rem_euclid(1.0) * 16.0).round() as usize;
+                    assert_eq!(step % 16, t * z[j] % 16, "frame {t}, dimension {j}");
+                }
+            }
+        }
+        let start = Mask::stratified(w, h, 2, derive_seed(spec.seed, VALUES_STREAM)).unwrap();
+        let unarranged = Volume::new(
+            w,
+            h,
+            16,
+            2,
+            (0..16)
+                .flat_map(|t| {
+                    let c: Vec<f32> = (0..2)
+                        .map(|j| unit_f32((t * z[j] % 16) as f64 / 16.0))
+                        .collect();
+                    start
+                        .values()
+                        .chunks(2)
+                        .flat_map(|v| [wrap_add(v[0], c[0]), wrap_add(v[1], c[1])])
+                        .collect::<Vec<f32>>()
+                })
+                .collect(),
+        )
+        .unwrap();
+        let lowpass = |v: Volume| {
+            let mut r = FrameRenderer::new(
+                &scene,
+                w,
+                h,
+                1,
+                FrameMethod::Volume(v),
+                Accumulate::ema(0.1).unwrap(),
+                1,
+            )
+            .unwrap();
+            let records = measure_frames(&mut r, 16, &reference, 1.0).unwrap();
+            spec.measured()
+                .iter()
+                .map(|&t| records[t].accumulated.lowpass_rmse.powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let (o, u) = (lowpass(oracle), lowpass(unarranged));
+        assert!(o < 0.5 * u, "oracle {o} vs unarranged {u}");
+        let bad = VolumeOracleSpec {
+            alpha: 0.0,
+            ..spec.clone()
+        };
+        let e = oracle_volume(&scene, &reference, &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("alpha"), "{e}");
+        let bad = VolumeOracleSpec { last: 8, ..spec };
+        let e = oracle_volume(&scene, &reference, &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("oracle frames"), "{e}");
     }
 
     /// On a small soft-shadow image the oracle's keys render with a lower low-pass error than
