@@ -571,6 +571,10 @@ fn generate_energy_error_writes_a_reproducible_mask_and_refuses_what_does_not_be
             "--pattern is an option of --energy error",
         ),
         (
+            &["--edge-width", "0"][..],
+            "--edge-width is an option of --energy error",
+        ),
+        (
             &["--energy", "error", "--frames", "4", "--progressive"][..],
             "--progressive is not an option of --energy error --frames",
         ),

@@ -34,6 +34,10 @@ pub struct ErrorArgs {
     /// mask serves every such spp.
     #[arg(long)]
     pub progressive: bool,
+    /// --energy error: the width of the test integrands' edges, as a ramp (0: hard edges)
+    /// [default: 0.3].
+    #[arg(long)]
+    pub edge_width: Option<f64>,
     /// --energy error: the number of test integrands [default: 64; 256 for a volume].
     #[arg(long)]
     pub integrands: Option<usize>,
@@ -53,6 +57,7 @@ pub fn error_run(args: &Args) -> anyhow::Result<Option<ErrorMaskSpec>> {
             (e.spp.is_some(), "--spp"),
             (e.progressive, "--progressive"),
             (e.integrands.is_some(), "--integrands"),
+            (e.edge_width.is_some(), "--edge-width"),
         ];
         if let Some((_, flag)) = given.iter().find(|(g, _)| *g) {
             anyhow::bail!("{flag} is an option of --energy error");
@@ -85,6 +90,7 @@ fn anneal_settings(args: &Args) -> KeySpec {
         seed: args.seed,
         sigma_image: args.energy.sigma_i,
         integrands: args.error.integrands.unwrap_or(d.integrands),
+        edge_width: args.error.edge_width.unwrap_or(d.edge_width),
         attempts_per_pixel: args.swaps_per_pixel.unwrap_or(d.attempts_per_pixel),
         progressive: args.error.progressive,
         ..d
