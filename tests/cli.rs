@@ -590,6 +590,14 @@ fn generate_energy_error_writes_a_reproducible_mask_and_refuses_what_does_not_be
             &["--energy", "error", "--swaps", "100"][..],
             "--swaps-per-pixel",
         ),
+        (
+            &["--energy", "error", "--method", "white"][..],
+            "--method is not an option of --energy error",
+        ),
+        (
+            &["--energy", "error", "--frames", "4", "--init", "white"][..],
+            "--init is not an option of --energy error",
+        ),
     ] {
         let mut full = vec!["generate", "--size", "8", "--out", "bad.npy"];
         full.extend_from_slice(args);

@@ -69,6 +69,7 @@ pub fn error_run(args: &Args) -> anyhow::Result<Option<ErrorMaskSpec>> {
             "an error-annealed mask runs its schedule to the end: use --swaps-per-pixel, not --swaps or --seconds"
         );
     }
+    refuse_paper_flags(args)?;
     let pattern = match e.pattern.as_deref() {
         None => PatternKind::Lattice,
         Some(name) => PatternKind::parse(name).with_context(|| {
@@ -78,6 +79,23 @@ pub fn error_run(args: &Args) -> anyhow::Result<Option<ErrorMaskSpec>> {
     let spec = ErrorMaskSpec::new(pattern, e.spp.unwrap_or(16), anneal_settings(args));
     spec.validate()?;
     Ok(Some(spec))
+}
+
+/// Refuses the paper annealer's flags that an error-annealed run cannot honour: another
+/// --method or --init (it starts from the stratified values and anneals them).
+fn refuse_paper_flags(args: &Args) -> anyhow::Result<()> {
+    use super::generate::{InitArg, MethodArg};
+    if args.method != MethodArg::Anneal {
+        anyhow::bail!(
+            "--method is not an option of --energy error: its values are annealed on the error"
+        );
+    }
+    if args.init != InitArg::Stratified {
+        anyhow::bail!(
+            "--init is not an option of --energy error: it starts from the stratified values"
+        );
+    }
+    Ok(())
 }
 
 /// The error annealer's settings the flags give (its `spp` is set by the caller).
@@ -150,6 +168,7 @@ pub fn error_volume_run(args: &Args) -> anyhow::Result<Option<ErrorVolumeSpec>> 
             "an error-annealed volume runs its schedule to the end: use --swaps-per-pixel, not --swaps or --seconds"
         );
     }
+    refuse_paper_flags(args)?;
     let temporal =
         Filter::parse(v.temporal.as_deref().unwrap_or("ema:0.1"), true).context("--temporal")?;
     let anneal = KeySpec {
