@@ -5,7 +5,8 @@
 //! render 64 frames at 1 spp under ema:0.1; the low-pass RMSE and RMSE over frames 16–63 per
 //! seed, and their ratios to golden's. Behind BENCHMARKS.md "Noise over time".
 //!
-//! `cargo run --release --features research --example volume_oracle -- [SCENE ...] [--seeds N]`
+//! `cargo run --release --features research --example volume_oracle -- [SCENE ...] [--seeds N]
+//! [--first-seed S] [--attempts A]` (A: the oracle's swap attempts per pixel, 32 by default)
 
 use bluenoise::render::{
     blue_mask, blue_mask_spec, measure_frames, oracle_volume, Accumulate, FrameMethod,
@@ -49,10 +50,22 @@ fn figures(
 fn main() {
     let mut scenes = Vec::new();
     let mut seeds = 2u64;
+    let mut first_seed = 1u64;
+    let mut attempts = VolumeOracleSpec::new(1).attempts_per_pixel;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--seeds" {
             seeds = args.next().and_then(|n| n.parse().ok()).expect("--seeds N");
+        } else if a == "--first-seed" {
+            first_seed = args
+                .next()
+                .and_then(|n| n.parse().ok())
+                .expect("--first-seed S");
+        } else if a == "--attempts" {
+            attempts = args
+                .next()
+                .and_then(|n| n.parse().ok())
+                .expect("--attempts A");
         } else {
             scenes.push(a.parse::<SceneId>().expect("a built-in scene"));
         }
@@ -68,7 +81,7 @@ fn main() {
             .get_or_render(&scene, SIDE, SIDE, DEFAULT_REFERENCE_SPP, 1)
             .unwrap();
         let mut ratios = (Vec::new(), Vec::new());
-        for seed in 1..=seeds {
+        for seed in first_seed..first_seed + seeds {
             let golden = blue_mask(&blue_mask_spec(dim, 128, seed), None).unwrap();
             let spec = ErrorVolumeSpec {
                 anneal: KeySpec {
@@ -81,7 +94,11 @@ fn main() {
             let mut tile = ErrorVolumeOptimiser::new(&spec).unwrap();
             tile.run();
             let start = Instant::now();
-            let oracle = oracle_volume(&scene, &reference, &VolumeOracleSpec::new(seed)).unwrap();
+            let spec = VolumeOracleSpec {
+                attempts_per_pixel: attempts,
+                ..VolumeOracleSpec::new(seed)
+            };
+            let oracle = oracle_volume(&scene, &reference, &spec).unwrap();
             let oracle_seconds = start.elapsed().as_secs_f64();
             let g = figures(&scene, FrameMethod::Golden(golden), seed, &reference);
             let e = figures(&scene, FrameMethod::Volume(tile.volume()), seed, &reference);
