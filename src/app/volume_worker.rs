@@ -16,7 +16,7 @@ use super::worker::Worker;
 use crate::mask::{
     EnergyParams, Schedule, StepStats, Volume, VolumeAnnealer, VolumeEnergy, VolumeStats,
 };
-use crate::sampling::{ErrorVolumeOptimiser, KeyStats};
+use crate::sampling::{volume_stats, ErrorVolumeOptimiser};
 
 /// Target duration of one chunk between command checks.
 const CHUNK_SECONDS: f64 = 0.004;
@@ -85,19 +85,6 @@ enum Annealing {
         optimiser: Box<ErrorVolumeOptimiser>,
         last: VolumeStats,
     },
-}
-
-/// An error optimiser's stats as a volume's.
-fn volume_stats(s: &KeyStats, finished: bool) -> VolumeStats {
-    VolumeStats {
-        attempts: s.attempts,
-        accepted: s.accepted,
-        energy: s.energy,
-        temperature: s.temperature,
-        progress: s.progress,
-        converged: finished,
-        drift: s.drift,
-    }
 }
 
 impl Annealing {

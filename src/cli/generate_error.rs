@@ -6,10 +6,11 @@ use std::path::Path;
 
 use anyhow::Context;
 
-use crate::io::{write_mask, write_volume, Format, Sidecar, VolumeSidecar};
-use crate::mask::{Filter, VolumeStats};
+use crate::io::{write_mask, write_volume, Sidecar, VolumeSidecar};
+use crate::mask::Filter;
 use crate::sampling::{
-    ErrorMaskSpec, ErrorVolumeSpec, KeySpec, PatternKind, ERROR_MASK_VERSION, ERROR_VOLUME_VERSION,
+    volume_stats, ErrorMaskSpec, ErrorVolumeSpec, KeySpec, PatternKind, ERROR_MASK_VERSION,
+    ERROR_VOLUME_VERSION,
 };
 use crate::spectrum::SpectrumAnalyzer;
 
@@ -218,26 +219,12 @@ fn volume_spec_from(path: &Path) -> anyhow::Result<Option<ErrorVolumeSpec>> {
 
 /// Runs `bluenoise generate --energy error --frames T` (or `--from` such a volume's sidecar).
 pub fn run_volume(args: &Args, spec: ErrorVolumeSpec) -> anyhow::Result<()> {
-    let format = out_format(args)?;
-    if format == Format::Exr {
-        anyhow::bail!(
-            "{}: a volume is written as .npy or PNG slices, not EXR",
-            args.out.display()
-        );
-    }
+    let format = super::generate_volume::volume_format(args)?;
     let (volume, stats, z) = super::samplers::anneal_error_volume(&spec, args.quiet)?;
     let mut sidecar = VolumeSidecar::for_run(
         &volume,
         None,
-        Some(VolumeStats {
-            attempts: stats.attempts,
-            accepted: stats.accepted,
-            energy: stats.energy,
-            temperature: stats.temperature,
-            progress: stats.progress,
-            converged: true,
-            drift: stats.drift,
-        }),
+        Some(volume_stats(&stats, true)),
         Some(stats.seconds),
         "bluenoise generate",
     );

@@ -207,8 +207,8 @@ pub(super) fn sidecar_of(path: &Path) -> PathBuf {
     path.with_extension("json")
 }
 
-/// Makes and writes the volume `spec` describes.
-pub fn run(args: &Args, spec: VolumeSpec) -> anyhow::Result<()> {
+/// The format of `--out` for a volume: .npy or PNG slices, EXR refused.
+pub(super) fn volume_format(args: &Args) -> anyhow::Result<Format> {
     let format = out_format(args)?;
     if format == Format::Exr {
         anyhow::bail!(
@@ -216,6 +216,12 @@ pub fn run(args: &Args, spec: VolumeSpec) -> anyhow::Result<()> {
             args.out.display()
         );
     }
+    Ok(format)
+}
+
+/// Makes and writes the volume `spec` describes.
+pub fn run(args: &Args, spec: VolumeSpec) -> anyhow::Result<()> {
+    let format = volume_format(args)?;
     let bar = progress_bar(args.quiet);
     let generated = generate_volume_with_progress(&spec, |s: &VolumeStats| {
         bar.set_position((s.progress * 1000.0) as u64);

@@ -25,9 +25,9 @@ use super::metrics::gaussian_kernel;
 use super::scene::Scene;
 use crate::error::{Error, Result};
 use crate::mask::MAX_DIM;
-use crate::mask::{check_frames, unit_f32, wrap_add, Filter, Mask, Volume};
+use crate::mask::{check_frames, wrap_add, Filter, Mask, Volume};
 use crate::rng::{derive_seed, Rng};
-use crate::sampling::{time_lattice, SobolKeys};
+use crate::sampling::{frame_shifts, lattice_volume, time_lattice, SobolKeys};
 
 const ANNEAL_STREAM: u64 = 0x0AC1_E000;
 const VALUES_STREAM: u64 = 0x0AC1_E7A1;
@@ -48,6 +48,15 @@ pub struct OracleSpec {
 }
 
 impl OracleSpec {
+    fn swaps(&self) -> Swaps {
+        Swaps {
+            sigma: self.sigma,
+            attempts_per_pixel: self.attempts_per_pixel,
+            radius: self.radius,
+            seed: self.seed,
+        }
+    }
+
     /// Defaults for `spp` and `seed`: σ = 1, 64 attempts per pixel, radius 3.
     pub fn new(spp: usize, seed: u64) -> Self {
         OracleSpec {
@@ -129,14 +138,7 @@ impl<'a> Image<'a> {
     /// Validates the settings and prepares the scene (see [`oracle_keys`]).
     fn new(scene: &Scene, reference: &'a LinearImage, spec: &OracleSpec) -> Result<Self> {
         let (width, height) = (reference.width, reference.height);
-        check_swaps(
-            scene,
-            width,
-            height,
-            spec.sigma,
-            spec.attempts_per_pixel,
-            spec.radius,
-        )?;
+        check_swaps(scene, width, height, spec.swaps())?;
         let dim = scene.dim();
         let keys = SobolKeys::new(width, height, dim, spec.spp, spec.seed)?;
         let (prepared, cache) = prepare(scene, width, height);
@@ -155,14 +157,13 @@ impl<'a> Image<'a> {
 
 /// Checks what every oracle takes, naming a bad value: a valid scene with sample dimensions, σ
 /// in (0, 16], attempts per pixel in [0, 10⁴], a partner radius that fits the image.
-fn check_swaps(
-    scene: &Scene,
-    width: usize,
-    height: usize,
-    sigma: f64,
-    attempts_per_pixel: f64,
-    radius: usize,
-) -> Result<()> {
+fn check_swaps(scene: &Scene, width: usize, height: usize, swaps: Swaps) -> Result<()> {
+    let Swaps {
+        sigma,
+        attempts_per_pixel,
+        radius,
+        ..
+    } = swaps;
     scene.validate()?;
     if scene.dim() == 0 {
         return Err(Error::invalid(
@@ -231,6 +232,15 @@ pub struct VolumeOracleSpec {
 }
 
 impl VolumeOracleSpec {
+    fn swaps(&self) -> Swaps {
+        Swaps {
+            sigma: self.sigma,
+            attempts_per_pixel: self.attempts_per_pixel,
+            radius: self.radius,
+            seed: self.seed,
+        }
+    }
+
     /// The report's frames: T = 64, ema:0.1, frames 16–63, σ = 1, 32 attempts per pixel,
     /// radius 3.
     pub fn new(seed: u64) -> Self {
@@ -266,14 +276,7 @@ pub fn oracle_volume(
     spec: &VolumeOracleSpec,
 ) -> Result<Volume> {
     let (width, height) = (reference.width, reference.height);
-    check_swaps(
-        scene,
-        width,
-        height,
-        spec.sigma,
-        spec.attempts_per_pixel,
-        spec.radius,
-    )?;
+    check_swaps(scene, width, height, spec.swaps())?;
     check_frames(spec.frames)?;
     if !(spec.alpha > 0.0 && spec.alpha <= 1.0) {
         return Err(Error::invalid("alpha", spec.alpha, "must be in (0, 1]"));
@@ -291,7 +294,7 @@ pub fn oracle_volume(
     let t = spec.frames;
     let values = Mask::stratified(width, height, dim, derive_seed(spec.seed, VALUES_STREAM))?;
     let z = time_lattice(t, dim, 1, &Filter::Ema { alpha: spec.alpha }.wrapped(t));
-    let shift = |s: usize, j: usize| unit_f32((s * z[j] % t) as f64 / t as f64);
+    let shifts = frame_shifts(t, &z);
     let (prepared, cache) = prepare(scene, width, height);
     let measured = spec.measured();
     let alpha = spec.alpha as f32;
@@ -306,7 +309,7 @@ pub fn oracle_volume(
         let mut k = 0;
         for frame in 0..=spec.last {
             for (j, o) in s[..dim].iter_mut().enumerate() {
-                *o = wrap_add(v[j], shift(frame % t, j));
+                *o = wrap_add(v[j], shifts[(frame % t) * dim + j]);
             }
             let c = prepared.radiance(x, y, width, height, hit, &s[..dim]);
             let c = if c.is_finite() { c } else { Vec3::ZERO };
@@ -324,22 +327,13 @@ pub fn oracle_volume(
         }
         out
     };
-    let swaps = Swaps {
-        sigma: spec.sigma,
-        attempts_per_pixel: spec.attempts_per_pixel,
-        radius: spec.radius,
-        seed: spec.seed,
-    };
     let start: Vec<u32> = (0..(width * height) as u32).collect();
-    let (perm, _, _) = anneal_items(width, height, start, swaps, error);
-    let mut out = Vec::with_capacity(width * height * dim * t);
-    for frame in 0..t {
-        for &item in &perm {
-            let v = values.pixel(item as usize);
-            out.extend((0..dim).map(|j| wrap_add(v[j], shift(frame, j))));
-        }
-    }
-    Volume::new(width, height, t, dim, out)
+    let (perm, _, _) = anneal_items(width, height, start, spec.swaps(), error);
+    let base: Vec<f32> = perm
+        .iter()
+        .flat_map(|&item| values.pixel(item as usize).iter().copied())
+        .collect();
+    Ok(lattice_volume(&Mask::new(width, height, dim, base)?, t, &z))
 }
 
 /// The swaps of an oracle's anneal: how many per pixel, how far, the low-pass σ and the seed.
@@ -354,12 +348,7 @@ struct Swaps {
 /// The anneal of [`oracle_keys`]: the final keys, each pixel's error with its key and F = A ∗ e.
 #[allow(clippy::type_complexity)]
 fn anneal(img: &Image, spec: &OracleSpec) -> (Vec<u32>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let swaps = Swaps {
-        sigma: spec.sigma,
-        attempts_per_pixel: spec.attempts_per_pixel,
-        radius: spec.radius,
-        seed: spec.seed,
-    };
+    let swaps = spec.swaps();
     anneal_items(
         img.width,
         img.height,
@@ -582,25 +571,7 @@ mod tests {
             }
         }
         let start = Mask::stratified(w, h, 2, derive_seed(spec.seed, VALUES_STREAM)).unwrap();
-        let unarranged = Volume::new(
-            w,
-            h,
-            16,
-            2,
-            (0..16)
-                .flat_map(|t| {
-                    let c: Vec<f32> = (0..2)
-                        .map(|j| unit_f32((t * z[j] % 16) as f64 / 16.0))
-                        .collect();
-                    start
-                        .values()
-                        .chunks(2)
-                        .flat_map(|v| [wrap_add(v[0], c[0]), wrap_add(v[1], c[1])])
-                        .collect::<Vec<f32>>()
-                })
-                .collect(),
-        )
-        .unwrap();
+        let unarranged = lattice_volume(&start, 16, &z);
         let lowpass = |v: Volume| {
             let mut r = FrameRenderer::new(
                 &scene,

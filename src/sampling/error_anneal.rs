@@ -21,6 +21,7 @@
 use rayon::prelude::*;
 
 use super::key_spec::{KeySpec, TileKernel};
+use crate::mask::Mask;
 use crate::rng::{derive_seed, Rng};
 use crate::simd::{run_widest, WideLoop};
 
@@ -535,6 +536,24 @@ impl ErrorAnnealer {
         shared.apply(&mut band, a, b, &mut delta);
     }
 
+    /// Asserts, for each pair in turn, that the ΔE of swapping its items equals the change of
+    /// the recomputed energy (to 1e-4 of the energy) once the swap is applied.
+    #[cfg(test)]
+    pub(super) fn assert_delta_matches_recompute(&mut self, pairs: &[(usize, usize)]) {
+        for &(a, b) in pairs {
+            let before = self.full_energy();
+            let delta = self.delta_energy(a, b);
+            self.apply(a, b);
+            let after = self.full_energy();
+            let scale = before.abs().max(1e-3);
+            assert!(
+                ((after - before) - delta).abs() < 1e-4 * scale,
+                "swap {a},{b}: ΔE {delta} vs {}",
+                after - before
+            );
+        }
+    }
+
     fn temperature_at(&self, attempt: u64) -> f64 {
         crate::metropolis::geometric_temperature(
             attempt,
@@ -689,4 +708,34 @@ impl ErrorAnnealer {
         perm.rotate_right((self.shift % h) * w);
         perm
     }
+
+    /// The mask whose items are the pixels of `values` (item v is pixel v's value), as the
+    /// annealer has arranged them: pixel p holds the value of the item placed there.
+    pub(super) fn arranged(&self, values: &Mask) -> Mask {
+        let mut out = Vec::with_capacity(values.values().len());
+        for v in self.tile_perm() {
+            out.extend_from_slice(values.pixel(v as usize));
+        }
+        Mask::new(values.width(), values.height(), values.dim(), out)
+            .expect("a permutation of a mask is a mask")
+    }
+}
+
+/// Centres the first `used` lanes of every error vector (`lanes` values each) on their mean
+/// over the items (summed and divided in f64); returns the means.
+pub(super) fn subtract_lane_means(errors: &mut [f32], lanes: usize, used: usize) -> Vec<f64> {
+    let items = errors.len() / lanes;
+    let mut mean = vec![0.0f64; used];
+    for e in errors.chunks(lanes) {
+        for (m, &v) in mean.iter_mut().zip(e) {
+            *m += v as f64;
+        }
+    }
+    mean.iter_mut().for_each(|m| *m /= items as f64);
+    for e in errors.chunks_mut(lanes) {
+        for (v, m) in e.iter_mut().zip(&mean) {
+            *v -= *m as f32;
+        }
+    }
+    mean
 }

@@ -198,14 +198,7 @@ impl ErrorMaskOptimiser {
 
     /// The mask as it stands: pixel p holds the value the annealer placed there.
     pub fn mask(&self) -> Mask {
-        let d = self.values.dim();
-        let mut out = Vec::with_capacity(self.values.values().len());
-        for v in self.core.tile_perm() {
-            out.extend_from_slice(self.values.pixel(v as usize));
-        }
-        // A permutation of a valid mask's values, same shape.
-        Mask::new(self.values.width(), self.values.height(), d, out)
-            .expect("a permutation of a mask is a mask")
+        self.core.arranged(&self.values)
     }
 }
 
@@ -238,19 +231,8 @@ mod tests {
             small(PatternKind::Grid, 9, 2),
         ] {
             let mut opt = ErrorMaskOptimiser::new(&spec).unwrap();
-            for (a, b) in [(0usize, 1usize), (5, 17), (3, 150), (191, 0)] {
-                let before = opt.full_energy();
-                let d = opt.core.delta_energy(a, b);
-                opt.core.apply(a, b);
-                let after = opt.full_energy();
-                let scale = before.abs().max(1e-3);
-                assert!(
-                    ((after - before) - d).abs() < 1e-4 * scale,
-                    "{:?} swap {a},{b}: ΔE {d} vs {}",
-                    spec.pattern,
-                    after - before
-                );
-            }
+            opt.core
+                .assert_delta_matches_recompute(&[(0, 1), (5, 17), (3, 150), (191, 0)]);
         }
     }
 

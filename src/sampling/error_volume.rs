@@ -31,14 +31,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error_anneal::{ErrorAnnealer, LANES};
+use super::error_anneal::{subtract_lane_means, ErrorAnnealer, LANES};
 use super::integrands::TestIntegrands;
 use super::key_spec::KeySpec;
 use super::optimise::INTEGRAND_STREAM;
 use super::wrap_add;
 use super::KeyStats;
 use crate::error::{Error, Result};
-use crate::mask::{check_frames, unit_f32, Filter, Mask, Volume};
+use crate::mask::{check_frames, unit_f32, Filter, Mask, Volume, VolumeStats};
 use crate::rng::derive_seed;
 
 /// Versions the volumes an [`ErrorVolumeSpec`] gives: sidecars hold it. Bump it when a change
@@ -214,10 +214,42 @@ pub fn time_lattice(frames: usize, dim: usize, spp: usize, weights: &[f64]) -> V
     z
 }
 
-/// The shift of frame t, c_t = frac(t · z / T) per dimension.
-fn frame_shift(t: usize, frames: usize, z: &[usize], out: &mut [f32]) {
-    for (o, &zj) in out.iter_mut().zip(z) {
-        *o = unit_f32((t * zj % frames) as f64 / frames as f64);
+/// Every frame's shift c_t = frac(t · z / T) per dimension, frame-major (T × d).
+pub(crate) fn frame_shifts(frames: usize, z: &[usize]) -> Vec<f32> {
+    (0..frames)
+        .flat_map(|t| {
+            z.iter()
+                .map(move |&zj| unit_f32((t * zj % frames) as f64 / frames as f64))
+        })
+        .collect()
+}
+
+/// The volume whose frame t is `base` shifted by c_t = frac(t · z / T) (z: one component per
+/// dimension of `base`).
+pub(crate) fn lattice_volume(base: &Mask, frames: usize, z: &[usize]) -> Volume {
+    let d = base.dim();
+    let shifts = frame_shifts(frames, z);
+    let mut out = Vec::with_capacity(base.values().len() * frames);
+    for c in shifts.chunks(d) {
+        for p in base.values().chunks(d) {
+            out.extend(p.iter().zip(c).map(|(&v, &cj)| wrap_add(v, cj)));
+        }
+    }
+    Volume::new(base.width(), base.height(), frames, d, out)
+        .expect("shifted mask values are in [0, 1)")
+}
+
+/// An error optimiser's stats as a volume's ([`crate::mask::VolumeStats`], what volume sidecars
+/// and the explorer's volume runs report); `finished`: whether the schedule has ended.
+pub fn volume_stats(stats: &KeyStats, finished: bool) -> VolumeStats {
+    VolumeStats {
+        attempts: stats.attempts,
+        accepted: stats.accepted,
+        energy: stats.energy,
+        temperature: stats.temperature,
+        progress: stats.progress,
+        converged: finished,
+        drift: stats.drift,
     }
 }
 
@@ -251,10 +283,7 @@ impl ErrorVolumeOptimiser {
         let lanes = count.div_ceil(LANES) * LANES;
         let phase: Vec<usize> = (0..count).map(|i| i * t / count).collect();
         let q = frame_points(k, d);
-        let mut shifts = vec![0.0f32; t * d];
-        for (s, c) in shifts.chunks_mut(d).enumerate() {
-            frame_shift(s, t, &z, c);
-        }
+        let shifts = frame_shifts(t, &z);
         let errors = volume_errors(&values, &integrands, &shifts, &q, &weights, &phase, lanes);
         let perm = (0..values.pixel_count() as u32).collect();
         let core = ErrorAnnealer::new(a, errors, lanes, 1, perm, start);
@@ -308,29 +337,12 @@ impl ErrorVolumeOptimiser {
 
     /// The base mask m as it stands (frame 0 of the volume).
     pub fn mask(&self) -> Mask {
-        let d = self.values.dim();
-        let mut out = Vec::with_capacity(self.values.values().len());
-        for v in self.core.tile_perm() {
-            out.extend_from_slice(self.values.pixel(v as usize));
-        }
-        Mask::new(self.values.width(), self.values.height(), d, out)
-            .expect("a permutation of a mask is a mask")
+        self.core.arranged(&self.values)
     }
 
     /// The volume as it stands: slice t is the base mask shifted by c_t.
     pub fn volume(&self) -> Volume {
-        let mask = self.mask();
-        let (t, d) = (self.spec.frames, mask.dim());
-        let mut c = vec![0.0f32; d];
-        let mut out = Vec::with_capacity(mask.values().len() * t);
-        for s in 0..t {
-            frame_shift(s, t, &self.z, &mut c);
-            for p in mask.values().chunks(d) {
-                out.extend(p.iter().zip(&c).map(|(&v, &cj)| wrap_add(v, cj)));
-            }
-        }
-        Volume::new(mask.width(), mask.height(), t, d, out)
-            .expect("shifted mask values are in [0, 1)")
+        lattice_volume(&self.mask(), self.spec.frames, &self.z)
     }
 }
 
@@ -379,17 +391,7 @@ fn volume_errors(
             *o = a as f32;
         }
     });
-    let mut mean = vec![0.0f64; count];
-    for e in errors.chunks(lanes) {
-        for (m, &v) in mean.iter_mut().zip(e) {
-            *m += v as f64;
-        }
-    }
-    for e in errors.chunks_mut(lanes) {
-        for (v, m) in e.iter_mut().zip(&mean) {
-            *v -= (*m / n as f64) as f32;
-        }
-    }
+    subtract_lane_means(&mut errors, lanes, count);
     errors
 }
 
@@ -495,18 +497,8 @@ mod tests {
     fn delta_energy_matches_a_recompute() {
         for spec in [small(16, 1, 1), small(8, 2, 3), small(10, 4, 1)] {
             let mut opt = ErrorVolumeOptimiser::new(&spec).unwrap();
-            for (a, b) in [(0usize, 1usize), (5, 17), (3, 150), (191, 0)] {
-                let before = opt.full_energy();
-                let delta = opt.core.delta_energy(a, b);
-                opt.core.apply(a, b);
-                let after = opt.full_energy();
-                let scale = before.abs().max(1e-3);
-                assert!(
-                    ((after - before) - delta).abs() < 1e-4 * scale,
-                    "swap {a},{b}: ΔE {delta} vs {}",
-                    after - before
-                );
-            }
+            opt.core
+                .assert_delta_matches_recompute(&[(0, 1), (5, 17), (3, 150), (191, 0)]);
         }
     }
 
@@ -521,10 +513,7 @@ mod tests {
         let w = spec.weights();
         let z = time_lattice(8, 2, 2, &w);
         let q = frame_points(2, 2);
-        let mut shifts = vec![0.0f32; 8 * 2];
-        for (s, c) in shifts.chunks_mut(2).enumerate() {
-            frame_shift(s, 8, &z, c);
-        }
+        let shifts = frame_shifts(8, &z);
         let phase = vec![0, 2, 5];
         let e = volume_errors(&values, &integrands, &shifts, &q, &w, &phase, 8);
         let estimate = |v: usize, i: usize| -> f64 {

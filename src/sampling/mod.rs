@@ -38,8 +38,9 @@ mod zsobol;
 
 pub use error_anneal::KeyStats;
 pub use error_mask::{ErrorMaskOptimiser, ErrorMaskSpec, ERROR_MASK_VERSION};
+pub(crate) use error_volume::{frame_shifts, lattice_volume};
 pub use error_volume::{
-    time_lattice, ErrorVolumeOptimiser, ErrorVolumeSpec, DEFAULT_VOLUME_INTEGRANDS,
+    time_lattice, volume_stats, ErrorVolumeOptimiser, ErrorVolumeSpec, DEFAULT_VOLUME_INTEGRANDS,
     ERROR_VOLUME_VERSION, MAX_ERROR_VOLUME_SPP,
 };
 pub use heitz::{Heitz2019, HEITZ_DIMS, HEITZ_SAMPLES, HEITZ_TILE};

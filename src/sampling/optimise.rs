@@ -24,7 +24,7 @@
 
 use rayon::prelude::*;
 
-use super::error_anneal::{ErrorAnnealer, LANES};
+use super::error_anneal::{subtract_lane_means, ErrorAnnealer, LANES};
 use super::integrands::TestIntegrands;
 use super::key_spec::KeySpec;
 use super::keys::SobolKeys;
@@ -180,18 +180,11 @@ pub(super) fn prefix_errors(
                 }
             }
         });
-    let mut mean = vec![0.0f64; used];
-    for e in errors.chunks(lanes) {
-        for (m, &v) in mean.iter_mut().zip(e) {
-            *m += v as f64;
-        }
-    }
-    mean.iter_mut().for_each(|m| *m /= pixels as f64);
+    subtract_lane_means(&mut errors, lanes, used);
     let mut square = vec![0.0f64; prefixes.len()];
-    for e in errors.chunks_mut(lanes) {
-        for (i, (v, m)) in e.iter_mut().zip(&mean).enumerate() {
-            *v -= *m as f32;
-            square[i / count] += *v as f64 * *v as f64;
+    for e in errors.chunks(lanes) {
+        for (i, &v) in e[..used].iter().enumerate() {
+            square[i / count] += v as f64 * v as f64;
         }
     }
     if prefixes.len() > 1 {
