@@ -139,7 +139,9 @@ pub struct ValueMoveArgs {
     /// the mask (value moves; 0 turns them off).
     #[arg(long, default_value_t = ValueMoves::default().fraction)]
     pub value_fraction: f64,
-    /// About how many of the nearest values a value move's partner is drawn from.
+    /// About how many of the nearest values a value move's partner is drawn from in a mask of
+    /// up to 128×128 pixels (a larger mask draws from as large a share of the value space:
+    /// proportionally more values).
     #[arg(long, default_value_t = ValueMoves::default().neighbours)]
     pub value_neighbours: usize,
     /// Partners drawn per value move: above 1 each move tries the one whose swap lowers the

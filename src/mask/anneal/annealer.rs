@@ -22,7 +22,7 @@ use crate::rng::{derive_seed, Rng};
 
 /// Versions the swaps an annealer makes for a given seed and configuration, and is part of the
 /// key of stored results (the bench's reference runs); bump it whenever a change alters them.
-pub const ANNEALER_REVISION: u32 = 4;
+pub const ANNEALER_REVISION: u32 = 5;
 
 /// Stream of the calibration's random choices.
 const CALIBRATION_STREAM: u64 = 0xCA1B;
@@ -366,7 +366,7 @@ fn value_index(mask: &Mask, config: &AnnealConfig) -> Option<ValueIndex> {
     (config.value_moves.fraction > 0.0 && mask.pixel_count() > 1).then(|| {
         ValueIndex::new(
             mask,
-            config.value_moves.neighbours,
+            config.value_moves.neighbours_for(mask.pixel_count()),
             config.params.sample_distance == SampleDistance::Toroidal,
         )
     })

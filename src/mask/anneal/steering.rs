@@ -95,10 +95,21 @@ impl Balance {
     /// `sb`: the swap's first-order change of Σ B², up to a positive factor.
     #[inline(always)]
     pub fn score<const D: usize>(&self, a: usize, b: usize, sa: &[f32; D], sb: &[f32; D]) -> f32 {
+        Self::rate(&self.at(a), &self.at(b), sa, sb)
+    }
+
+    /// B at pixel `p`, one entry per dimension.
+    #[inline(always)]
+    pub fn at<const D: usize>(&self, p: usize) -> [f32; D] {
         let n = self.width * self.height;
-        (0..D)
-            .map(|k| (self.data[k * n + a] - self.data[k * n + b]) * (sb[k] - sa[k]))
-            .sum()
+        std::array::from_fn(|k| self.data[k * n + p])
+    }
+
+    /// [`Balance::score`] from B at both pixels (`ba`, `bb`, e.g. kept beside the values by a
+    /// strip): the same arithmetic.
+    #[inline(always)]
+    pub fn rate<const D: usize>(ba: &[f32; D], bb: &[f32; D], sa: &[f32; D], sb: &[f32; D]) -> f32 {
+        (0..D).map(|k| (ba[k] - bb[k]) * (sb[k] - sa[k])).sum()
     }
 }
 

@@ -27,6 +27,10 @@ pub const MAX_VALUE_NEIGHBOURS: usize = 4096;
 /// (docs/notes/value-moves.md, "Strips share their gaps; three candidates").
 pub const DEFAULT_VALUE_CANDIDATES: usize = 3;
 
+/// Up to this many pixels (128×128) [`ValueMoves::neighbours`] is the count of values a partner
+/// is drawn from; above, the count grows with the pixels.
+pub const NEIGHBOURS_PIXELS: usize = 16_384;
+
 /// Largest `candidates` of [`ValueMoves`].
 pub const MAX_VALUE_CANDIDATES: usize = 16;
 
@@ -41,7 +45,9 @@ pub struct ValueMoves {
     /// Probability that an attempt is a value move (0 turns them off, 1 leaves no local
     /// proposals).
     pub fraction: f64,
-    /// About how many of the nearest values a partner is drawn from (1..=4096).
+    /// About how many of the nearest values a partner is drawn from (1..=4096) in a mask of up
+    /// to 128×128 pixels; a larger mask draws from the same share of the value space, so from
+    /// proportionally more values ([`ValueMoves::neighbours_for`]).
     pub neighbours: usize,
     /// Partners drawn per value move (1..=16). With more than one the move is *steered*: it
     /// tries the partner whose swap lowers the mask's low-frequency content most, to first
@@ -56,6 +62,16 @@ impl ValueMoves {
         neighbours: 64,
         candidates: 1,
     };
+
+    /// How many of the nearest values a partner is drawn from in a mask of `pixels` pixels:
+    /// `neighbours` up to [`NEIGHBOURS_PIXELS`], in proportion to the pixels above. A fixed count
+    /// would shrink the box of values drawn from as the mask grows, until a move between two
+    /// of its nearly equal values changes little: at 1024² d = 2 the default schedule ended at
+    /// E/E_random 0.9666 with 64 values against 0.9648 with 4096
+    /// (docs/notes/annealer.md, "A million pixels").
+    pub fn neighbours_for(&self, pixels: usize) -> f64 {
+        self.neighbours as f64 * (pixels as f64 / NEIGHBOURS_PIXELS as f64).max(1.0)
+    }
 
     /// Whether the moves are steered (on, with more than one candidate partner).
     pub fn steered(&self) -> bool {
@@ -119,11 +135,12 @@ pub(crate) struct ValueIndex {
 }
 
 impl ValueIndex {
-    /// The index of `mask`'s values, with boxes of about `neighbours` values.
-    pub fn new(mask: &Mask, neighbours: usize, toroidal: bool) -> Self {
+    /// The index of `mask`'s values, with boxes of about `neighbours` values (e.g.
+    /// [`ValueMoves::neighbours_for`] the mask's pixels).
+    pub fn new(mask: &Mask, neighbours: f64, toroidal: bool) -> Self {
         let (n, dim) = (mask.pixel_count(), mask.dim());
         // A box of side 2/c holds (2/c)^d · n values on average.
-        let ideal = 2.0 * (n as f64 / neighbours.max(1) as f64).powf(1.0 / dim as f64);
+        let ideal = 2.0 * (n as f64 / neighbours.max(1.0)).powf(1.0 / dim as f64);
         let mut cells = ideal.floor().max(1.0) as usize;
         while cells > 1 && (cells as f64).powi(dim as i32) > MAX_CELLS_PER_VALUE * n as f64 {
             cells -= 1;
@@ -157,7 +174,7 @@ impl ValueIndex {
 
     /// The id of a value drawn near `s` (see the module documentation); `None` when the drawn
     /// cell is empty. Which pixel holds it is up to the caller's record of the swaps
-    /// ([`ValueIndex::holders`] for the index's own).
+    /// (the index keeps its own, for [`ValueIndex::propose`]).
     #[inline]
     pub fn draw(&self, rng: &mut Rng, s: &[f32]) -> Option<u32> {
         self.draw_in(rng, s, &self.all)
@@ -203,38 +220,48 @@ impl ValueIndex {
         &self,
         ids: impl Iterator<Item = u32> + Clone,
         out: &mut CellLists,
-        mut places: Option<&mut Vec<u32>>,
+        places: Option<&mut Vec<u32>>,
     ) {
+        let cells: Vec<u32> = ids.clone().map(|id| self.cell_of[id as usize]).collect();
+        let mut own = Vec::new();
+        let places = places.unwrap_or(&mut own);
+        self.sort_cells(&cells, out, places);
+        out.members.clear();
+        out.members.resize(cells.len(), 0);
+        for (id, &j) in ids.zip(places.iter()) {
+            out.members[j as usize] = id;
+        }
+    }
+
+    /// The cell of value `s` (the cell [`ValueIndex::subset`] files the value under).
+    #[inline(always)]
+    pub fn cell_of_value(&self, s: &[f32]) -> u32 {
+        cell_index(s, self.cells) as u32
+    }
+
+    /// The counting sort of [`ValueIndex::subset`] from the values' cells (`cells[i]`, e.g. by
+    /// [`ValueIndex::cell_of_value`]) instead of their ids: `out`'s cell boundaries, without
+    /// the ids (a caller that keeps its own record per place, as a strip does), and the place
+    /// of value i in `places[i]`. The same places as `subset` of the same values in the same
+    /// order.
+    pub fn sort_cells(&self, cells: &[u32], out: &mut CellLists, places: &mut Vec<u32>) {
         let total = self.cells.pow(self.dim as u32);
         out.start.clear();
         out.start.resize(total + 1, 0);
-        let mut count = 0;
-        for id in ids.clone() {
-            out.start[self.cell_of[id as usize] as usize + 1] += 1;
-            count += 1;
+        out.members.clear();
+        for &c in cells {
+            out.start[c as usize + 1] += 1;
         }
         for i in 0..total {
             out.start[i + 1] += out.start[i];
         }
         let mut fill = out.start[..total].to_vec();
-        out.members.clear();
-        out.members.resize(count, 0);
-        if let Some(places) = places.as_deref_mut() {
-            places.clear();
-        }
-        for id in ids {
-            let c = self.cell_of[id as usize] as usize;
-            out.members[fill[c] as usize] = id;
-            if let Some(places) = places.as_deref_mut() {
-                places.push(fill[c]);
-            }
-            fill[c] += 1;
-        }
-    }
-
-    /// Which pixel holds each value id, and which value id each pixel holds.
-    pub fn holders(&self) -> &Holders {
-        &self.holders
+        places.clear();
+        places.extend(cells.iter().map(|&c| {
+            let j = fill[c as usize];
+            fill[c as usize] += 1;
+            j
+        }));
     }
 
     /// Records that pixels `a` and `b` swapped their values.
@@ -255,7 +282,7 @@ pub(crate) struct CellLists {
 impl CellLists {
     /// How many values the subset holds.
     pub fn len(&self) -> usize {
-        self.members.len()
+        self.start.last().map_or(0, |&n| n as usize)
     }
 
     /// The value id at place `slot` (0..len).
@@ -280,7 +307,7 @@ impl Holders {
     }
 
     /// The value id pixel `p` holds.
-    #[inline(always)]
+    #[cfg(test)]
     pub fn value_at(&self, p: usize) -> u32 {
         self.value_at[p]
     }
@@ -315,7 +342,7 @@ mod tests {
     #[test]
     fn partners_hold_near_values_and_follow_the_swaps() {
         let mut mask = Mask::stratified(64, 64, 2, 3).unwrap();
-        let mut index = ValueIndex::new(&mask, 32, false);
+        let mut index = ValueIndex::new(&mask, 32.0, false);
         let mut rng = Rng::new(9);
         // Scramble, keeping the index in step.
         for _ in 0..5000 {
@@ -350,9 +377,23 @@ mod tests {
     }
 
     #[test]
+    fn larger_masks_draw_from_the_same_share_of_the_value_space() {
+        let moves = ValueMoves::default();
+        assert_eq!(moves.neighbours_for(64 * 64), 64.0);
+        assert_eq!(moves.neighbours_for(128 * 128), 64.0);
+        assert_eq!(moves.neighbours_for(1024 * 1024), 4096.0);
+        // The grid's cells per axis then stay those of 128×128 (d = 2: 2·√(n/k) = 32).
+        for side in [128, 256, 512] {
+            let mask = Mask::stratified(side, side, 2, 1).unwrap();
+            let index = ValueIndex::new(&mask, moves.neighbours_for(side * side), false);
+            assert_eq!(index.cells, 32, "{side}²");
+        }
+    }
+
+    #[test]
     fn every_cell_lists_exactly_its_values() {
         let mask = Mask::stratified(16, 16, 3, 5).unwrap();
-        let index = ValueIndex::new(&mask, 8, true);
+        let index = ValueIndex::new(&mask, 8.0, true);
         assert_eq!(index.all.members.len(), 256);
         let total = index.cells.pow(3);
         assert!(total as f64 <= MAX_CELLS_PER_VALUE * 256.0);
@@ -367,7 +408,7 @@ mod tests {
     #[test]
     fn draws_in_a_subset_return_only_its_values_near_the_point() {
         let mask = Mask::stratified(64, 64, 2, 4).unwrap();
-        let index = ValueIndex::new(&mask, 64, false);
+        let index = ValueIndex::new(&mask, 64.0, false);
         // The values of the pixels in rows 10..30, as a strip's inner rows.
         let ids: Vec<u32> = (10 * 64..30 * 64)
             .map(|p| index.holders.value_at(p))

@@ -77,7 +77,9 @@ impl FilterRun {
         let values = (config.value_moves.fraction > 0.0).then(|| {
             masks
                 .iter()
-                .map(|m| ValueIndex::new(m, config.value_moves.neighbours, false))
+                .map(|m| {
+                    ValueIndex::new(m, config.value_moves.neighbours_for(m.pixel_count()), false)
+                })
                 .collect()
         });
         let volume = Volume::from_slices(&masks)?;

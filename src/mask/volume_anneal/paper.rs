@@ -109,7 +109,7 @@ impl PaperRun {
             let values = (config.value_moves.fraction > 0.0).then(|| {
                 ValueIndex::new(
                     &mask,
-                    config.value_moves.neighbours,
+                    config.value_moves.neighbours_for(mask.pixel_count()),
                     params.sample_distance == SampleDistance::Toroidal,
                 )
             });

@@ -86,7 +86,7 @@ impl Tiling {
         let y = Axis::new(kernel.height(), reach + 1, 16, reach)?;
         let strips = local
             .window()
-            .and_then(|_| Strips::new(kernel.height(), reach));
+            .and_then(|_| Strips::new(kernel.width(), kernel.height(), reach));
         Some(Tiling {
             x,
             y,
@@ -178,21 +178,46 @@ mod tests {
 
     #[test]
     fn strip_value_moves_stay_in_inner_rows_and_sum_to_the_energy_change() {
-        // Unsteered (1 candidate) and steered (3) moves.
+        // Unsteered (1 candidate) and steered (3) moves, on 2 strips of 24 rows and (a wide
+        // mask of more than 2 × 32 768 pixels) 3 of 32.
         for candidates in [1, 3] {
-            strip_value_moves_of(candidates);
+            strip_value_moves_of(candidates, 64, 48, 2);
+        }
+        strip_value_moves_of(3, 1024, 96, 3);
+    }
+
+    #[test]
+    fn large_masks_get_strips_of_about_32768_pixels_and_at_least_32_rows() {
+        let count = |w, h, reach| Strips::new(w, h, reach).map(|s| s.plan(0, h, 0).len());
+        // Up to 256² one strip per 128 rows, at least 2.
+        assert_eq!(count(128, 128, 4), Some(2));
+        assert_eq!(count(256, 256, 4), Some(2));
+        // Larger masks: w·h / 32 768 strips, capped at 32 rows each and 4 reaches.
+        assert_eq!(count(512, 512, 4), Some(8));
+        assert_eq!(count(1024, 1024, 4), Some(32));
+        assert_eq!(count(2048, 2048, 4), Some(64));
+        assert_eq!(count(1024, 1024, 16), Some(16));
+        // A strip thinner than 2 reaches gets no strips at all.
+        assert_eq!(count(64, 16, 5), None);
+        for (w, h) in [(1024, 1024), (2048, 2048), (4096, 100)] {
+            let strips = Strips::new(w, h, 4).unwrap();
+            let rows: Vec<usize> = strips.plan(3, h, 0).iter().map(|&(_, r, _)| r).collect();
+            assert!(
+                rows.iter().all(|&r| r >= 32.min(h / 2) + 4),
+                "{w}x{h}: {rows:?}"
+            );
+            assert_eq!(rows.iter().sum::<usize>(), h + 4 * rows.len(), "{w}x{h}");
         }
     }
 
-    fn strip_value_moves_of(candidates: usize) {
-        let (w, h) = (64, 48);
+    fn strip_value_moves_of(candidates: usize, w: usize, h: usize, strip_count: usize) {
         let params = EnergyParams::default();
         let mask = Mask::white(w, h, 2, 4).unwrap();
         let kernel = ImageKernel::with_margin(w, h, params.sigma_image, 1e-2, 3).unwrap();
         let local = LocalTables::new(&kernel, 3);
         let (left, right) = planes_padding(&kernel, 3);
         let mut planes = Planes::new(&mask, left, right);
-        let values = ValueIndex::new(&mask, 64, false);
+        let values = ValueIndex::new(&mask, 64.0, false);
         let tiling = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -224,7 +249,7 @@ mod tests {
         assert_eq!(swaps(&outcomes), swaps(&again));
         let strips = two.strips.as_ref().unwrap();
         let plan = strips.plan(7, h, 4000);
-        assert_eq!(outcomes.len(), 2);
+        assert_eq!(outcomes.len(), strip_count);
         assert_eq!(outcomes.iter().map(|o| o.attempts).sum::<u64>(), 4000);
         let margin = strips.margin;
         let (mut delta, mut count) = (0.0, 0);

@@ -22,6 +22,13 @@ const STRIP_STREAM: u64 = 0x5_7A1E;
 /// about 4–8 of the 16 values of a cell at the default 64 neighbours).
 pub(crate) const PARTNER_TRIES: usize = 24;
 
+/// A strip holds at most about this many pixels: larger masks get more strips, so that a
+/// strip's copy of its rows and its records of their values stay in a core's own cache
+/// (docs/notes/annealer.md, "A million pixels").
+pub(crate) const STRIP_PIXELS: usize = 32_768;
+/// Strips on large masks are at least this many rows tall.
+const MIN_STRIP_ROWS: usize = 32;
+
 /// The strips of the parallel value moves (see the module documentation).
 #[derive(Clone, Debug)]
 pub(crate) struct Strips {
@@ -33,8 +40,14 @@ pub(crate) struct Strips {
 }
 
 impl Strips {
-    pub fn new(height: usize, reach: usize) -> Option<Self> {
-        let count = (height / 128).clamp(2, 8);
+    pub fn new(width: usize, height: usize, reach: usize) -> Option<Self> {
+        // One strip per 128 rows (2 to 8), as tuned at 64² to 256²; more on masks above 256²,
+        // of about STRIP_PIXELS pixels each, but of at least 32 rows (thinner strips freeze more
+        // rows and hold fewer values: more low-frequency power) and four kernel reaches.
+        let thin = (height / MIN_STRIP_ROWS).min(height / (4 * reach.max(1)));
+        let count = (height / 128)
+            .clamp(2, 8)
+            .max((width * height / STRIP_PIXELS).min(thin));
         let bounds: Vec<usize> = (0..=count).map(|i| i * height / count).collect();
         // At least half of every band's rows are inner rows.
         let thinnest = bounds.windows(2).map(|w| w[1] - w[0]).min().unwrap_or(0);
@@ -105,60 +118,72 @@ fn run_strip_body<const D: usize, const TOR: bool>(
 ) -> TileOutcome {
     let (w, h) = (input.planes.width(), input.planes.height());
     let mut strip = input.planes.strip(y0, rows);
-    let holders = input.values.holders();
     let seed = derive_seed(input.seed, STRIP_STREAM);
     let mut rng = Rng::new(derive_seed(seed, (input.phase << 24) ^ index));
     // Inner rows, in the strip's coordinates.
     let inner = margin..rows - margin;
     let global = |x: usize, ly: usize| ((y0 + ly) % h) * w + x;
-    // The values of the inner rows, by cell: they stay in the inner rows through the phase
-    // (both pixels of every swap are inner rows), so partners are drawn among them.
-    let ids: Vec<u32> = inner
-        .clone()
-        .flat_map(|ly| (0..w).map(move |x| global(x, ly)))
-        .map(|p| holders.value_at(p))
-        .collect();
-    // `slot_at`: the place in `own` of the value at each inner pixel (row after row from the
-    // first inner row), kept through the swaps. Per place in `own`: where that value is (kept
-    // through the swaps) and the value itself, so that a candidate partner is one read after
-    // its draw.
-    let (mut own, mut slot_at) = (CellLists::default(), Vec::new());
-    input
-        .values
-        .subset(ids.iter().copied(), &mut own, Some(&mut slot_at));
-    let inner_pixel = |x: usize, ly: usize| (ly - inner.start) * w + x;
-    let mut at = vec![Place::default(); own.len()];
-    let mut value = vec![[0.0f32; D]; own.len()];
-    for (i, &j) in slot_at.iter().enumerate() {
-        let (x, ly) = (i % w, inner.start + i / w);
-        at[j as usize] = Place::new(global(x, ly), x, ly);
-        value[j as usize] = std::array::from_fn(|k| strip.get(k, x, ly));
-    }
-    let mut out = TileOutcome::default();
-    let mut terms = TermBuffers::default();
     let (candidates, balance) = match input.steering {
         Some((candidates, balance)) => (candidates.max(1), Some(balance)),
         None => (1, None),
     };
+    // The values of the inner rows, by cell: they stay in the inner rows through the phase
+    // (both pixels of every swap are inner rows), so partners are drawn among them. Each
+    // value's cell comes from the value itself, read row after row from the strip.
+    let value_of =
+        |x: usize, ly: usize| -> [f32; D] { std::array::from_fn(|k| strip.get(k, x, ly)) };
+    let cells: Vec<u32> = inner
+        .clone()
+        .flat_map(|ly| (0..w).map(move |x| (x, ly)))
+        .map(|(x, ly)| input.values.cell_of_value(&value_of(x, ly)))
+        .collect();
+    // `slot_at`: the place in `own` of the value at each inner pixel (row after row from the
+    // first inner row), kept through the swaps. Per place in `own`, one record: the value,
+    // where it is and the low-pass field there (kept through the swaps), so that a candidate
+    // partner is one read after its draw.
+    let (mut own, mut slot_at) = (CellLists::default(), Vec::new());
+    input.values.sort_cells(&cells, &mut own, &mut slot_at);
+    drop(cells);
+    let inner_pixel = |x: usize, ly: usize| (ly - inner.start) * w + x;
+    let mut slots = vec![Slot::<D>::default(); own.len()];
+    for (i, &j) in slot_at.iter().enumerate() {
+        let (x, ly) = (i % w, inner.start + i / w);
+        let field = balance.map_or([0.0; D], |b| b.at::<D>(global(x, ly)));
+        slots[j as usize] = Slot {
+            x: x as u16,
+            y: ly as u16,
+            value: value_of(x, ly),
+            field,
+        };
+    }
+    let mut out = TileOutcome::default();
+    let mut terms = TermBuffers::default();
     for _ in 0..attempts {
         let (ax, ay) = (rng.index(w), inner.start + rng.index(inner.len()));
-        let sa: [f32; D] = std::array::from_fn(|k| strip.get(k, ax, ay));
-        let ga = global(ax, ay);
+        let ia = inner_pixel(ax, ay);
+        let ja = slot_at[ia] as usize;
+        let (sa, fa) = (slots[ja].value, slots[ja].field);
         // Up to `candidates` partners, each as one unsteered partner is drawn; the steered
         // move keeps the best rated.
         let (mut partner, mut best) = (None, f32::INFINITY);
         for _ in 0..candidates {
-            let drawn =
-                (0..PARTNER_TRIES).find_map(|_| input.values.draw_slot(&mut rng, &sa, &own));
+            // (A loop rather than `find_map`, which was not inlined.)
+            let mut drawn = None;
+            for _ in 0..PARTNER_TRIES {
+                if let Some(j) = input.values.draw_slot(&mut rng, &sa, &own) {
+                    drawn = Some(j);
+                    break;
+                }
+            }
             // An own value is in an inner row (both pixels of every swap are).
-            let Some(j) = drawn.filter(|&j| at[j].xy() != (ax, ay)) else {
+            let Some(j) = drawn.filter(|&j| slots[j].xy() != (ax, ay)) else {
                 continue;
             };
-            let Some(balance) = balance else {
+            if balance.is_none() {
                 partner = Some(j);
                 break;
-            };
-            let score = balance.score::<D>(ga, at[j].pixel as usize, &sa, &value[j]);
+            }
+            let score = Balance::rate::<D>(&fa, &slots[j].field, &sa, &slots[j].value);
             if partner.is_none() || score < best {
                 (partner, best) = (Some(j), score);
             }
@@ -166,9 +191,9 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         let Some(jb) = partner else {
             continue;
         };
-        let (bx, by) = at[jb].xy();
+        let (bx, by) = slots[jb].xy();
         debug_assert!(inner.contains(&by));
-        let sb = value[jb];
+        let sb = slots[jb].value;
         // Both rows are inner rows of one band, which span less than half the torus: the row
         // offset needs no wrapping.
         let (ox, oy) = (wrap_offset(ax, bx, w), by as i32 - ay as i32);
@@ -192,37 +217,48 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         };
         if accepts(&mut rng, d, input.temperature) {
             strip.swap(ay * w + ax, by * w + bx);
-            let gb = at[jb].pixel as usize;
-            let (ia, ib) = (inner_pixel(ax, ay), inner_pixel(bx, by));
-            let ja = slot_at[ia] as usize;
-            (at[ja], at[jb]) = (at[jb], at[ja]);
+            let ib = inner_pixel(bx, by);
+            // The values stay in their records; where they are, and the field there, swap.
+            let (a, b) = (slots[ja], slots[jb]);
+            slots[ja] = Slot {
+                value: a.value,
+                ..b
+            };
+            slots[jb] = Slot {
+                value: b.value,
+                ..a
+            };
             slot_at.swap(ia, ib);
             out.delta += d;
-            out.swaps.push((ga, gb));
+            out.swaps.push((global(ax, ay), global(bx, by)));
         }
     }
     out.attempts = attempts;
     out
 }
 
-/// Where a strip's value is: its pixel on the torus and its column and row in the strip.
-#[derive(Clone, Copy, Debug, Default)]
-struct Place {
-    pixel: u32,
+/// A strip's record of one of its values: the value, where it is in the strip and the
+/// low-pass field of the steered moves there (zero for unsteered ones).
+#[derive(Clone, Copy, Debug)]
+struct Slot<const D: usize> {
     x: u16,
     y: u16,
+    value: [f32; D],
+    field: [f32; D],
 }
 
-impl Place {
-    fn new(pixel: usize, x: usize, y: usize) -> Self {
-        // Sides are at most MAX_SIDE = 4096 (`sample_mask::check_shape`).
-        Place {
-            pixel: pixel as u32,
-            x: x as u16,
-            y: y as u16,
+impl<const D: usize> Default for Slot<D> {
+    fn default() -> Self {
+        Slot {
+            x: 0,
+            y: 0,
+            value: [0.0; D],
+            field: [0.0; D],
         }
     }
+}
 
+impl<const D: usize> Slot<D> {
     #[inline(always)]
     fn xy(self) -> (usize, usize) {
         (self.x as usize, self.y as usize)
