@@ -64,9 +64,9 @@ impl ValueMoves {
     };
 
     /// How many of the nearest values a partner is drawn from in a mask of `pixels` pixels:
-    /// `neighbours` up to [`NEIGHBOURS_PIXELS`], in proportion to the pixels above. A fixed count
-    /// would shrink the box of values drawn from as the mask grows, until a move between two
-    /// of its nearly equal values changes little: at 1024² d = 2 the default schedule ended at
+    /// `neighbours` up to 128 × 128 = 16 384 pixels, in proportion to the pixels above. A fixed
+    /// count would shrink the box of values drawn from as the mask grows, until a move between
+    /// two of its nearly equal values changes little: at 1024² d = 2 the default schedule ended at
     /// E/E_random 0.9666 with 64 values against 0.9648 with 4096
     /// (docs/notes/annealer.md, "A million pixels").
     pub fn neighbours_for(&self, pixels: usize) -> f64 {

@@ -111,7 +111,8 @@ impl Tiling {
         let Some(strips) = self.strips.as_ref() else {
             return Vec::new();
         };
-        let plan = strips.plan(input.phase, input.planes.height(), input.attempts);
+        let (w, h) = (input.planes.width(), input.planes.height());
+        let plan = strips.plan(input.phase, w, h, input.attempts);
         let margin = strips.margin;
         self.pool.install(|| {
             plan.par_iter()
@@ -169,6 +170,7 @@ impl Tiling {
 mod tests {
     use super::*;
     use crate::mask::anneal::steering::Balance;
+    use crate::mask::anneal::tiling::strips::Region;
     use crate::mask::anneal::value_moves::ValueIndex;
     use crate::mask::energy::params::EnergyParams;
     use crate::mask::energy::planes::Planes;
@@ -178,35 +180,75 @@ mod tests {
 
     #[test]
     fn strip_value_moves_stay_in_inner_rows_and_sum_to_the_energy_change() {
-        // Unsteered (1 candidate) and steered (3) moves, on 2 strips of 24 rows and (a wide
-        // mask of more than 2 × 32 768 pixels) 3 of 32.
+        // Unsteered (1 candidate) and steered (3) moves, on 2 strips of 24 rows, and on a mask
+        // of more than 256² pixels: blocks, 2 row bands × 4 column bands.
         for candidates in [1, 3] {
             strip_value_moves_of(candidates, 64, 48, 2);
         }
-        strip_value_moves_of(3, 1024, 96, 3);
+        strip_value_moves_of(3, 1024, 80, 8);
     }
 
     #[test]
-    fn large_masks_get_strips_of_about_32768_pixels_and_at_least_32_rows() {
-        let count = |w, h, reach| Strips::new(w, h, reach).map(|s| s.plan(0, h, 0).len());
-        // Up to 256² one strip per 128 rows, at least 2.
-        assert_eq!(count(128, 128, 4), Some(2));
-        assert_eq!(count(256, 256, 4), Some(2));
-        // Larger masks: w·h / 32 768 strips, capped at 32 rows each and 4 reaches.
-        assert_eq!(count(512, 512, 4), Some(8));
-        assert_eq!(count(1024, 1024, 4), Some(32));
-        assert_eq!(count(2048, 2048, 4), Some(64));
-        assert_eq!(count(1024, 1024, 16), Some(16));
-        // A strip thinner than 2 reaches gets no strips at all.
-        assert_eq!(count(64, 16, 5), None);
-        for (w, h) in [(1024, 1024), (2048, 2048), (4096, 100)] {
+    fn masks_above_256_squared_get_blocks_of_128_by_256_pixels() {
+        let shape = |w, h, reach| {
+            Strips::new(w, h, reach).map(|s| {
+                let plan = s.plan(0, w, h, 0);
+                (plan.len(), plan[0].full_width)
+            })
+        };
+        // Up to 256² full-width strips, one per 128 rows, at least 2.
+        assert_eq!(shape(128, 128, 4), Some((2, true)));
+        assert_eq!(shape(256, 256, 4), Some((2, true)));
+        assert_eq!(shape(1024, 64, 4), Some((2, true)));
+        // Larger masks: bands of 128 rows and 256 columns, each at least 4 reaches.
+        assert_eq!(shape(512, 512, 4), Some((4 * 2, false)));
+        assert_eq!(shape(1024, 1024, 4), Some((8 * 4, false)));
+        assert_eq!(shape(2048, 2048, 4), Some((16 * 8, false)));
+        assert_eq!(shape(1024, 1024, 64), Some((4 * 4, false)));
+        // Too narrow for two column bands: full-width strips of 128 rows.
+        assert_eq!(shape(300, 4096, 4), Some((32, true)));
+        // A band thinner than 2 reaches gets no strips at all.
+        assert_eq!(shape(64, 16, 5), None);
+        for (w, h) in [
+            (64, 48),
+            (1024, 1024),
+            (2048, 2048),
+            (4096, 100),
+            (300, 4096),
+        ] {
             let strips = Strips::new(w, h, 4).unwrap();
-            let rows: Vec<usize> = strips.plan(3, h, 0).iter().map(|&(_, r, _)| r).collect();
+            let plan = strips.plan(3, w, h, 1_000_003);
+            // The attempts add up; every region covers its band and the gap before it, and
+            // the regions' inner pixels tile the torus once each, gaps apart.
+            assert_eq!(plan.iter().map(|r| r.attempts).sum::<u64>(), 1_000_003);
+            let mut covered = vec![0u8; w * h];
+            for r in &plan {
+                let columns = if r.full_width { 0..w } else { 4..r.cols - 4 };
+                for ly in 4..r.rows - 4 {
+                    for x in columns.clone() {
+                        covered[((r.y0 + ly) % h) * w + (r.x0 + x) % w] += 1;
+                    }
+                }
+            }
             assert!(
-                rows.iter().all(|&r| r >= 32.min(h / 2) + 4),
-                "{w}x{h}: {rows:?}"
+                covered.iter().all(|&c| c <= 1),
+                "{w}x{h}: overlapping inner pixels"
             );
-            assert_eq!(rows.iter().sum::<usize>(), h + 4 * rows.len(), "{w}x{h}");
+            // Uncovered: each row band's gap of 4 full rows, and in the other rows each column
+            // band's gap of 4 columns.
+            let uncovered = covered.iter().filter(|&&c| c == 0).count();
+            let distinct = |f: fn(&Region) -> usize| {
+                let set: std::collections::HashSet<usize> = plan.iter().map(f).collect();
+                set.len()
+            };
+            let row_bands = distinct(|r| r.y0);
+            let column_bands = if plan[0].full_width {
+                0
+            } else {
+                distinct(|r| r.x0)
+            };
+            let gaps = row_bands * 4 * w + (h - row_bands * 4) * column_bands * 4;
+            assert_eq!(uncovered, gaps, "{w}x{h}");
         }
     }
 
@@ -248,16 +290,20 @@ mod tests {
         let swaps = |o: &[TileOutcome]| o.iter().map(|t| t.swaps.clone()).collect::<Vec<_>>();
         assert_eq!(swaps(&outcomes), swaps(&again));
         let strips = two.strips.as_ref().unwrap();
-        let plan = strips.plan(7, h, 4000);
+        let plan = strips.plan(7, w, h, 4000);
         assert_eq!(outcomes.len(), strip_count);
         assert_eq!(outcomes.iter().map(|o| o.attempts).sum::<u64>(), 4000);
         let margin = strips.margin;
         let (mut delta, mut count) = (0.0, 0);
-        for (outcome, &(y0, rows, _)) in outcomes.iter().zip(&plan) {
+        for (outcome, r) in outcomes.iter().zip(&plan) {
             for &(a, b) in &outcome.swaps {
                 for p in [a, b] {
-                    let row = (p / w + h - y0) % h;
-                    assert!((margin..rows - margin).contains(&row), "{p} in {y0}+{rows}");
+                    let row = (p / w + h - r.y0) % h;
+                    assert!((margin..r.rows - margin).contains(&row), "{p} in {r:?}");
+                    let column = (p % w + w - r.x0) % w;
+                    if !r.full_width {
+                        assert!((margin..r.cols - margin).contains(&column), "{p} in {r:?}");
+                    }
                 }
                 planes.swap(a, b);
             }

@@ -11,9 +11,11 @@
 //! a random offset so that tile borders do not stay in place.
 //!
 //! Value moves (partners anywhere in the mask) run in *strips*: the torus is cut into a fixed
-//! number of full-width horizontal bands (2 up to 256 rows, one per 128 rows beyond; on masks
-//! above 256² bands of about 32 768 pixels, at least 32 rows, so that a worker's copy of its band
-//! stays in its core's cache), shifted by a random number of rows each phase. The last R rows of each band are a *gap*, read by the
+//! number of full-width horizontal bands (2 up to 256 rows, one per 128 rows beyond), shifted
+//! by a random number of rows each phase. On masks above 256² the bands are also cut across, into
+//! column bands of 256 (blocks of 128 × 256 pixels, shifted by a random number of columns too),
+//! so that a worker's copy of its block stays in its core's cache; what follows for rows holds
+//! for a block's columns as well. The last R rows of each band are a *gap*, read by the
 //! bands on both sides and written by none; the other rows are the band's *inner* rows. A
 //! strip is a band's rows with the gap above it (the previous band's last R rows): its worker
 //! draws a uniformly in the inner rows and b among the holders of values near a's that lie in

@@ -4,11 +4,11 @@
 
 use crate::mask::anneal::metropolis::accepts;
 use crate::mask::anneal::steering::Balance;
-use crate::mask::anneal::tiling::tiles::TileOutcome;
+use crate::mask::anneal::tiling::tiles::{TileBuffer, TileOutcome};
 use crate::mask::anneal::value_moves::{CellLists, ValueIndex};
 use crate::mask::energy::delta::{delta_fused, wrap_offset, LocalTables};
 use crate::mask::energy::kernel::ImageKernel;
-use crate::mask::energy::planes::Planes;
+use crate::mask::energy::planes::{Planes, Rows};
 use crate::mask::energy::terms::TermBuffers;
 use crate::rng::{derive_seed, Rng};
 
@@ -22,63 +22,152 @@ const STRIP_STREAM: u64 = 0x5_7A1E;
 /// about 4–8 of the 16 values of a cell at the default 64 neighbours).
 pub(crate) const PARTNER_TRIES: usize = 24;
 
-/// A strip holds at most about this many pixels: larger masks get more strips, so that a
-/// strip's copy of its rows and its records of their values stay in a core's own cache
-/// (docs/notes/annealer.md, "A million pixels").
-pub(crate) const STRIP_PIXELS: usize = 32_768;
-/// Strips on large masks are at least this many rows tall.
-const MIN_STRIP_ROWS: usize = 32;
+/// Masks of more than this many pixels (256²) run their value moves in blocks instead of
+/// full-width strips (docs/notes/annealer.md, "A million pixels").
+pub(crate) const BLOCKS_ABOVE: usize = 65_536;
+/// Rows of a block band (before the cap at four kernel reaches).
+const BLOCK_ROWS: usize = 128;
+/// Columns of a block band: blocks of 128 × 256 = 32 768 pixels, so that a worker's copy of its
+/// block and its records of the block's values stay in its core's cache.
+const BLOCK_COLS: usize = 256;
 
-/// The strips of the parallel value moves (see the module documentation).
+/// The strips of the parallel value moves (see the module documentation): full-width bands of
+/// rows, or, on masks above [`BLOCKS_ABOVE`] pixels, blocks of row bands × column bands.
 #[derive(Clone, Debug)]
 pub(crate) struct Strips {
     /// Band boundaries before the shift: 0 = b₀ < b₁ < … < b_n = height.
     bounds: Vec<usize>,
-    /// Rows of a strip read but not written at each of its ends (the kernel's reach): the gap
-    /// above its band and the band's own gap.
+    /// Column-band boundaries before the shift, `None` for full-width strips.
+    columns: Option<Vec<usize>>,
+    /// Rows (and columns) of a strip read but not written at each of its ends (the kernel's
+    /// reach): the gap before its band and the band's own gap.
     pub margin: usize,
+}
+
+/// One strip or block of a phase: a band's rows with the gap above them and, for a block, a
+/// column band's columns with the gap left of them; its inner rows and columns are
+/// `margin..n − margin` (every column for a full-width strip).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Region {
+    pub y0: usize,
+    pub rows: usize,
+    /// First column and columns (0 and the width for a full-width strip).
+    pub x0: usize,
+    pub cols: usize,
+    pub full_width: bool,
+    /// The attempts it makes.
+    pub attempts: u64,
+}
+
+/// Boundaries of `count` bands of `size`.
+fn bands(size: usize, count: usize) -> Vec<usize> {
+    (0..=count).map(|i| i * size / count).collect()
 }
 
 impl Strips {
     pub fn new(width: usize, height: usize, reach: usize) -> Option<Self> {
-        // One strip per 128 rows (2 to 8), as tuned at 64² to 256²; more on masks above 256²,
-        // of about STRIP_PIXELS pixels each, but of at least 32 rows (thinner strips freeze more
-        // rows and hold fewer values: more low-frequency power) and four kernel reaches.
-        let thin = (height / MIN_STRIP_ROWS).min(height / (4 * reach.max(1)));
-        let count = (height / 128)
-            .clamp(2, 8)
-            .max((width * height / STRIP_PIXELS).min(thin));
-        let bounds: Vec<usize> = (0..=count).map(|i| i * height / count).collect();
-        // At least half of every band's rows are inner rows.
-        let thinnest = bounds.windows(2).map(|w| w[1] - w[0]).min().unwrap_or(0);
-        (thinnest >= 2 * reach.max(1)).then_some(Strips {
+        let reach = reach.max(1);
+        let (bounds, columns) = if width * height <= BLOCKS_ABOVE {
+            // One strip per 128 rows, 2 to 8, as tuned at 64² to 256².
+            (bands(height, (height / 128).clamp(2, 8)), None)
+        } else {
+            // Bands of 128 rows and 256 columns, each at least four reaches; full width where
+            // fewer than two column bands fit.
+            let rows = (height / BLOCK_ROWS).min(height / (4 * reach)).max(2);
+            let cols = (width / BLOCK_COLS).min(width / (4 * reach));
+            (bands(height, rows), (cols >= 2).then(|| bands(width, cols)))
+        };
+        // At least half of every band's rows (and columns) are inner ones.
+        let thinnest = |b: &[usize]| b.windows(2).map(|w| w[1] - w[0]).min().unwrap_or(0);
+        let thin_columns = columns.as_deref().is_some_and(|c| thinnest(c) < 2 * reach);
+        (thinnest(&bounds) >= 2 * reach && !thin_columns).then_some(Strips {
             bounds,
+            columns,
             margin: reach,
         })
     }
 
-    /// The strips of `phase` as (first row, rows, attempts): a band with the gap above it, its
-    /// inner rows `margin..rows − margin`; `attempts` split in proportion to the inner rows.
-    pub fn plan(&self, phase: u64, height: usize, attempts: u64) -> Vec<(usize, usize, u64)> {
-        let shift = Rng::new(derive_seed(phase, STRIP_SHIFT_STREAM)).index(height);
-        let inner: Vec<u64> = self
-            .bounds
-            .windows(2)
-            .map(|w| (w[1] - w[0] - self.margin) as u64)
-            .collect();
-        let total: u64 = inner.iter().sum();
+    /// The strips of `phase` in order (rows shifted by a random number of rows, block columns
+    /// by a random number of columns), `attempts` split in proportion to their inner pixels.
+    pub fn plan(&self, phase: u64, width: usize, height: usize, attempts: u64) -> Vec<Region> {
+        let mut rng = Rng::new(derive_seed(phase, STRIP_SHIFT_STREAM));
+        let m = self.margin;
+        // (first, length with the gap before it, inner length) of each band.
+        let shifted = |bounds: &[usize], shift: usize, size: usize| -> Vec<(usize, usize, u64)> {
+            bounds
+                .windows(2)
+                .map(|b| {
+                    (
+                        (b[0] + shift + size - m) % size,
+                        b[1] - b[0] + m,
+                        (b[1] - b[0] - m) as u64,
+                    )
+                })
+                .collect()
+        };
+        let row_shift = rng.index(height);
+        let row_bands = shifted(&self.bounds, row_shift, height);
+        let column_bands = match &self.columns {
+            Some(columns) => {
+                let column_shift = rng.index(width);
+                shifted(columns, column_shift, width)
+            }
+            None => vec![(0, width, width as u64)],
+        };
+        let total: u64 = row_bands.iter().map(|r| r.2).sum::<u64>()
+            * column_bands.iter().map(|c| c.2).sum::<u64>();
+        let share = |upto: u64| (attempts as u128 * upto as u128 / total as u128) as u64;
         let mut before = 0u64;
-        self.bounds
-            .windows(2)
-            .zip(&inner)
-            .map(|(w, &rows)| {
-                let share = |upto: u64| (attempts as u128 * upto as u128 / total as u128) as u64;
-                let count = share(before + rows) - share(before);
-                before += rows;
-                let first = (w[0] + shift + height - self.margin) % height;
-                (first, w[1] - w[0] + self.margin, count)
-            })
-            .collect()
+        let mut out = Vec::with_capacity(row_bands.len() * column_bands.len());
+        for &(y0, rows, inner_rows) in &row_bands {
+            for &(x0, cols, inner_cols) in &column_bands {
+                let inner = inner_rows * inner_cols;
+                let count = share(before + inner) - share(before);
+                before += inner;
+                out.push(Region {
+                    y0,
+                    rows,
+                    x0,
+                    cols,
+                    full_width: self.columns.is_none(),
+                    attempts: count,
+                });
+            }
+        }
+        out
+    }
+}
+
+/// A worker's copy of its strip or block: what the value moves read and change.
+trait RegionBuffer: Rows {
+    /// The value of dimension `k` at local (x, y).
+    fn value(&self, k: usize, x: usize, y: usize) -> f32;
+    /// Swaps the values of local pixels `a` and `b`.
+    fn swap_local<const D: usize>(&mut self, a: (usize, usize), b: (usize, usize));
+}
+
+impl RegionBuffer for Planes {
+    #[inline(always)]
+    fn value(&self, k: usize, x: usize, y: usize) -> f32 {
+        self.get(k, x, y)
+    }
+
+    #[inline(always)]
+    fn swap_local<const D: usize>(&mut self, a: (usize, usize), b: (usize, usize)) {
+        let w = self.width();
+        self.swap(a.1 * w + a.0, b.1 * w + b.0);
+    }
+}
+
+impl RegionBuffer for TileBuffer {
+    #[inline(always)]
+    fn value(&self, k: usize, x: usize, y: usize) -> f32 {
+        self.get(k, x, y)
+    }
+
+    #[inline(always)]
+    fn swap_local<const D: usize>(&mut self, a: (usize, usize), b: (usize, usize)) {
+        self.swap::<D>(a, b);
     }
 }
 
@@ -100,10 +189,10 @@ pub(crate) struct ValuePhaseInput<'a> {
 }
 
 crate::simd::with_simd! {
-    /// One strip's value moves (see the module documentation).
+    /// One strip's (or block's) value moves (see the module documentation).
     pub(crate) fn run_strip = run_strip_body(
         input: &ValuePhaseInput<'_>,
-        strip: (usize, usize, u64),
+        region: Region,
         index: u64,
         margin: usize,
     ) -> TileOutcome
@@ -112,17 +201,47 @@ crate::simd::with_simd! {
 #[inline(always)]
 fn run_strip_body<const D: usize, const TOR: bool>(
     input: &ValuePhaseInput<'_>,
-    (y0, rows, attempts): (usize, usize, u64),
+    region: Region,
     index: u64,
     margin: usize,
 ) -> TileOutcome {
+    if region.full_width {
+        let strip = input.planes.strip(region.y0, region.rows);
+        run_region::<D, TOR, _>(input, strip, region, index, margin)
+    } else {
+        let (origin, size) = ((region.x0, region.y0), (region.cols, region.rows));
+        let block = TileBuffer::copy::<D>(input.planes, origin, size);
+        run_region::<D, TOR, _>(input, block, region, index, margin)
+    }
+}
+
+#[inline(always)]
+fn run_region<const D: usize, const TOR: bool, B: RegionBuffer>(
+    input: &ValuePhaseInput<'_>,
+    mut strip: B,
+    region: Region,
+    index: u64,
+    margin: usize,
+) -> TileOutcome {
+    let Region {
+        y0,
+        rows,
+        x0,
+        cols,
+        full_width,
+        attempts,
+    } = region;
     let (w, h) = (input.planes.width(), input.planes.height());
-    let mut strip = input.planes.strip(y0, rows);
     let seed = derive_seed(input.seed, STRIP_STREAM);
     let mut rng = Rng::new(derive_seed(seed, (input.phase << 24) ^ index));
-    // Inner rows, in the strip's coordinates.
+    // Inner rows and columns, in the strip's coordinates.
     let inner = margin..rows - margin;
-    let global = |x: usize, ly: usize| ((y0 + ly) % h) * w + x;
+    let columns = if full_width {
+        0..w
+    } else {
+        margin..cols - margin
+    };
+    let global = |x: usize, ly: usize| ((y0 + ly) % h) * w + (x0 + x) % w;
     let (candidates, balance) = match input.steering {
         Some((candidates, balance)) => (candidates.max(1), Some(balance)),
         None => (1, None),
@@ -131,10 +250,10 @@ fn run_strip_body<const D: usize, const TOR: bool>(
     // (both pixels of every swap are inner rows), so partners are drawn among them. Each
     // value's cell comes from the value itself, read row after row from the strip.
     let value_of =
-        |x: usize, ly: usize| -> [f32; D] { std::array::from_fn(|k| strip.get(k, x, ly)) };
+        |x: usize, ly: usize| -> [f32; D] { std::array::from_fn(|k| strip.value(k, x, ly)) };
     let cells: Vec<u32> = inner
         .clone()
-        .flat_map(|ly| (0..w).map(move |x| (x, ly)))
+        .flat_map(|ly| columns.clone().map(move |x| (x, ly)))
         .map(|(x, ly)| input.values.cell_of_value(&value_of(x, ly)))
         .collect();
     // `slot_at`: the place in `own` of the value at each inner pixel (row after row from the
@@ -144,10 +263,11 @@ fn run_strip_body<const D: usize, const TOR: bool>(
     let (mut own, mut slot_at) = (CellLists::default(), Vec::new());
     input.values.sort_cells(&cells, &mut own, &mut slot_at);
     drop(cells);
-    let inner_pixel = |x: usize, ly: usize| (ly - inner.start) * w + x;
+    let cw = columns.len();
+    let inner_pixel = |x: usize, ly: usize| (ly - inner.start) * cw + (x - columns.start);
     let mut slots = vec![Slot::<D>::default(); own.len()];
     for (i, &j) in slot_at.iter().enumerate() {
-        let (x, ly) = (i % w, inner.start + i / w);
+        let (x, ly) = (columns.start + i % cw, inner.start + i / cw);
         let field = balance.map_or([0.0; D], |b| b.at::<D>(global(x, ly)));
         slots[j as usize] = Slot {
             x: x as u16,
@@ -159,7 +279,10 @@ fn run_strip_body<const D: usize, const TOR: bool>(
     let mut out = TileOutcome::default();
     let mut terms = TermBuffers::default();
     for _ in 0..attempts {
-        let (ax, ay) = (rng.index(w), inner.start + rng.index(inner.len()));
+        let (ax, ay) = (
+            columns.start + rng.index(cw),
+            inner.start + rng.index(inner.len()),
+        );
         let ia = inner_pixel(ax, ay);
         let ja = slot_at[ia] as usize;
         let (sa, fa) = (slots[ja].value, slots[ja].field);
@@ -195,8 +318,13 @@ fn run_strip_body<const D: usize, const TOR: bool>(
         debug_assert!(inner.contains(&by));
         let sb = slots[jb].value;
         // Both rows are inner rows of one band, which span less than half the torus: the row
-        // offset needs no wrapping.
-        let (ox, oy) = (wrap_offset(ax, bx, w), by as i32 - ay as i32);
+        // offset needs no wrapping; nor does the column offset within a block.
+        let ox = if full_width {
+            wrap_offset(ax, bx, w)
+        } else {
+            bx as i32 - ax as i32
+        };
+        let oy = by as i32 - ay as i32;
         let d = if let Some(table) = input.local.get(ox, oy) {
             delta_fused::<D, TOR, _>(&strip, table, (ax, ay), &sa, &sb, input.inv_s2, &mut terms)
         } else if let (Some(window), 0.0) = (input.local.window(), input.kernel.weight(ox, oy)) {
@@ -216,7 +344,7 @@ fn run_strip_body<const D: usize, const TOR: bool>(
             continue;
         };
         if accepts(&mut rng, d, input.temperature) {
-            strip.swap(ay * w + ax, by * w + bx);
+            strip.swap_local::<D>((ax, ay), (bx, by));
             let ib = inner_pixel(bx, by);
             // The values stay in their records; where they are, and the field there, swap.
             let (a, b) = (slots[ja], slots[jb]);

@@ -30,12 +30,54 @@ pub(crate) struct PhaseInput<'a> {
     pub phase: u64,
 }
 
-/// A tile's private copy of its pixels and halo: `dim` planes of `rows × stride`, local
-/// (column, row) (0, 0) at global (x0 − halo, y0 − halo), no wrapping inside.
-struct TileBuffer {
+/// A worker's private copy of a rectangle of the torus (a tile and its halo, or a block of the
+/// value moves): `dim` planes of `rows × stride`, local (column, row) (0, 0) at global
+/// (x0, y0), no wrapping inside; each row holds `cols` pixels and LANES more (real, wrapped
+/// values) so that whole chunks past a window's span stay inside it.
+pub(crate) struct TileBuffer {
     rows: usize,
     stride: usize,
     data: Vec<f32>,
+}
+
+impl TileBuffer {
+    /// The copy of `cols × rows` pixels of `planes` from global (x0, y0) on, wrapped.
+    pub fn copy<const D: usize>(
+        planes: &Planes,
+        (x0, y0): (usize, usize),
+        (cols, rows): (usize, usize),
+    ) -> Self {
+        let (w, h) = (planes.width(), planes.height());
+        let stride = cols + LANES;
+        let mut data = vec![0.0; D * rows * stride];
+        let columns: Vec<usize> = (0..stride).map(|lx| (x0 + lx) % w).collect();
+        for k in 0..D {
+            for ly in 0..rows {
+                let y = (y0 + ly) % h;
+                let dst = &mut data[(k * rows + ly) * stride..(k * rows + ly + 1) * stride];
+                for (d, &x) in dst.iter_mut().zip(&columns) {
+                    *d = planes.get(k, x, y);
+                }
+            }
+        }
+        TileBuffer { rows, stride, data }
+    }
+
+    /// The value of dimension `k` at local (x, y).
+    #[inline(always)]
+    pub fn get(&self, k: usize, x: usize, y: usize) -> f32 {
+        self.data[(k * self.rows + y) * self.stride + x]
+    }
+
+    /// Swaps the values of local pixels `a` and `b`.
+    #[inline(always)]
+    pub fn swap<const D: usize>(&mut self, a: (usize, usize), b: (usize, usize)) {
+        for k in 0..D {
+            let ia = (k * self.rows + a.1) * self.stride + a.0;
+            let ib = (k * self.rows + b.1) * self.stride + b.0;
+            self.data.swap(ia, ib);
+        }
+    }
 }
 
 impl Rows for TileBuffer {
@@ -75,25 +117,15 @@ fn run_tile_body<const D: usize, const TOR: bool>(
 ) -> TileOutcome {
     let planes = input.planes;
     let (w, h) = (planes.width(), planes.height());
-    let rows = th + 2 * halo;
-    let stride = tw + 2 * halo + LANES;
-    let mut buf = TileBuffer {
-        rows,
-        stride,
-        data: vec![0.0; D * rows * stride],
-    };
-    let gx = |lx: usize| (x0 + w * (halo / w + 1) + lx - halo) % w;
-    let gy = |ly: usize| (y0 + h * (halo / h + 1) + ly - halo) % h;
-    let columns: Vec<usize> = (0..stride).map(gx).collect();
-    for k in 0..D {
-        for ly in 0..rows {
-            let y = gy(ly);
-            let dst = &mut buf.data[(k * rows + ly) * stride..(k * rows + ly + 1) * stride];
-            for (d, &x) in dst.iter_mut().zip(&columns) {
-                *d = planes.get(k, x, y);
-            }
-        }
-    }
+    let (rows, cols) = (th + 2 * halo, tw + 2 * halo);
+    // Local (0, 0) is global (x0 − halo, y0 − halo), wrapped.
+    let (sx, sy) = (
+        (x0 + w * (halo / w + 1) - halo) % w,
+        (y0 + h * (halo / h + 1) - halo) % h,
+    );
+    let mut buf = TileBuffer::copy::<D>(planes, (sx, sy), (cols, rows));
+    let gx = |lx: usize| (sx + lx) % w;
+    let gy = |ly: usize| (sy + ly) % h;
     let mut rng = Rng::new(derive_seed(input.seed, (input.phase << 24) ^ index));
     let r = input.radius as i64;
     let side = 2 * input.radius + 1;
@@ -113,19 +145,15 @@ fn run_tile_body<const D: usize, const TOR: bool>(
             }
         };
         let (la, lb) = ((ax + halo, ay + halo), (bx + halo, by + halo));
-        let sa: [f32; D] = std::array::from_fn(|k| buf.row_at(k, la.1)[la.0]);
-        let sb: [f32; D] = std::array::from_fn(|k| buf.row_at(k, lb.1)[lb.0]);
+        let sa: [f32; D] = std::array::from_fn(|k| buf.get(k, la.0, la.1));
+        let sb: [f32; D] = std::array::from_fn(|k| buf.get(k, lb.0, lb.1));
         // Invariant: Tiling::new checked that every offset within the radius has its table.
         let Some(table) = input.local.get(ox, oy) else {
             continue;
         };
         let d = delta_fused::<D, TOR, _>(&buf, table, la, &sa, &sb, input.inv_s2, &mut terms);
         if accepts(&mut rng, d, input.temperature) {
-            for k in 0..D {
-                let ia = (k * rows + la.1) * stride + la.0;
-                let ib = (k * rows + lb.1) * stride + lb.0;
-                buf.data.swap(ia, ib);
-            }
+            buf.swap::<D>(la, lb);
             out.delta += d;
             let ga = gy(la.1) * w + gx(la.0);
             let gb = gy(lb.1) * w + gx(lb.0);
