@@ -77,7 +77,7 @@ impl Annealer {
         let energy = model.energy(mask.dim());
         check_energy(energy, &model.kernel, &config.params, &mask)?;
         let schedule_attempts = schedule_length(&config.schedule, mask.pixel_count());
-        let values = value_index(&mask, &config);
+        let values = value_index(&mask, &config, &model);
         let balance = (values.is_some() && config.value_moves.steered())
             .then(|| Balance::new(mask.width(), mask.height(), mask.dim()));
         let state = State {
@@ -229,7 +229,7 @@ impl Annealer {
         self.state.energy = energy;
         self.state.peak_since_full = energy;
         self.state.config.params = params;
-        self.state.values = value_index(&self.state.mask, &self.state.config);
+        self.state.values = value_index(&self.state.mask, &self.state.config, &self.state.model);
         self.state.drift = 0.0;
         self.calibrate();
         Ok(())
@@ -361,13 +361,19 @@ fn check_energy(
     )))
 }
 
-/// The value index when value moves are on and the mask has pixels to pair.
-fn value_index(mask: &Mask, config: &AnnealConfig) -> Option<ValueIndex> {
+/// The value index when value moves are on and the mask has pixels to pair; without its
+/// holders' record when every value move runs in strips (a tiled run with strips).
+fn value_index(mask: &Mask, config: &AnnealConfig, model: &Model) -> Option<ValueIndex> {
     (config.value_moves.fraction > 0.0 && mask.pixel_count() > 1).then(|| {
-        ValueIndex::new(
+        let index = ValueIndex::new(
             mask,
             config.value_moves.neighbours_for(mask.pixel_count()),
             config.params.sample_distance == SampleDistance::Toroidal,
-        )
+        );
+        let tiled = config.value_moves.fraction < 1.0;
+        match model.tiling.as_ref() {
+            Some(tiling) if tiled && tiling.has_strips() => index.untracked(),
+            _ => index,
+        }
     })
 }

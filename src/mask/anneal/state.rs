@@ -106,7 +106,12 @@ impl State {
 pub(crate) fn refresh_balance(state: &mut State) {
     if let Some(balance) = state.balance.as_mut() {
         if state.attempts >= state.next_balance {
-            balance.refresh(&state.model.planes);
+            let planes = &state.model.planes;
+            match state.model.tiling.as_ref() {
+                // The rows on the tiled run's threads: the same field.
+                Some(tiling) => tiling.install(|| balance.refresh_parallel(planes)),
+                None => balance.refresh(planes),
+            }
             state.next_balance =
                 state.attempts + REFRESH_PER_PIXEL * state.mask.pixel_count() as u64;
         }
@@ -121,6 +126,31 @@ pub(crate) fn swap_values(state: &mut State, a: usize, b: usize) {
     if let Some(values) = state.values.as_mut() {
         values.swap(a, b);
     }
+}
+
+/// Swaps the values of every pair of `swaps`, in order, as [`swap_values`] does one by one; on a
+/// tiled run the planes on one thread and the mask (and value index) on another.
+pub(crate) fn swap_all(state: &mut State, swaps: &[(usize, usize)]) {
+    let Some(tiling) = state.model.tiling.as_ref() else {
+        for &(a, b) in swaps {
+            swap_values(state, a, b);
+        }
+        return;
+    };
+    let (planes, mask, values) = (&mut state.model.planes, &mut state.mask, &mut state.values);
+    tiling.install(|| {
+        rayon::join(
+            || swaps.iter().for_each(|&(a, b)| planes.swap(a, b)),
+            || {
+                for &(a, b) in swaps {
+                    mask.swap_pixels(a, b);
+                    if let Some(values) = values.as_mut() {
+                        values.swap(a, b);
+                    }
+                }
+            },
+        )
+    });
 }
 
 /// Makes the accepted swap a ↔ b of energy change `d`.

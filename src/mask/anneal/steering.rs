@@ -59,34 +59,54 @@ impl Balance {
     /// then along the columns, both wrapped (each pass one contiguous loop per tap, so it
     /// vectorises).
     pub fn refresh(&mut self, planes: &Planes) {
+        self.refresh_rows(planes, false);
+    }
+
+    /// [`Balance::refresh`] with its rows shared among the threads of the current rayon pool
+    /// (call it inside the annealer's pool): the same field, since every value is computed
+    /// by the same sums in the same order.
+    pub fn refresh_parallel(&mut self, planes: &Planes) {
+        self.refresh_rows(planes, true);
+    }
+
+    fn refresh_rows(&mut self, planes: &Planes, parallel: bool) {
+        use rayon::prelude::*;
         let (w, h) = (self.width, self.height);
         let n = w * h;
         let r = self.taps.len() / 2;
-        let mut padded = vec![0.0f32; w + 2 * r];
+        let taps = &self.taps;
         for k in 0..self.dim {
-            for y in 0..h {
-                for (i, v) in padded.iter_mut().enumerate() {
-                    let x = (i + w * (r / w + 1) - r) % w;
-                    *v = planes.get(k, x, y) - 0.5;
-                }
-                let out = &mut self.rows[y * w..(y + 1) * w];
+            let across = |(y, out): (usize, &mut [f32])| {
+                let padded: Vec<f32> = (0..w + 2 * r)
+                    .map(|i| planes.get(k, (i + w * (r / w + 1) - r) % w, y) - 0.5)
+                    .collect();
                 out.fill(0.0);
-                for (i, &t) in self.taps.iter().enumerate() {
+                for (i, &t) in taps.iter().enumerate() {
                     for (o, &v) in out.iter_mut().zip(&padded[i..i + w]) {
                         *o += t * v;
                     }
                 }
+            };
+            if parallel {
+                self.rows.par_chunks_mut(w).enumerate().for_each(across);
+            } else {
+                self.rows.chunks_mut(w).enumerate().for_each(across);
             }
-            let plane = &mut self.data[k * n..(k + 1) * n];
-            for y in 0..h {
-                let out = &mut plane[y * w..(y + 1) * w];
+            let rows = &self.rows;
+            let down = |(y, out): (usize, &mut [f32])| {
                 out.fill(0.0);
-                for (i, &t) in self.taps.iter().enumerate() {
+                for (i, &t) in taps.iter().enumerate() {
                     let yy = (y + i + h * (r / h + 1) - r) % h;
-                    for (o, &v) in out.iter_mut().zip(&self.rows[yy * w..(yy + 1) * w]) {
+                    for (o, &v) in out.iter_mut().zip(&rows[yy * w..(yy + 1) * w]) {
                         *o += t * v;
                     }
                 }
+            };
+            let plane = &mut self.data[k * n..(k + 1) * n];
+            if parallel {
+                plane.par_chunks_mut(w).enumerate().for_each(down);
+            } else {
+                plane.chunks_mut(w).enumerate().for_each(down);
             }
         }
     }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::mask::anneal::config::Proposal;
 use crate::mask::anneal::sequential::run_value_batch;
-use crate::mask::anneal::state::{refresh_balance, swap_values, State, COLLAPSE};
+use crate::mask::anneal::state::{refresh_balance, swap_all, State, COLLAPSE};
 use crate::mask::anneal::tiling::{PhaseInput, ValuePhaseInput};
 use crate::rng::{derive_seed, Rng};
 
@@ -40,14 +40,14 @@ fn run_value_strips<const D: usize, const TOR: bool>(
             .map(|b| (state.config.value_moves.candidates, b)),
     });
     let mut accepted = 0;
+    let mut swaps = Vec::new();
     for outcome in outcomes {
         state.energy += outcome.delta;
         state.peak_since_full = state.peak_since_full.max(state.energy);
         accepted += outcome.swaps.len() as u64;
-        for (a, b) in outcome.swaps {
-            swap_values(state, a, b);
-        }
+        swaps.extend(outcome.swaps);
     }
+    swap_all(state, &swaps);
     if state.energy < COLLAPSE * state.peak_since_full {
         state.recompute();
     }
@@ -104,16 +104,16 @@ pub(crate) fn run_tiled<const D: usize, const TOR: bool>(
         let outcomes = tiling.run_phase::<D, TOR>(&input);
         let strips = tiling.has_strips();
         let mut local_attempts = 0;
+        let mut swaps = Vec::new();
         for outcome in outcomes {
             state.energy += outcome.delta;
             state.peak_since_full = state.peak_since_full.max(state.energy);
             state.attempts += outcome.attempts;
             local_attempts += outcome.attempts;
             accepted += outcome.swaps.len() as u64;
-            for (a, b) in outcome.swaps {
-                swap_values(state, a, b);
-            }
+            swaps.extend(outcome.swaps);
         }
+        swap_all(state, &swaps);
         if state.energy < COLLAPSE * state.peak_since_full {
             state.recompute();
         }

@@ -130,8 +130,11 @@ pub(crate) struct ValueIndex {
     cell_of: Vec<u32>,
     /// Every value id, sorted by cell.
     all: CellLists,
-    /// Which pixel holds each value id, through every swap.
+    /// Which pixel holds each value id, through every swap (while `tracked`).
     holders: Holders,
+    /// Whether [`ValueIndex::swap`] keeps `holders` (not needed where every value move runs in
+    /// strips, which keep their own record).
+    tracked: bool,
 }
 
 impl ValueIndex {
@@ -158,6 +161,7 @@ impl ValueIndex {
                 pixel_of: (0..n as u32).collect(),
                 value_at: (0..n as u32).collect(),
             },
+            tracked: true,
         };
         let mut all = CellLists::default();
         index.subset(0..n as u32, &mut all, None);
@@ -169,6 +173,7 @@ impl ValueIndex {
     /// (possibly the pixel itself). `None` when the drawn cell is empty.
     #[inline]
     pub fn propose(&self, rng: &mut Rng, s: &[f32]) -> Option<usize> {
+        debug_assert!(self.tracked, "an untracked index knows no holders");
         Some(self.holders.pixel(self.draw(rng, s)?))
     }
 
@@ -267,7 +272,17 @@ impl ValueIndex {
     /// Records that pixels `a` and `b` swapped their values.
     #[inline]
     pub fn swap(&mut self, a: usize, b: usize) {
-        self.holders.swap(a, b);
+        if self.tracked {
+            self.holders.swap(a, b);
+        }
+    }
+
+    /// The index without its record of which pixel holds each value, for runs whose value
+    /// moves all run in strips (each strip keeps its own record): swaps are then not recorded,
+    /// and [`ValueIndex::propose`] must not be called.
+    pub fn untracked(mut self) -> Self {
+        self.tracked = false;
+        self
     }
 }
 

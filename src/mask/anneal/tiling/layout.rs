@@ -96,6 +96,11 @@ impl Tiling {
         })
     }
 
+    /// Runs `f` on the tiling's pool (for work that shares rows among its threads).
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(f)
+    }
+
     /// Whether value moves can run in parallel strips.
     pub fn has_strips(&self) -> bool {
         self.strips.is_some()
