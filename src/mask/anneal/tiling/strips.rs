@@ -1,6 +1,6 @@
-//! The strips' workers: the value moves of a phase in full-width bands, each on a private copy
-//! of its rows, drawing partners among its own inner rows' values (see the module
-//! documentation of `mask::anneal::tiling`).
+//! The strips' workers: the value moves of a phase in full-width bands (above 256², in blocks
+//! of 128 × 256 pixels), each on a private copy of its pixels, drawing partners among its own
+//! inner pixels' values (see the module documentation of `mask::anneal::tiling`).
 
 use crate::mask::anneal::metropolis::accepts;
 use crate::mask::anneal::steering::Balance;
