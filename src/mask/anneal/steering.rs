@@ -76,10 +76,12 @@ impl Balance {
         let r = self.taps.len() / 2;
         let taps = &self.taps;
         for k in 0..self.dim {
-            let across = |(y, out): (usize, &mut [f32])| {
-                let padded: Vec<f32> = (0..w + 2 * r)
-                    .map(|i| planes.get(k, (i + w * (r / w + 1) - r) % w, y) - 0.5)
-                    .collect();
+            // One padded row buffer per thread, reused across its rows.
+            let across = |padded: &mut Vec<f32>, (y, out): (usize, &mut [f32])| {
+                padded.clear();
+                padded.extend(
+                    (0..w + 2 * r).map(|i| planes.get(k, (i + w * (r / w + 1) - r) % w, y) - 0.5),
+                );
                 out.fill(0.0);
                 for (i, &t) in taps.iter().enumerate() {
                     for (o, &v) in out.iter_mut().zip(&padded[i..i + w]) {
@@ -87,10 +89,14 @@ impl Balance {
                     }
                 }
             };
+            let buffer = || Vec::with_capacity(w + 2 * r);
             if parallel {
-                self.rows.par_chunks_mut(w).enumerate().for_each(across);
+                let rows = self.rows.par_chunks_mut(w).enumerate();
+                rows.for_each_init(buffer, across);
             } else {
-                self.rows.chunks_mut(w).enumerate().for_each(across);
+                let mut padded = buffer();
+                let rows = self.rows.chunks_mut(w).enumerate();
+                rows.for_each(|row| across(&mut padded, row));
             }
             let rows = &self.rows;
             let down = |(y, out): (usize, &mut [f32])| {
