@@ -1,7 +1,7 @@
 //! Run-time choice of the instruction set for the crate's hot loops (the annealers' and the key
 //! optimiser's), in one module: [`with_simd!`] for functions generic over the dimension,
 //! [`run_widest`] for loops written as a [`WideLoop`]; their calls of the AVX2 and AVX-512
-//! copies are the core's only `unsafe`.
+//! copies, and [`prefetch`]'s hint, are the core's only `unsafe`.
 //!
 //! The inner loops (`terms`, `delta`) are written as plain lane loops that the compiler
 //! vectorises for whatever the build targets; the default x86-64 target only has SSE2 (4 `f32`
@@ -147,4 +147,21 @@ pub(crate) fn run_widest<L: WideLoop>(job: L) -> L::Output {
         }
     }
     job.run()
+}
+
+/// Asks the CPU to bring the cache line that holds `*value` into its first-level cache, ahead of
+/// a read that depends on loads still to come (x86-64's `prefetcht0`; nothing elsewhere). A
+/// hint only: it returns at once, reads nothing the program sees and changes no result.
+#[inline(always)]
+pub(crate) fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `prefetcht0` is part of SSE, which every x86-64 CPU has; it has no architectural
+    // effect and cannot fault whatever the address (here a valid reference's).
+    #[allow(unsafe_code)]
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>((value as *const T).cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
 }

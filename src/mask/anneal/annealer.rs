@@ -22,7 +22,7 @@ use crate::rng::{derive_seed, Rng};
 
 /// Versions the swaps an annealer makes for a given seed and configuration, and is part of the
 /// key of stored results (the bench's reference runs); bump it whenever a change alters them.
-pub const ANNEALER_REVISION: u32 = 5;
+pub const ANNEALER_REVISION: u32 = 6;
 
 /// Stream of the calibration's random choices.
 const CALIBRATION_STREAM: u64 = 0xCA1B;

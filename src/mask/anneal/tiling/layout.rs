@@ -188,9 +188,17 @@ mod tests {
         // Unsteered (1 candidate) and steered (3) moves, on 2 strips of 24 rows, and on a mask
         // of more than 256² pixels: blocks, 2 row bands × 4 column bands.
         for candidates in [1, 3] {
-            strip_value_moves_of(candidates, 64, 48, 2);
+            strip_value_moves_of(candidates, 64, 48, 2, 4000);
+            strip_value_moves_of(candidates, 1024, 80, 8, 4000);
         }
-        strip_value_moves_of(3, 1024, 80, 8);
+    }
+
+    #[test]
+    fn pipelined_block_moves_sum_to_the_energy_change_when_swaps_reach_the_pixels_ahead() {
+        // 32 blocks of 8 inner rows and 252 inner columns, 6000 attempts each: a swap now and then
+        // moves the value of a pixel drawn for the next attempts, whose partners are then
+        // drawn again.
+        strip_value_moves_of(3, 4096, 24, 32, 192_000);
     }
 
     #[test]
@@ -257,7 +265,13 @@ mod tests {
         }
     }
 
-    fn strip_value_moves_of(candidates: usize, w: usize, h: usize, strip_count: usize) {
+    fn strip_value_moves_of(
+        candidates: usize,
+        w: usize,
+        h: usize,
+        strip_count: usize,
+        attempts: u64,
+    ) {
         let params = EnergyParams::default();
         let mask = Mask::white(w, h, 2, 4).unwrap();
         let kernel = ImageKernel::with_margin(w, h, params.sigma_image, 1e-2, 3).unwrap();
@@ -286,7 +300,7 @@ mod tests {
             temperature: 0.0,
             seed: 3,
             phase: 7,
-            attempts: 4000,
+            attempts,
             steering: (candidates > 1).then_some((candidates, &balance)),
         };
         let outcomes = two.run_value_phase::<2, false>(&input);
@@ -295,9 +309,9 @@ mod tests {
         let swaps = |o: &[TileOutcome]| o.iter().map(|t| t.swaps.clone()).collect::<Vec<_>>();
         assert_eq!(swaps(&outcomes), swaps(&again));
         let strips = two.strips.as_ref().unwrap();
-        let plan = strips.plan(7, w, h, 4000);
+        let plan = strips.plan(7, w, h, attempts);
         assert_eq!(outcomes.len(), strip_count);
-        assert_eq!(outcomes.iter().map(|o| o.attempts).sum::<u64>(), 4000);
+        assert_eq!(outcomes.iter().map(|o| o.attempts).sum::<u64>(), attempts);
         let margin = strips.margin;
         let (mut delta, mut count) = (0.0, 0);
         for (outcome, r) in outcomes.iter().zip(&plan) {

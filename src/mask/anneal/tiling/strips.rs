@@ -5,17 +5,21 @@
 use crate::mask::anneal::metropolis::accepts;
 use crate::mask::anneal::steering::Balance;
 use crate::mask::anneal::tiling::tiles::{TileBuffer, TileOutcome};
-use crate::mask::anneal::value_moves::{CellLists, ValueIndex};
+use crate::mask::anneal::value_moves::{CellLists, ValueIndex, MAX_VALUE_CANDIDATES};
 use crate::mask::energy::delta::{delta_fused, wrap_offset, LocalTables};
 use crate::mask::energy::kernel::ImageKernel;
 use crate::mask::energy::planes::{Planes, Rows};
 use crate::mask::energy::terms::TermBuffers;
 use crate::rng::{derive_seed, Rng};
+use crate::simd::prefetch;
 
 /// Stream of the strip offsets of the value moves.
 const STRIP_SHIFT_STREAM: u64 = 0x5_7819;
 /// Stream of the strips' own draws.
 const STRIP_STREAM: u64 = 0x5_7A1E;
+/// Streams of a block's pixel draws and partner draws (mixed into its own stream's seed).
+const PICK_STREAM: u64 = 0x91C4 << 40;
+const DRAW_STREAM: u64 = 0xD4A5 << 40;
 /// A strip's worker draws up to this many times among the values of its inner rows before it
 /// gives the attempt up (a draw fails when its cell holds none of them: at the default σ_i the
 /// inner rows hold 44% (64 rows), 47% (128) or 48% (256) of the values, 24% at 512 (4 strips),
@@ -231,7 +235,7 @@ fn run_region<const D: usize, const TOR: bool, B: RegionBuffer>(
         full_width,
         attempts,
     } = region;
-    let (w, h) = (input.planes.width(), input.planes.height());
+    let w = input.planes.width();
     let seed = derive_seed(input.seed, STRIP_STREAM);
     let mut rng = Rng::new(derive_seed(seed, (input.phase << 24) ^ index));
     // Inner rows and columns, in the strip's coordinates.
@@ -241,7 +245,6 @@ fn run_region<const D: usize, const TOR: bool, B: RegionBuffer>(
     } else {
         margin..cols - margin
     };
-    let global = |x: usize, ly: usize| ((y0 + ly) % h) * w + (x0 + x) % w;
     let (candidates, balance) = match input.steering {
         Some((candidates, balance)) => (candidates.max(1), Some(balance)),
         None => (1, None),
@@ -263,12 +266,21 @@ fn run_region<const D: usize, const TOR: bool, B: RegionBuffer>(
     let (mut own, mut slot_at) = (CellLists::default(), Vec::new());
     input.values.sort_cells(&cells, &mut own, &mut slot_at);
     drop(cells);
+    let ctx = Moves {
+        input,
+        own: &own,
+        balance,
+        candidates,
+        inner: inner.clone(),
+        columns: columns.clone(),
+        full_width,
+        origin: (x0, y0),
+    };
     let cw = columns.len();
-    let inner_pixel = |x: usize, ly: usize| (ly - inner.start) * cw + (x - columns.start);
     let mut slots = vec![Slot::<D>::default(); own.len()];
     for (i, &j) in slot_at.iter().enumerate() {
         let (x, ly) = (columns.start + i % cw, inner.start + i / cw);
-        let field = balance.map_or([0.0; D], |b| b.at::<D>(global(x, ly)));
+        let field = balance.map_or([0.0; D], |b| b.at::<D>(ctx.global((x, ly))));
         slots[j as usize] = Slot {
             x: x as u16,
             y: ly as u16,
@@ -278,31 +290,148 @@ fn run_region<const D: usize, const TOR: bool, B: RegionBuffer>(
     }
     let mut out = TileOutcome::default();
     let mut terms = TermBuffers::default();
-    for _ in 0..attempts {
-        let (ax, ay) = (
-            columns.start + rng.index(cw),
-            inner.start + rng.index(inner.len()),
-        );
-        let ia = inner_pixel(ax, ay);
-        let ja = slot_at[ia] as usize;
-        let (sa, fa) = (slots[ja].value, slots[ja].field);
-        // Up to `candidates` partners, each as one unsteered partner is drawn; the steered
-        // move keeps the best rated.
-        let (mut partner, mut best) = (None, f32::INFINITY);
-        for _ in 0..candidates {
-            // (A loop rather than `find_map`, which was not inlined.)
-            let mut drawn = None;
+    let mut drawn = Partners::default();
+    if full_width {
+        // Strips (masks up to 256²) fit their cores' caches: one stream, every step in turn.
+        for _ in 0..attempts {
+            let a = ctx.draw_pixel(&mut rng);
+            let ja = slot_at[ctx.place(a)] as usize;
+            ctx.draw_partners(&mut rng, &slots[ja].value, &mut drawn);
+            let parts = (&mut strip, &mut slots[..], &mut slot_at[..]);
+            ctx.attempt::<D, TOR, B>(&mut rng, parts, a, ja, &drawn, &mut terms, &mut out);
+        }
+    } else {
+        // A block's records and copy outgrow the first cache levels, and each step of an
+        // attempt reads where the step before points: pixel a's place, its record, the
+        // partners' records. So the attempts are pipelined with prefetches while this
+        // attempt's ΔE runs: three attempts ahead the pixel is drawn (from a stream of its own)
+        // and its place fetched; two ahead its record; one ahead the partners are drawn (from
+        // another stream) and their records fetched. A swap in between can move another value
+        // to a pixel ahead; its partners are then drawn again. (Fetching the copy's rows around
+        // a as well measured within the noise: the ΔE's own reads of them overlap.)
+        let stream = (input.phase << 24) ^ index;
+        let mut pick = Rng::new(derive_seed(seed, stream ^ PICK_STREAM));
+        let mut draws = Rng::new(derive_seed(seed, stream ^ DRAW_STREAM));
+        let mut ahead = || {
+            let a = ctx.draw_pixel(&mut pick);
+            prefetch(&slot_at[ctx.place(a)]);
+            a
+        };
+        let (first, second, mut two) = (ahead(), ahead(), ahead());
+        let mut cur = ctx.record(&slots, &slot_at, first);
+        let mut one = ctx.record(&slots, &slot_at, second);
+        ctx.draw_partners(&mut draws, &slots[cur.1].value, &mut drawn);
+        let mut one_drawn = Partners::default();
+        for _ in 0..attempts {
+            let three = ctx.draw_pixel(&mut pick);
+            prefetch(&slot_at[ctx.place(three)]);
+            let two_ahead = ctx.record(&slots, &slot_at, two);
+            ctx.draw_partners(&mut draws, &slots[one.1].value, &mut one_drawn);
+            for &j in one_drawn.as_slice() {
+                prefetch(&slots[j]);
+            }
+            let ja = slot_at[ctx.place(cur.0)] as usize;
+            if ja != cur.1 {
+                ctx.draw_partners(&mut draws, &slots[ja].value, &mut drawn);
+            }
+            let parts = (&mut strip, &mut slots[..], &mut slot_at[..]);
+            ctx.attempt::<D, TOR, B>(&mut rng, parts, cur.0, ja, &drawn, &mut terms, &mut out);
+            (cur, drawn) = (one, one_drawn);
+            (one, two) = (two_ahead, three);
+        }
+    }
+    out.attempts = attempts;
+    out
+}
+
+/// What a region's attempts share: the phase's inputs, the region's inner pixels and the
+/// records of its values by cell.
+struct Moves<'a, 'i> {
+    input: &'a ValuePhaseInput<'i>,
+    own: &'a CellLists,
+    balance: Option<&'a Balance>,
+    candidates: usize,
+    inner: std::ops::Range<usize>,
+    columns: std::ops::Range<usize>,
+    full_width: bool,
+    /// The region's first column and row in the mask.
+    origin: (usize, usize),
+}
+
+impl Moves<'_, '_> {
+    /// The place of inner pixel (x, y) in `slot_at` (row after row from the first inner row).
+    #[inline(always)]
+    fn place(&self, (x, y): (usize, usize)) -> usize {
+        (y - self.inner.start) * self.columns.len() + (x - self.columns.start)
+    }
+
+    /// Pixel (x, y) of the region in the mask's pixel order.
+    #[inline(always)]
+    fn global(&self, (x, y): (usize, usize)) -> usize {
+        let (w, h) = (self.input.planes.width(), self.input.planes.height());
+        ((self.origin.1 + y) % h) * w + (self.origin.0 + x) % w
+    }
+
+    /// Pixel a with its value's record `slot_at[a]`, the record fetched.
+    #[inline(always)]
+    fn record<const D: usize>(
+        &self,
+        slots: &[Slot<D>],
+        slot_at: &[u32],
+        a: (usize, usize),
+    ) -> ((usize, usize), usize) {
+        let ja = slot_at[self.place(a)] as usize;
+        prefetch(&slots[ja]);
+        (a, ja)
+    }
+
+    /// A uniform inner pixel.
+    #[inline(always)]
+    fn draw_pixel(&self, rng: &mut Rng) -> (usize, usize) {
+        let x = self.columns.start + rng.index(self.columns.len());
+        (x, self.inner.start + rng.index(self.inner.len()))
+    }
+
+    /// Up to `candidates` partners' records for value `sa`, each drawn as one unsteered partner
+    /// is (a loop rather than `find_map`, which was not inlined).
+    #[inline(always)]
+    fn draw_partners<const D: usize>(&self, rng: &mut Rng, sa: &[f32; D], out: &mut Partners) {
+        out.len = 0;
+        for _ in 0..self.candidates {
             for _ in 0..PARTNER_TRIES {
-                if let Some(j) = input.values.draw_slot(&mut rng, &sa, &own) {
-                    drawn = Some(j);
+                if let Some(j) = self.input.values.draw_slot(rng, sa, self.own) {
+                    out.records[out.len] = j;
+                    out.len += 1;
                     break;
                 }
             }
+        }
+    }
+
+    /// One attempt for pixel a (its value's record `ja`) and the partners' records `drawn`:
+    /// the best rated partner (the first, unsteered), its ΔE and the Metropolis step, the swap
+    /// applied to the copy and the records.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn attempt<const D: usize, const TOR: bool, B: RegionBuffer>(
+        &self,
+        rng: &mut Rng,
+        (strip, slots, slot_at): (&mut B, &mut [Slot<D>], &mut [u32]),
+        (ax, ay): (usize, usize),
+        ja: usize,
+        drawn: &Partners,
+        terms: &mut TermBuffers,
+        out: &mut TileOutcome,
+    ) {
+        let input = self.input;
+        let (sa, fa) = (slots[ja].value, slots[ja].field);
+        let (mut partner, mut best) = (None, f32::INFINITY);
+        for &j in drawn.as_slice() {
             // An own value is in an inner row (both pixels of every swap are).
-            let Some(j) = drawn.filter(|&j| slots[j].xy() != (ax, ay)) else {
+            if slots[j].xy() == (ax, ay) {
                 continue;
-            };
-            if balance.is_none() {
+            }
+            if self.balance.is_none() {
                 partner = Some(j);
                 break;
             }
@@ -312,40 +441,40 @@ fn run_region<const D: usize, const TOR: bool, B: RegionBuffer>(
             }
         }
         let Some(jb) = partner else {
-            continue;
+            return;
         };
         let (bx, by) = slots[jb].xy();
-        debug_assert!(inner.contains(&by));
+        debug_assert!(self.inner.contains(&by));
         let sb = slots[jb].value;
         // Both rows are inner rows of one band, which span less than half the torus: the row
         // offset needs no wrapping; nor does the column offset within a block.
-        let ox = if full_width {
-            wrap_offset(ax, bx, w)
+        let ox = if self.full_width {
+            wrap_offset(ax, bx, input.planes.width())
         } else {
             bx as i32 - ax as i32
         };
         let oy = by as i32 - ay as i32;
+        let strip_ref: &B = strip;
         let d = if let Some(table) = input.local.get(ox, oy) {
-            delta_fused::<D, TOR, _>(&strip, table, (ax, ay), &sa, &sb, input.inv_s2, &mut terms)
+            delta_fused::<D, TOR, _>(strip_ref, table, (ax, ay), &sa, &sb, input.inv_s2, terms)
         } else if let (Some(window), 0.0) = (input.local.window(), input.kernel.weight(ox, oy)) {
-            delta_fused::<D, TOR, _>(&strip, window, (ax, ay), &sa, &sb, input.inv_s2, &mut terms)
+            delta_fused::<D, TOR, _>(strip_ref, window, (ax, ay), &sa, &sb, input.inv_s2, terms)
                 + delta_fused::<D, TOR, _>(
-                    &strip,
+                    strip_ref,
                     window,
                     (bx, by),
                     &sb,
                     &sa,
                     input.inv_s2,
-                    &mut terms,
+                    terms,
                 )
         } else {
             // Within each other's window but beyond the partner radius (a few offsets at the
             // window's edge): rare for a value move, and given up here.
-            continue;
+            return;
         };
-        if accepts(&mut rng, d, input.temperature) {
+        if accepts(rng, d, input.temperature) {
             strip.swap_local::<D>((ax, ay), (bx, by));
-            let ib = inner_pixel(bx, by);
             // The values stay in their records; where they are, and the field there, swap.
             let (a, b) = (slots[ja], slots[jb]);
             slots[ja] = Slot {
@@ -356,13 +485,26 @@ fn run_region<const D: usize, const TOR: bool, B: RegionBuffer>(
                 value: b.value,
                 ..a
             };
-            slot_at.swap(ia, ib);
+            slot_at.swap(self.place((ax, ay)), self.place((bx, by)));
             out.delta += d;
-            out.swaps.push((global(ax, ay), global(bx, by)));
+            out.swaps
+                .push((self.global((ax, ay)), self.global((bx, by))));
         }
     }
-    out.attempts = attempts;
-    out
+}
+
+/// Up to [`MAX_VALUE_CANDIDATES`] partners' records of one attempt.
+#[derive(Clone, Copy, Debug, Default)]
+struct Partners {
+    records: [usize; MAX_VALUE_CANDIDATES],
+    len: usize,
+}
+
+impl Partners {
+    #[inline(always)]
+    fn as_slice(&self) -> &[usize] {
+        &self.records[..self.len]
+    }
 }
 
 /// A strip's record of one of its values: the value, where it is in the strip and the
