@@ -910,3 +910,47 @@ fn report_measures_the_oracle_and_other_commands_refuse_it() {
     assert!(!refused.status.success());
     assert!(stderr(&refused).contains("oracle"), "{}", stderr(&refused));
 }
+
+#[test]
+fn generate_refuses_a_name_in_use_before_it_anneals() {
+    // Each run asks for hours of annealing (a 2048² mask at 10⁴ attempts per pixel, a 128² × 64
+    // volume likewise); a name in use must stop it at once, not after the work. The deadline
+    // only tells a refusal from a run that went on to anneal: it is 3 orders of magnitude
+    // above the refusal's time and below the work's.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, extra) in [
+        ("m.npy", &["--size", "2048"][..]),
+        ("v.npy", &["--size", "128", "--frames", "64"][..]),
+    ] {
+        std::fs::write(d.join(name), b"kept").unwrap();
+        let mut args = vec!["generate", "--dim", "2", "--swaps-per-pixel", "10000"];
+        args.extend(extra);
+        args.extend(["--quiet", "--out", name]);
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_bluenoise"))
+            .args(&args)
+            .current_dir(d)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        let status = loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                break Some(status);
+            }
+            if std::time::Instant::now() > deadline {
+                child.kill().unwrap();
+                break None;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(status.is_some(), "{name}: generate went on to anneal");
+        assert!(
+            !out.status.success() && err.contains("already exists"),
+            "{name}: {err}"
+        );
+        assert_eq!(std::fs::read(d.join(name)).unwrap(), b"kept");
+    }
+}

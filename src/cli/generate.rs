@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::io::{read_sidecar, write_mask, Format, RunRecord, Sidecar};
+use crate::io::{check_mask_destination, read_sidecar, write_mask, Format, RunRecord, Sidecar};
 use crate::mask::{
     generate_with_progress, Budget, GenerateSpec, Init, Method, Proposal, Schedule, StepStats,
     ValueMoves, DEFAULT_LOCAL_RADIUS,
@@ -285,6 +285,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let spec = args.spec()?;
     let format = out_format(&args)?;
+    check_mask_destination(&args.out, args.overwrite)
+        .with_context(|| format!("writing {}", args.out.display()))?;
     let bar = progress_bar(args.quiet);
     let generated = generate_with_progress(&spec, |s: &StepStats| {
         bar.set_position((s.progress * 1000.0) as u64);

@@ -6,7 +6,10 @@ use std::path::Path;
 
 use anyhow::Context;
 
-use crate::io::{write_mask, write_volume, Sidecar, VolumeSidecar};
+use crate::io::{
+    check_mask_destination, check_volume_destination, write_mask, write_volume, Sidecar,
+    VolumeSidecar,
+};
 use crate::mask::Filter;
 use crate::sampling::{
     volume_stats, ErrorMaskSpec, ErrorVolumeSpec, KeySpec, PatternKind, ERROR_MASK_VERSION,
@@ -220,6 +223,8 @@ fn volume_spec_from(path: &Path) -> anyhow::Result<Option<ErrorVolumeSpec>> {
 /// Runs `bluenoise generate --energy error --frames T` (or `--from` such a volume's sidecar).
 pub fn run_volume(args: &Args, spec: ErrorVolumeSpec) -> anyhow::Result<()> {
     let format = super::generate_volume::volume_format(args)?;
+    check_volume_destination(&args.out, format, spec.frames, args.overwrite)
+        .with_context(|| format!("writing {}", args.out.display()))?;
     let (volume, stats, z) = super::samplers::anneal_error_volume(&spec, args.quiet)?;
     let mut sidecar = VolumeSidecar::for_run(
         &volume,
@@ -296,6 +301,8 @@ fn spec_from(path: &Path) -> anyhow::Result<Option<ErrorMaskSpec>> {
 /// Runs `bluenoise generate --energy error` (or `--from` such a mask's sidecar).
 pub fn run(args: &Args, spec: ErrorMaskSpec) -> anyhow::Result<()> {
     let format = out_format(args)?;
+    check_mask_destination(&args.out, args.overwrite)
+        .with_context(|| format!("writing {}", args.out.display()))?;
     let (mask, stats) = super::samplers::anneal_error_mask(&spec, args.quiet)?;
     let spectra = SpectrumAnalyzer::new().analyze(&mask);
     let mut sidecar = Sidecar::for_mask(&mask);

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::io::{write_volume, Format, VolumeSidecar};
+use crate::io::{check_volume_destination, write_volume, Format, VolumeSidecar};
 use crate::mask::{
     generate_volume_with_progress, Combine, Filter, Method, VolumeEnergy, VolumeSpec, VolumeStart,
     VolumeStats, DEFAULT_SIGMA_TIME,
@@ -222,6 +222,8 @@ pub(super) fn volume_format(args: &Args) -> anyhow::Result<Format> {
 /// Makes and writes the volume `spec` describes.
 pub fn run(args: &Args, spec: VolumeSpec) -> anyhow::Result<()> {
     let format = volume_format(args)?;
+    check_volume_destination(&args.out, format, spec.frames, args.overwrite)
+        .with_context(|| format!("writing {}", args.out.display()))?;
     let bar = progress_bar(args.quiet);
     let generated = generate_volume_with_progress(&spec, |s: &VolumeStats| {
         bar.set_position((s.progress * 1000.0) as u64);

@@ -33,7 +33,9 @@ pub use npy::{encode_npy, read_npy, write_npy};
 pub use run_sidecar::RunRecord;
 pub use sidecar::{read_sidecar, sidecar_path, Sidecar, VERSION};
 pub use volume::{encode_volume_npy, read_volume_npy, write_volume_npy};
-pub use volume_files::{read_volume, slice_set, volume_paths, write_volume, VolumeSidecar};
+pub use volume_files::{
+    check_volume_destination, read_volume, slice_set, volume_paths, write_volume, VolumeSidecar,
+};
 
 use crate::error::{Error, Result};
 use crate::mask::Mask;
@@ -101,6 +103,21 @@ pub fn encode_mask(mask: &Mask, format: Format, path: &Path) -> Result<Vec<u8>> 
     .map_err(|problem| Error::file(path, problem))
 }
 
+/// The checks [`write_mask`] makes of `path` before it writes anything: not the sidecar's .json
+/// extension, and neither the mask file nor its sidecar existing unless `overwrite`. Commands
+/// make them before long work too, so that a run is not lost at the end to a name in use.
+pub fn check_mask_destination(path: &Path, overwrite: bool) -> Result<()> {
+    let json_path = sidecar_path(path);
+    if json_path == path {
+        return Err(Error::file(
+            path,
+            "a mask file cannot have the .json extension of its sidecar",
+        ));
+    }
+    atomic::check_overwrite(path, overwrite)?;
+    atomic::check_overwrite(&json_path, overwrite)
+}
+
 /// Writes `mask` to `path` in `format` and `sidecar` (completed with the mask's shape, the
 /// format, its quantisation and this version) to [`sidecar_path`]`(path)`, both atomically.
 /// If either file exists and `overwrite` is false, nothing is written. Both files are fully
@@ -112,15 +129,8 @@ pub fn write_mask(
     sidecar: &Sidecar,
     overwrite: bool,
 ) -> Result<()> {
+    check_mask_destination(path, overwrite)?;
     let json_path = sidecar_path(path);
-    if json_path == path {
-        return Err(Error::file(
-            path,
-            "a mask file cannot have the .json extension of its sidecar",
-        ));
-    }
-    atomic::check_overwrite(path, overwrite)?;
-    atomic::check_overwrite(&json_path, overwrite)?;
     let mut sidecar = sidecar.clone();
     sidecar.width = mask.width();
     sidecar.height = mask.height();

@@ -106,6 +106,35 @@ pub fn volume_paths(out: &Path, format: Format, frames: usize) -> Vec<PathBuf> {
     }
 }
 
+/// The checks [`write_volume`] makes before it writes anything, for a volume of `frames`
+/// frames: a format volumes are written in, no file named like the sidecar, and none of the
+/// files existing unless `overwrite`. Commands make them before long work too.
+pub fn check_volume_destination(
+    out: &Path,
+    format: Format,
+    frames: usize,
+    overwrite: bool,
+) -> Result<()> {
+    if format == Format::Exr {
+        return Err(Error::file(
+            out,
+            "volumes are written as .npy or PNG slices, not EXR",
+        ));
+    }
+    let paths = volume_paths(out, format, frames);
+    let json_path = sidecar_path(out);
+    if paths.contains(&json_path) {
+        return Err(Error::file(
+            out,
+            "a volume file cannot have the .json extension of its sidecar",
+        ));
+    }
+    for p in paths.iter().chain(std::iter::once(&json_path)) {
+        check_overwrite(p, overwrite)?;
+    }
+    Ok(())
+}
+
 /// Writes `volume` to `out` (.npy, or PNG slices beside it in `format`) and `sidecar`
 /// (completed with the shape, format and files) to `out` with the extension .json. If any file
 /// exists and `overwrite` is false nothing is written; every file is written to a temporary
@@ -117,23 +146,9 @@ pub fn write_volume(
     sidecar: &VolumeSidecar,
     overwrite: bool,
 ) -> Result<()> {
-    if format == Format::Exr {
-        return Err(Error::file(
-            out,
-            "volumes are written as .npy or PNG slices, not EXR",
-        ));
-    }
+    check_volume_destination(out, format, volume.frames(), overwrite)?;
     let paths = volume_paths(out, format, volume.frames());
     let json_path = sidecar_path(out);
-    if paths.contains(&json_path) {
-        return Err(Error::file(
-            out,
-            "a volume file cannot have the .json extension of its sidecar",
-        ));
-    }
-    for p in paths.iter().chain(std::iter::once(&json_path)) {
-        check_overwrite(p, overwrite)?;
-    }
     let mut sidecar = sidecar.clone();
     sidecar.version = VERSION.to_string();
     sidecar.width = volume.width();
