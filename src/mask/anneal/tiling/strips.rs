@@ -312,19 +312,15 @@ fn run_region<const D: usize, const TOR: bool, B: RegionBuffer>(
         let stream = (input.phase << 24) ^ index;
         let mut pick = Rng::new(derive_seed(seed, stream ^ PICK_STREAM));
         let mut draws = Rng::new(derive_seed(seed, stream ^ DRAW_STREAM));
-        let mut ahead = || {
-            let a = ctx.draw_pixel(&mut pick);
-            prefetch(&slot_at[ctx.place(a)]);
-            a
-        };
-        let (first, second, mut two) = (ahead(), ahead(), ahead());
+        let first = ctx.draw_ahead(&mut pick, &slot_at);
+        let second = ctx.draw_ahead(&mut pick, &slot_at);
+        let mut two = ctx.draw_ahead(&mut pick, &slot_at);
         let mut cur = ctx.record(&slots, &slot_at, first);
         let mut one = ctx.record(&slots, &slot_at, second);
         ctx.draw_partners(&mut draws, &slots[cur.1].value, &mut drawn);
         let mut one_drawn = Partners::default();
         for _ in 0..attempts {
-            let three = ctx.draw_pixel(&mut pick);
-            prefetch(&slot_at[ctx.place(three)]);
+            let three = ctx.draw_ahead(&mut pick, &slot_at);
             let two_ahead = ctx.record(&slots, &slot_at, two);
             ctx.draw_partners(&mut draws, &slots[one.1].value, &mut one_drawn);
             for &j in one_drawn.as_slice() {
@@ -390,6 +386,14 @@ impl Moves<'_, '_> {
     fn draw_pixel(&self, rng: &mut Rng) -> (usize, usize) {
         let x = self.columns.start + rng.index(self.columns.len());
         (x, self.inner.start + rng.index(self.inner.len()))
+    }
+
+    /// A uniform inner pixel drawn for a later attempt, its place in `slot_at` fetched.
+    #[inline(always)]
+    fn draw_ahead(&self, rng: &mut Rng, slot_at: &[u32]) -> (usize, usize) {
+        let a = self.draw_pixel(rng);
+        prefetch(&slot_at[self.place(a)]);
+        a
     }
 
     /// Up to `candidates` partners' records for value `sa`, each drawn as one unsteered partner
