@@ -137,7 +137,11 @@ impl LocalTables {
 /// The minimum-image offset from a to b along an axis of length `n`, in −⌊(n−1)/2⌋..=⌊n/2⌋.
 #[inline]
 pub(crate) fn wrap_offset(a: usize, b: usize, n: usize) -> i32 {
-    let d = (b as i64 - a as i64).rem_euclid(n as i64);
+    // a, b < n, so b − a is in (−n, n): one conditional add wraps it (no division).
+    let mut d = b as i64 - a as i64;
+    if d < 0 {
+        d += n as i64;
+    }
     if d > (n / 2) as i64 {
         (d - n as i64) as i32
     } else {
@@ -376,5 +380,18 @@ mod tests {
         assert_eq!(wrap_offset(4, 0, 8), 4);
         assert_eq!(wrap_offset(2, 2, 5), 0);
         assert_eq!(wrap_offset(0, 3, 5), -2);
+        // Every pair on small tori: the offset is b − a modulo n, in −⌊(n−1)/2⌋..=⌊n/2⌋.
+        for n in 1..=9usize {
+            for a in 0..n {
+                for b in 0..n {
+                    let o = wrap_offset(a, b, n);
+                    assert!(
+                        -(((n - 1) / 2) as i32) <= o && o <= (n / 2) as i32,
+                        "{a} {b} {n}"
+                    );
+                    assert_eq!((a as i32 + o).rem_euclid(n as i32), b as i32, "{a} {b} {n}");
+                }
+            }
+        }
     }
 }
