@@ -171,7 +171,7 @@ impl VolumeAnnealer {
         }
     }
 
-    /// Runs at least `attempts` swap attempts (whole sweeps of the frames for the paper's
+    /// Runs at least `attempts` swap attempts (whole phases of the frames for the paper's
     /// energy), never past the schedule's end; recomputes the energy when it ends.
     pub fn step(&mut self, attempts: u64) -> VolumeStats {
         let was_finished = self.is_finished();
@@ -182,7 +182,7 @@ impl VolumeAnnealer {
             Body::Paper(p) => {
                 let mut done = 0;
                 while done < attempts.max(1) && !p.finished() {
-                    done += p.sweep().0;
+                    done += p.run_phase().0;
                 }
             }
             Body::Filter(f) => {

@@ -3,7 +3,9 @@
 //! swap's ΔE is the 2-D one plus the temporal term's (`temporal`), O(window + taps).
 //!
 //! The work runs in *visits*: a frame makes a run of attempts at its own point of the
-//! schedule. A sweep visits every frame once, phase by phase; the frames of a phase share no
+//! schedule, up to 4 per pixel (at most 2¹⁶, and at least 16 sweeps per schedule), so that the
+//! frame's data, cold when the visit starts, serves many attempts. A sweep visits every frame
+//! once, phase by phase (a phase is the unit of a step); the frames of a phase share no
 //! temporal pair (`TemporalKernel::phases`), so a swap in one reads no frame another writes and
 //! they run in parallel. Every visit has its own random stream derived from (seed, sweep,
 //! frame) and the results are summed in frame order, so the volume depends on the seed only,
@@ -24,12 +26,22 @@ use crate::mask::energy::params::SampleDistance;
 use crate::mask::energy::terms::TermBuffers;
 use crate::mask::sample_mask::Mask;
 use crate::rng::{derive_seed, Rng};
+use crate::simd::prefetch;
 
 use super::annealer::calibrated_temperature;
-use super::temporal::{frame_energy, swap_delta, TemporalKernel};
+use super::temporal::{frame_energy, swap_delta, TemporalKernel, TemporalLanes};
 
 /// Stream of the visits' random choices.
 const VISIT_STREAM: u64 = 0x7155;
+/// A visit's attempts per pixel of its frame: enough that the frame's data, fetched at the
+/// visit's start, serves many attempts while it is in the core's caches.
+const VISIT_PER_PIXEL: u64 = 4;
+/// Most attempts of one visit (4 per pixel of a 128 × 128 frame): larger frames outgrow the
+/// caches anyway, and shorter visits keep a phase, the unit of a step, short.
+const VISIT_MAX: u64 = 1 << 16;
+/// Fewest sweeps of a schedule, so that every frame is annealed against its partners'
+/// annealed values many times.
+const MIN_SWEEPS: u64 = 16;
 /// Stream of the calibration's random choices.
 const CALIBRATION_STREAM: u64 = 0xCA1C;
 
@@ -46,6 +58,7 @@ pub(crate) struct Frame {
     pub attempts: u64,
     scratch: Vec<f32>,
     terms: TermBuffers,
+    lanes: TemporalLanes,
 }
 
 /// What a visit is asked to do.
@@ -84,6 +97,8 @@ pub(crate) struct PaperRun {
     pub temporal: f64,
     pub start_temperature: f64,
     pub sweeps: u64,
+    /// The phase of the current sweep that runs next.
+    phase: usize,
     pub accepted: u64,
     /// Attempts every frame makes over the schedule.
     pub per_frame: u64,
@@ -124,6 +139,7 @@ impl PaperRun {
                 attempts: 0,
                 scratch: Vec::new(),
                 terms: TermBuffers::default(),
+                lanes: TemporalLanes::default(),
             });
         }
         let pixels = frames[0].mask.pixel_count() as u64;
@@ -138,9 +154,10 @@ impl PaperRun {
             temporal: 0.0,
             start_temperature: 0.0,
             sweeps: 0,
+            phase: 0,
             accepted: 0,
             per_frame,
-            chunk: (pixels / 4).max(64),
+            chunk: visit_length(pixels, per_frame),
             pool,
         };
         run.recompute();
@@ -216,8 +233,9 @@ impl PaperRun {
         }
     }
 
-    /// One sweep: every frame visited once, phase by phase.
-    pub fn sweep(&mut self) -> (u64, u64) {
+    /// The next phase of the current sweep: every frame of the phase visited once (a sweep
+    /// runs the phases in turn). Returns the attempts and acceptances.
+    pub fn run_phase(&mut self) -> (u64, u64) {
         let (dim, tor) = (self.frames[0].mask.dim(), self.toroidal);
         let visit = Visit {
             count: 0,
@@ -230,8 +248,8 @@ impl PaperRun {
             inv_s2: self.inv_s2,
         };
         let (mut tried, mut accepted) = (0, 0);
-        for p in 0..self.phases.len() {
-            let group = self.phases[p].clone();
+        {
+            let group = self.phases[self.phase].clone();
             let frames_n = self.frames.len();
             let mut writers: Vec<(usize, &mut Frame)> = Vec::with_capacity(group.len());
             let mut readers: Vec<Option<&Frame>> = vec![None; frames_n];
@@ -242,7 +260,7 @@ impl PaperRun {
                     readers[t] = Some(f);
                 }
             }
-            let (taps, seed, sweep) = (&self.kernel.taps, self.config.seed, self.sweeps);
+            let (kernel, seed, sweep) = (&self.kernel, self.config.seed, self.sweeps);
             let job = |(t, frame): &mut (usize, &mut Frame)| -> VisitResult {
                 let count = visit_count(frame.attempts, self.per_frame, self.chunk);
                 if count == 0 {
@@ -250,7 +268,8 @@ impl PaperRun {
                 }
                 // Invariant: a frame's taps never reach a frame of its own phase, so every
                 // frame it reads is a reader here.
-                let others: Vec<&[f32]> = taps
+                let others: Vec<&[f32]> = kernel
+                    .taps
                     .iter()
                     .map(|&(o, _)| {
                         readers[(*t + o) % frames_n]
@@ -264,7 +283,7 @@ impl PaperRun {
                     *t as u64,
                 ));
                 let v = Visit { count, ..visit };
-                dispatch!(dim, tor, run_visit(frame, &others, taps, &v, &mut rng))
+                dispatch!(dim, tor, run_visit(frame, &others, kernel, &v, &mut rng))
             };
             let results: Vec<VisitResult> = match &self.pool {
                 Some(pool) => {
@@ -280,7 +299,11 @@ impl PaperRun {
                 self.temporal += r.temporal;
             }
         }
-        self.sweeps += 1;
+        self.phase += 1;
+        if self.phase == self.phases.len() {
+            self.phase = 0;
+            self.sweeps += 1;
+        }
         self.accepted += accepted;
         (tried, accepted)
     }
@@ -296,6 +319,15 @@ impl PaperRun {
                 self.swap_delta(t, a, b)
             });
     }
+}
+
+/// Attempts of a full visit to a frame of `pixels` pixels whose schedule has `per_frame`
+/// attempts.
+fn visit_length(pixels: u64, per_frame: u64) -> u64 {
+    (VISIT_PER_PIXEL * pixels)
+        .min(VISIT_MAX)
+        .min(per_frame.div_ceil(MIN_SWEEPS))
+        .max(64)
 }
 
 /// Attempts of a frame's next visit: a chunk, less at the schedule's end.
@@ -325,16 +357,32 @@ fn swap_delta_d<const D: usize, const TOR: bool>(
         return 0.0;
     }
     let frames_n = run.frames.len();
-    let (taps, inv_s2) = (&run.kernel.taps, run.inv_s2);
+    let mut lanes = std::mem::take(&mut run.frames[t].lanes);
     let temporal = {
-        let frames = &run.frames;
-        let (sa, sb) = (frames[t].mask.pixel(a), frames[t].mask.pixel(b));
-        swap_delta::<D, TOR>(taps, sa, sb, a, b, inv_s2, |i, p| {
-            frames[(t + taps[i].0) % frames_n].mask.pixel(p)
-        })
+        let (frames, kernel) = (&run.frames, &run.kernel);
+        let (sa, sb) = (
+            point::<D>(&frames[t].mask, a),
+            point::<D>(&frames[t].mask, b),
+        );
+        swap_delta::<D, TOR>(
+            kernel,
+            &mut lanes,
+            (&sa, &sb),
+            (a, b),
+            run.inv_s2,
+            |i, p| frames[(t + kernel.taps[i].0) % frames_n].mask.pixel(p),
+        )
     };
     let f = &mut run.frames[t];
+    f.lanes = lanes;
     delta::<D, TOR>(&f.model, &mut f.scratch, &mut f.terms, a, b) + temporal
+}
+
+/// Pixel p's value as an array.
+#[inline(always)]
+fn point<const D: usize>(mask: &Mask, p: usize) -> [f32; D] {
+    let v = mask.pixel(p);
+    std::array::from_fn(|k| v[k])
 }
 
 crate::simd::with_simd! {
@@ -343,7 +391,7 @@ crate::simd::with_simd! {
     fn run_visit = run_visit_body(
         frame: &mut Frame,
         others: &[&[f32]],
-        taps: &[(usize, f32)],
+        kernel: &TemporalKernel,
         visit: &Visit,
         rng: &mut Rng,
     ) -> VisitResult
@@ -353,7 +401,7 @@ crate::simd::with_simd! {
 fn run_visit_body<const D: usize, const TOR: bool>(
     frame: &mut Frame,
     others: &[&[f32]],
-    taps: &[(usize, f32)],
+    kernel: &TemporalKernel,
     visit: &Visit,
     rng: &mut Rng,
 ) -> VisitResult {
@@ -386,12 +434,22 @@ fn run_visit_body<const D: usize, const TOR: bool>(
         let Some((a, b)) = pair else {
             continue;
         };
+        // The partners over time sit in other frames, at random pixels: their loads are
+        // started here and done by the time the in-frame ΔE is.
+        for other in others {
+            prefetch(&other[a * D]);
+            prefetch(&other[b * D]);
+        }
         let spatial = delta::<D, TOR>(&frame.model, &mut frame.scratch, &mut frame.terms, a, b);
-        let values = frame.mask.values();
-        let (sa, sb) = (&values[a * D..(a + 1) * D], &values[b * D..(b + 1) * D]);
-        let temporal = swap_delta::<D, TOR>(taps, sa, sb, a, b, visit.inv_s2, |i, p| {
-            &others[i][p * D..(p + 1) * D]
-        });
+        let (sa, sb) = (point::<D>(&frame.mask, a), point::<D>(&frame.mask, b));
+        let temporal = swap_delta::<D, TOR>(
+            kernel,
+            &mut frame.lanes,
+            (&sa, &sb),
+            (a, b),
+            visit.inv_s2,
+            |i, p| &others[i][p * D..(p + 1) * D],
+        );
         if accepts(rng, spatial + temporal, temperature) {
             frame.model.planes.swap(a, b);
             frame.mask.swap_pixels(a, b);

@@ -8,7 +8,8 @@
 //! pixels a, b within frame t changes only the pairs (a, t)–(a, t + o) and (b, t)–(b, t + o).
 
 use crate::error::{check_positive, Error, Result};
-use crate::mask::energy::kernel::{coord_diff, exp_neg, norm_power};
+use crate::mask::energy::kernel::{coord_diff, exp_neg, norm_power, LANES};
+use crate::mask::energy::terms::{dot_delta_into, lane_sum, row_terms2};
 
 /// Largest σ_t, in frames (beyond it every frame pair weighs the same to f32 precision).
 pub const MAX_SIGMA_TIME: f64 = 1e4;
@@ -20,6 +21,19 @@ pub(crate) struct TemporalKernel {
     frames: usize,
     /// The kept offsets o (1..T−1) and their weights, `f32` as the in-frame kernel's.
     pub taps: Vec<(usize, f32)>,
+    /// The weights of a swap's lanes ([`swap_delta`]): w(o) for pixel a's partner at every tap,
+    /// then −w(o) for pixel b's, then zeros up to a multiple of [`LANES`].
+    lane_weights: Vec<f32>,
+}
+
+/// A swap's temporal partners packed lane by lane ([`swap_delta`]), reused from one swap to the
+/// next.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct TemporalLanes {
+    /// Dimension k of lane j at `k * lanes + j`; lanes past the partners hold finite values.
+    packed: Vec<f32>,
+    ga: Vec<f32>,
+    gb: Vec<f32>,
 }
 
 /// Checks σ_t: finite, positive and at most [`MAX_SIGMA_TIME`].
@@ -39,14 +53,21 @@ impl TemporalKernel {
     /// The offsets of `frames` frames whose weight exp(−Δt²/σ_t²) is at least `tolerance`.
     pub fn new(frames: usize, sigma_time: f64, tolerance: f64) -> Result<Self> {
         check_sigma_time(sigma_time)?;
-        let taps = (1..frames)
+        let taps: Vec<(usize, f32)> = (1..frames)
             .filter_map(|o| {
                 let dt = o.min(frames - o) as f64;
                 let w = (-(dt * dt) / (sigma_time * sigma_time)).exp();
                 (w >= tolerance && w as f32 > 0.0).then_some((o, w as f32))
             })
             .collect();
-        Ok(TemporalKernel { frames, taps })
+        let mut lane_weights: Vec<f32> = taps.iter().map(|&(_, w)| w).collect();
+        lane_weights.extend(taps.iter().map(|&(_, w)| -w));
+        lane_weights.resize(lane_weights.len().div_ceil(LANES) * LANES, 0.0);
+        Ok(TemporalKernel {
+            frames,
+            taps,
+            lane_weights,
+        })
     }
 
     /// Whether frames `s` and `t` share a pair (a swap in one reads the other).
@@ -93,26 +114,43 @@ pub(crate) fn pair_term<const D: usize, const TOR: bool>(s: &[f32], t: &[f32], i
 /// ΔE_t of swapping the values `sa` (pixel a) and `sb` (pixel b) of frame t, given the other
 /// frames' values of a and b at each tap (`other(tap index, pixel)`): each ordered pair counted
 /// in both orders, hence the factor 2.
+///
+/// The partners are packed into lanes, a's at every tap then b's, and their terms against both
+/// values computed in one vectorised pass ([`row_terms2`]): lane j adds w_j (g(s_b, q_j) −
+/// g(s_a, q_j)), with w_j = −w(o) on b's lanes, whose change is the opposite one. The same `f32`
+/// terms as [`frame_energy`]'s, summed in `f64`.
 #[inline(always)]
 pub(crate) fn swap_delta<'a, const D: usize, const TOR: bool>(
-    taps: &[(usize, f32)],
-    sa: &[f32],
-    sb: &[f32],
-    a: usize,
-    b: usize,
+    kernel: &TemporalKernel,
+    lanes: &mut TemporalLanes,
+    (sa, sb): (&[f32; D], &[f32; D]),
+    (a, b): (usize, usize),
     inv_s2: f32,
     other: impl Fn(usize, usize) -> &'a [f32],
 ) -> f64 {
-    let mut sum = 0.0f64;
-    for (i, &(_, w)) in taps.iter().enumerate() {
-        let na = other(i, a);
-        let nb = other(i, b);
-        let d = pair_term::<D, TOR>(sb, na, inv_s2) - pair_term::<D, TOR>(sa, na, inv_s2)
-            + pair_term::<D, TOR>(sa, nb, inv_s2)
-            - pair_term::<D, TOR>(sb, nb, inv_s2);
-        sum += (w * d) as f64;
+    let (n, m) = (kernel.taps.len(), kernel.lane_weights.len());
+    if n == 0 {
+        return 0.0;
     }
-    2.0 * sum
+    if lanes.ga.len() < m || lanes.packed.len() < m * D {
+        lanes.packed = vec![0.0; m * D];
+        lanes.ga = vec![0.0; m];
+        lanes.gb = vec![0.0; m];
+    }
+    let TemporalLanes { packed, ga, gb } = lanes;
+    for i in 0..n {
+        let (na, nb) = (other(i, a), other(i, b));
+        for k in 0..D {
+            packed[k * m + i] = na[k];
+            packed[k * m + n + i] = nb[k];
+        }
+    }
+    let q: [&[f32]; D] = std::array::from_fn(|k| &packed[k * m..(k + 1) * m]);
+    let (ga, gb) = (&mut ga[..m], &mut gb[..m]);
+    row_terms2::<D, TOR>(&q, sa, sb, inv_s2, ga, gb);
+    let mut acc = [0.0f64; LANES];
+    dot_delta_into(&mut acc, &kernel.lane_weights, ga, gb);
+    2.0 * lane_sum(acc)
 }
 
 /// E_t of all pairs that start in frame `t`: Σ_p Σ_o w(o) g(s(p, t), s(p, t + o)), with

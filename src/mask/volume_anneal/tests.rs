@@ -229,6 +229,24 @@ fn volumes_depend_on_the_seed_not_on_the_thread_count() {
 }
 
 #[test]
+fn a_volume_is_the_same_however_its_steps_are_cut() {
+    // 16 frames in 4 phases (σ_t = 1.5 couples offsets up to 3); steps of one attempt run one
+    // phase each, a generate's steps several sweeps: the same visits with the same streams.
+    let spec = paper(12, 10, 16, 2, 32.0);
+    let whole = generate_volume(&spec).unwrap();
+    let mut annealer = VolumeAnnealer::new(&spec).unwrap();
+    let mut steps = 0;
+    while !annealer.is_finished() {
+        annealer.step(1);
+        steps += 1;
+    }
+    // 32 attempts per pixel and at least 16 sweeps: visits of 2 per pixel, 16 sweeps of 4
+    // phases.
+    assert_eq!(steps, 64);
+    assert_eq!(annealer.into_volume(), whole);
+}
+
+#[test]
 fn the_volumes_temporal_low_frequency_power_is_below_whites() {
     // 16×16 pixels over 32 frames (the band below 1/16 cycle per frame is k = 1). White noise
     // scores 1 ± 0.2 there (256 pixels' χ²₂/2 values: σ of the mean 1/16 ≈ 0.06, 3σ);
