@@ -248,56 +248,54 @@ impl PaperRun {
             inv_s2: self.inv_s2,
         };
         let (mut tried, mut accepted) = (0, 0);
-        {
-            let group = self.phases[self.phase].clone();
-            let frames_n = self.frames.len();
-            let mut writers: Vec<(usize, &mut Frame)> = Vec::with_capacity(group.len());
-            let mut readers: Vec<Option<&Frame>> = vec![None; frames_n];
-            for (t, f) in self.frames.iter_mut().enumerate() {
-                if group.binary_search(&t).is_ok() {
-                    writers.push((t, f));
-                } else {
-                    readers[t] = Some(f);
-                }
+        let group = self.phases[self.phase].clone();
+        let frames_n = self.frames.len();
+        let mut writers: Vec<(usize, &mut Frame)> = Vec::with_capacity(group.len());
+        let mut readers: Vec<Option<&Frame>> = vec![None; frames_n];
+        for (t, f) in self.frames.iter_mut().enumerate() {
+            if group.binary_search(&t).is_ok() {
+                writers.push((t, f));
+            } else {
+                readers[t] = Some(f);
             }
-            let (kernel, seed, sweep) = (&self.kernel, self.config.seed, self.sweeps);
-            let job = |(t, frame): &mut (usize, &mut Frame)| -> VisitResult {
-                let count = visit_count(frame.attempts, self.per_frame, self.chunk);
-                if count == 0 {
-                    return VisitResult::default();
-                }
-                // Invariant: a frame's taps never reach a frame of its own phase, so every
-                // frame it reads is a reader here.
-                let others: Vec<&[f32]> = kernel
-                    .taps
-                    .iter()
-                    .map(|&(o, _)| {
-                        readers[(*t + o) % frames_n]
-                            .expect("phases never pair coupled frames")
-                            .mask
-                            .values()
-                    })
-                    .collect();
-                let mut rng = Rng::new(derive_seed(
-                    derive_seed(seed, VISIT_STREAM ^ sweep),
-                    *t as u64,
-                ));
-                let v = Visit { count, ..visit };
-                dispatch!(dim, tor, run_visit(frame, &others, kernel, &v, &mut rng))
-            };
-            let results: Vec<VisitResult> = match &self.pool {
-                Some(pool) => {
-                    use rayon::prelude::*;
-                    pool.install(|| writers.par_iter_mut().map(job).collect())
-                }
-                None => writers.iter_mut().map(job).collect(),
-            };
-            for r in results {
-                tried += r.tried;
-                accepted += r.accepted;
-                self.spatial += r.spatial;
-                self.temporal += r.temporal;
+        }
+        let (kernel, seed, sweep) = (&self.kernel, self.config.seed, self.sweeps);
+        let job = |(t, frame): &mut (usize, &mut Frame)| -> VisitResult {
+            let count = visit_count(frame.attempts, self.per_frame, self.chunk);
+            if count == 0 {
+                return VisitResult::default();
             }
+            // Invariant: a frame's taps never reach a frame of its own phase, so every
+            // frame it reads is a reader here.
+            let others: Vec<&[f32]> = kernel
+                .taps
+                .iter()
+                .map(|&(o, _)| {
+                    readers[(*t + o) % frames_n]
+                        .expect("phases never pair coupled frames")
+                        .mask
+                        .values()
+                })
+                .collect();
+            let mut rng = Rng::new(derive_seed(
+                derive_seed(seed, VISIT_STREAM ^ sweep),
+                *t as u64,
+            ));
+            let v = Visit { count, ..visit };
+            dispatch!(dim, tor, run_visit(frame, &others, kernel, &v, &mut rng))
+        };
+        let results: Vec<VisitResult> = match &self.pool {
+            Some(pool) => {
+                use rayon::prelude::*;
+                pool.install(|| writers.par_iter_mut().map(job).collect())
+            }
+            None => writers.iter_mut().map(job).collect(),
+        };
+        for r in results {
+            tried += r.tried;
+            accepted += r.accepted;
+            self.spatial += r.spatial;
+            self.temporal += r.temporal;
         }
         self.phase += 1;
         if self.phase == self.phases.len() {
