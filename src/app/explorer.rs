@@ -173,7 +173,7 @@ impl Explorer {
             Ok(w) => app.analysis.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
-        match preview_worker::spawn(app.waker()) {
+        match preview_worker::spawn(app.waker(), app.preview.yield_flag.clone()) {
             Ok(w) => app.preview.worker = Some(w),
             Err(e) => app.report(format!("{e:#}")),
         }
@@ -402,6 +402,10 @@ impl Explorer {
     /// one thread at the lowest priority.
     fn yield_to_annealer(&mut self, yielding: bool) {
         self.yielding = yielding;
+        // The flag first: a pass under way reads it before its next accumulation.
+        self.preview
+            .yield_flag
+            .store(yielding, std::sync::atomic::Ordering::Relaxed);
         self.preview.send(PreviewCommand::Yield(yielding));
         self.sequences.set_yield(yielding);
     }

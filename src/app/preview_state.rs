@@ -70,6 +70,9 @@ pub struct PreviewState {
     pub reference_ready: bool,
     /// That reference image (the Frames mode measures against it).
     pub(super) reference: Option<Arc<crate::render::LinearImage>>,
+    /// The yield to the annealer asked of the worker, shared with it so that a pass under way
+    /// sees it before its next accumulation (set before each `PreviewCommand::Yield`).
+    pub(super) yield_flag: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl PreviewState {

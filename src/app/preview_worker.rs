@@ -7,6 +7,7 @@
 //! for the paper's figure.
 
 use eframe::egui;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -33,9 +34,6 @@ const YIELDING_FRAME_RATE_HZ: f64 = 2.5;
 /// (and renders on one thread at the lowest CPU priority), so that it takes at most a tenth of
 /// one core, and only cycles the annealer and the window leave.
 const YIELD_REST_FACTOR: f64 = 9.0;
-
-/// Reference passes between checks for cancellation.
-const REFERENCE_CHUNK: u64 = 16;
 
 /// The samples per pixel whose images are kept (the paper compares blue and white at 1 and 9).
 pub const KEPT_SPP: [u32; 2] = [1, 9];
@@ -101,6 +99,8 @@ pub enum PreviewCommand {
     /// Add one pass to every accumulation, paused or not and past the stop too.
     Step,
     /// Yield to the annealer (true while it runs): one thread, and a rest after each pass.
+    /// The explorer sets the worker's yield flag (see [`spawn`]) before it sends this, so a
+    /// pass under way sees the change at its next accumulation.
     Yield(bool),
 }
 
@@ -193,15 +193,21 @@ fn measured_at(spp: u64) -> bool {
     spp <= 8 || spp.is_multiple_of((spp.next_power_of_two() / 16).max(1))
 }
 
-/// Starts the `preview` thread.
-pub fn spawn(wake: impl Fn() + Send + Sync + 'static) -> anyhow::Result<PreviewWorker> {
+/// Starts the `preview` thread. `yield_flag` is the yield the explorer asks for, set before
+/// each [`PreviewCommand::Yield`]: a pass reads it before each accumulation, so that a yield
+/// asked for mid-pass (a pass of every sampler takes about 0.1 s on both cores at 256²) moves
+/// the rest of that pass to one thread at once instead of when the pass ends.
+pub fn spawn(
+    wake: impl Fn() + Send + Sync + 'static,
+    yield_flag: Arc<AtomicBool>,
+) -> anyhow::Result<PreviewWorker> {
     let wake = Arc::new(wake);
     let wake_exit = wake.clone();
     Worker::spawn(
         "preview",
         8,
         6,
-        move |rx, tx| Preview::new(tx, wake).run(rx),
+        move |rx, tx| Preview::new(tx, wake, yield_flag).run(rx),
         move || wake_exit(),
     )
 }
@@ -218,8 +224,8 @@ struct Accumulation {
 type ReferenceResult = Result<(LinearImage, bool), String>;
 
 /// The `reference` thread: renders (or loads) one reference, paused while told to yield
-/// (`true`: the annealer runs); dropping it cancels the render within [`REFERENCE_CHUNK`]
-/// passes and joins the thread.
+/// (`true`: the annealer runs; the yield flag, read before every pass, pauses it before the
+/// command comes); dropping it cancels the render within one pass and joins the thread.
 type ReferenceWorker = Worker<bool, ReferenceResult>;
 
 struct Preview {
@@ -246,11 +252,17 @@ struct Preview {
     /// Yielding to the annealer: passes on this one-thread pool, then a rest.
     single: Option<rayon::ThreadPool>,
     yielding: bool,
+    /// The yield the explorer asks for (ahead of the [`PreviewCommand::Yield`] that follows).
+    yield_flag: Arc<AtomicBool>,
     rest_until: Option<Instant>,
 }
 
 impl Preview {
-    fn new(tx: SyncSender<PreviewEvent>, wake: Arc<dyn Fn() + Send + Sync>) -> Self {
+    fn new(
+        tx: SyncSender<PreviewEvent>,
+        wake: Arc<dyn Fn() + Send + Sync>,
+        yield_flag: Arc<AtomicBool>,
+    ) -> Self {
         Preview {
             tx,
             wake,
@@ -272,6 +284,7 @@ impl Preview {
             reference_rx: None,
             single: None,
             yielding: false,
+            yield_flag,
             rest_until: None,
         }
     }
@@ -400,21 +413,27 @@ impl Preview {
                 if let Some(reference) = &mut self.reference_rx {
                     reference.send(yielding);
                 }
-                if yielding && self.single.is_none() {
-                    // Without the pool the passes run on the global pool (both cores).
-                    self.single = rayon::ThreadPoolBuilder::new()
-                        .num_threads(1)
-                        .thread_name(|_| "preview-pass".into())
-                        // Used only while yielding: preempted whenever the annealer's
-                        // threads (or the window's) want the core (measured in
-                        // docs/notes/preview-and-explorer.md).
-                        .start_handler(|_| {
-                            super::worker::lower_this_threads_priority();
-                        })
-                        .build()
-                        .ok();
+                if yielding {
+                    self.build_single_pool();
                 }
             }
+        }
+    }
+
+    /// The one-thread pool the passes use while yielding (built the first time; without it
+    /// they run on the global pool, both cores).
+    fn build_single_pool(&mut self) {
+        if self.single.is_none() {
+            self.single = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .thread_name(|_| "preview-pass".into())
+                // Used only while yielding: preempted whenever the annealer's threads (or the
+                // window's) want the core (measured in docs/notes/preview-and-explorer.md).
+                .start_handler(|_| {
+                    super::worker::lower_this_threads_priority();
+                })
+                .build()
+                .ok();
         }
     }
 
@@ -427,12 +446,14 @@ impl Preview {
         dir: std::path::PathBuf,
     ) -> Option<ReferenceWorker> {
         let wake = self.wake.clone();
+        let yield_flag = self.yield_flag.clone();
         let spawned = Worker::spawn(
             "reference",
             1,
             1,
             move |commands: Receiver<bool>, result| {
-                if let Some(answer) = reference(&scene, (side, spp), seed, dir, &commands) {
+                let answer = reference(&scene, (side, spp), seed, dir, &commands, &yield_flag);
+                if let Some(answer) = answer {
                     let _ = result.send(answer);
                 }
             },
@@ -454,6 +475,8 @@ impl Preview {
         let Some(worker) = &mut self.reference_rx else {
             return;
         };
+        // Yields queued behind a full channel (it holds one).
+        worker.flush();
         let result = match worker.try_recv() {
             Some(result) => result,
             None => match worker.failure() {
@@ -549,52 +572,68 @@ impl Preview {
     }
 
     /// One pass of every accumulation (lock-step: they all reach the same spp); while yielding
-    /// to the annealer, on one thread and followed by a rest.
+    /// to the annealer, on one thread and followed by a rest. The yield is read before each
+    /// accumulation (from the explorer's flag, which runs ahead of its command), so that a run
+    /// started mid-pass has both cores from the next accumulation on.
     fn pass(&mut self) {
         let start = Instant::now();
-        match self.single.take().filter(|_| self.yielding) {
-            Some(pool) => {
-                pool.install(|| self.pass_all());
-                self.single = Some(pool);
-                self.rest_until = Some(Instant::now() + start.elapsed().mul_f64(YIELD_REST_FACTOR));
+        let mut yielded = false;
+        for mode in SamplerKind::ALL {
+            if self.modes[mode.index()].is_none() {
+                continue;
             }
-            None => self.pass_all(),
+            if self.yield_flag.load(Ordering::Relaxed) {
+                self.build_single_pool();
+            }
+            match self
+                .single
+                .take()
+                .filter(|_| self.yield_flag.load(Ordering::Relaxed))
+            {
+                Some(pool) => {
+                    pool.install(|| self.pass_mode(mode));
+                    self.single = Some(pool);
+                    yielded = true;
+                }
+                None => self.pass_mode(mode),
+            }
+        }
+        if yielded {
+            self.rest_until = Some(Instant::now() + start.elapsed().mul_f64(YIELD_REST_FACTOR));
         }
     }
 
-    fn pass_all(&mut self) {
-        if self.modes.iter().all(Option::is_none) {
+    /// One pass of `mode`'s accumulation, if it has one.
+    fn pass_mode(&mut self, mode: SamplerKind) {
+        let Some(acc) = &mut self.modes[mode.index()] else {
+            return;
+        };
+        if mode == SamplerKind::Heitz2019 && acc.spp as usize >= HEITZ_SAMPLES {
+            // Its table holds 256 samples a pixel; the CLI refuses more, and so does this.
             return;
         }
-        for (mode, slot) in SamplerKind::ALL.into_iter().zip(&mut self.modes) {
-            let Some(acc) = slot else { continue };
-            if mode == SamplerKind::Heitz2019 && acc.spp as usize >= HEITZ_SAMPLES {
-                // Its table holds 256 samples a pixel; the CLI refuses more, and so does this.
-                continue;
+        let stats = acc.renderer.add_pass();
+        acc.spp = stats.passes.min(u32::MAX as u64) as u32;
+        acc.last_pass = stats.seconds;
+        acc.total_seconds = stats.total_seconds;
+        if let Some(reference) = self
+            .reference
+            .as_ref()
+            .filter(|_| measured_at(stats.passes))
+        {
+            if let Ok(m) = measure(&acc.renderer.image(), reference, DEFAULT_LOWPASS_SIGMA) {
+                acc.errors.push(ErrorSample {
+                    spp: acc.spp,
+                    seconds: acc.total_seconds,
+                    rmse: m.rmse,
+                    lowpass_rmse: m.lowpass_rmse,
+                });
             }
-            let stats = acc.renderer.add_pass();
-            acc.spp = stats.passes.min(u32::MAX as u64) as u32;
-            acc.last_pass = stats.seconds;
-            acc.total_seconds = stats.total_seconds;
-            if let Some(reference) = self
-                .reference
-                .as_ref()
-                .filter(|_| measured_at(stats.passes))
-            {
-                if let Ok(m) = measure(&acc.renderer.image(), reference, DEFAULT_LOWPASS_SIGMA) {
-                    acc.errors.push(ErrorSample {
-                        spp: acc.spp,
-                        seconds: acc.total_seconds,
-                        rmse: m.rmse,
-                        lowpass_rmse: m.lowpass_rmse,
-                    });
-                }
-            }
-            if KEPT_SPP.contains(&acc.spp) {
-                self.kept.push((mode, acc.spp, srgb_image(&acc.renderer)));
-            }
-            self.spp = acc.spp;
         }
+        if KEPT_SPP.contains(&acc.spp) {
+            self.kept.push((mode, acc.spp, srgb_image(&acc.renderer)));
+        }
+        self.spp = acc.spp;
     }
 
     /// Sends the images of every accumulation, at most [`FRAME_RATE_HZ`] times a second.
@@ -652,15 +691,17 @@ impl Preview {
     }
 }
 
-/// The reference from the cache, or rendered (and stored) step by step, paused while the
-/// last of `commands` is `true` (yield to the annealer); `None` when `commands` disconnects
-/// (the preview dropped the worker) before it is done.
+/// The reference from the cache, or rendered (and stored) pass by pass, paused while the
+/// last of `commands` is `true` (yield to the annealer) or `yield_flag` says a yield is on its
+/// way (a pass takes tens of ms on both cores, so the run has them at once); `None` when
+/// `commands` disconnects (the preview dropped the worker) before it is done.
 fn reference(
     scene: &Scene,
     (side, spp): (usize, usize),
     seed: u64,
     dir: std::path::PathBuf,
     commands: &Receiver<bool>,
+    yield_flag: &AtomicBool,
 ) -> Option<ReferenceResult> {
     let cache = ReferenceCache::new(dir);
     if let Ok(Some(image)) = cache.load(scene, side, side, spp, seed) {
@@ -674,7 +715,9 @@ fn reference(
     let mut paused = false;
     while done < spp as u64 {
         loop {
-            let next = if paused {
+            // The flag runs ahead of its command: wait for that command (and the one that
+            // ends the yield) rather than start a pass.
+            let next = if paused || yield_flag.load(Ordering::Relaxed) {
                 commands.recv().map_err(|_| TryRecvError::Disconnected)
             } else {
                 commands.try_recv()
@@ -685,9 +728,8 @@ fn reference(
                 Err(TryRecvError::Disconnected) => return None,
             }
         }
-        let n = REFERENCE_CHUNK.min(spp as u64 - done);
-        renderer.add_passes(n);
-        done += n;
+        renderer.add_pass();
+        done += 1;
     }
     let image = renderer.image();
     Some(match cache.store(scene, spp, seed, &image) {
@@ -701,4 +743,57 @@ fn srgb_image(renderer: &Renderer) -> ColorImage {
     let rgb = renderer.image_srgb();
     let size = [rgb.width() as usize, rgb.height() as usize];
     ColorImage::from_rgb(size, rgb.as_raw())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::SceneId;
+
+    /// A preview of the default scene at 16², its registry's accumulations built (those that
+    /// need no mask or keys), the yield flag shared with the test.
+    fn preview() -> (Preview, Receiver<PreviewEvent>, Arc<AtomicBool>) {
+        let (tx, rx) = std::sync::mpsc::sync_channel(16);
+        let flag = Arc::new(AtomicBool::new(false));
+        let mut p = Preview::new(tx, Arc::new(|| {}), flag.clone());
+        p.handle(PreviewCommand::Configure {
+            generation: 1,
+            config: PreviewConfig {
+                scene: SceneId::SoftShadows.scene().name.clone(),
+                resolution: 16,
+                seed: 1,
+                reference_dir: None,
+                reference_spp: 16,
+            },
+        });
+        assert!(
+            p.modes.iter().any(Option::is_some),
+            "no accumulation was built"
+        );
+        (p, rx, flag)
+    }
+
+    #[test]
+    fn a_yield_flagged_before_its_command_moves_the_pass_to_one_thread_and_a_rest() {
+        let (mut p, _rx, flag) = preview();
+        // Not yielding: both cores, no rest.
+        p.pass();
+        assert_eq!(p.spp, 1);
+        assert!(p.single.is_none() && p.rest_until.is_none());
+        // The explorer sets the flag, its Yield command not yet taken: the pass yields.
+        flag.store(true, Ordering::Relaxed);
+        p.pass();
+        assert_eq!(p.spp, 2, "every accumulation still advances in lock-step");
+        assert!(
+            p.single.is_some(),
+            "the pass ran without the one-thread pool"
+        );
+        assert!(p.rest_until.is_some(), "no rest after a yielding pass");
+        // The yield ends (flag first): the next pass is on both cores again, with no new rest.
+        flag.store(false, Ordering::Relaxed);
+        let rest = p.rest_until;
+        p.pass();
+        assert_eq!(p.spp, 3);
+        assert_eq!(p.rest_until, rest);
+    }
 }
