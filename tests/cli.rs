@@ -719,14 +719,72 @@ fn generate_from_a_sidecar_makes_the_same_mask_bit_for_bit() {
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(e.contains("timed.json") && e.contains("time budget"), "{e}");
-    assert!(!dir.path().join("timed2.npy").exists());
+    assert!(!dir.path().join("timed2.npy").exists()); // Another annealer revision's sidecar: refused by name, nothing written; one that records
+                                                      // none (written before sidecars did) is made again with a note that says so.
+    let text = std::fs::read_to_string(dir.path().join("first0.json")).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let revision = bluenoise::mask::ANNEALER_REVISION;
+    json["extra"]["annealer_revision"] = serde_json::json!(revision + 1);
+    std::fs::write(dir.path().join("other-revision.json"), json.to_string()).unwrap();
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "generate",
+            "--from",
+            "other-revision.json",
+            "--out",
+            "other.npy",
+        ],
+    );
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("annealer_revision") && e.contains(&format!("revision {revision}")),
+        "{e}"
+    );
+    assert!(!dir.path().join("other.npy").exists());
+    json["extra"]
+        .as_object_mut()
+        .unwrap()
+        .remove("annealer_revision");
+    std::fs::write(dir.path().join("no-revision.json"), json.to_string()).unwrap();
+    let o = bluenoise(
+        dir.path(),
+        &[
+            "generate",
+            "--quiet",
+            "--from",
+            "no-revision.json",
+            "--out",
+            "unversioned.npy",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no annealer revision"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("first0.npy")).unwrap(),
+        std::fs::read(dir.path().join("unversioned.npy")).unwrap()
+    );
 }
 
 #[test]
 fn the_shipped_example_masks_are_made_again_from_their_sidecars() {
     let dir = tempfile::tempdir().unwrap();
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/masks");
-    for name in ["bluenoise_64_d1", "bluenoise_64_d2"] {
+    // Every shipped .npy (the PNGs are the same runs, quantised); each sidecar records the
+    // annealer revision that made it, this build's, so no caution comes with it.
+    for name in [
+        "bluenoise_64_d1",
+        "bluenoise_64_d2",
+        "bluenoise_64_d4",
+        "bluenoise_128_d1",
+        "bluenoise_128_d2",
+        "bluenoise_128_d4",
+    ] {
         let sidecar = assets.join(format!("{name}.json"));
         let out = format!("{name}.npy");
         let o = bluenoise(
@@ -741,6 +799,7 @@ fn the_shipped_example_masks_are_made_again_from_their_sidecars() {
             ],
         );
         assert!(o.status.success(), "{}", stderr(&o));
+        assert!(!stderr(&o).contains("revision"), "{}", stderr(&o));
         let shipped = bluenoise::io::read_mask(&assets.join(&out)).unwrap();
         let made = bluenoise::io::read_mask(&dir.path().join(&out)).unwrap();
         assert_eq!(shipped.values(), made.values(), "{name}");

@@ -101,6 +101,45 @@ fn a_volume_is_written_as_npy_and_made_again_from_its_sidecar_bit_for_bit() {
     // --from refuses run flags beside it.
     let o = bluenoise(d, &["generate", "--from", "p.json", "--frames", "3"]);
     assert!(!o.status.success());
+    // The sidecar records the annealers' revisions, this build's; another's is refused by name
+    // with nothing written, and none recorded (an older sidecar) is made again with a note.
+    let text = std::fs::read_to_string(d.join("p.json")).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let revisions = &json["annealer_revisions"];
+    assert_eq!(
+        revisions["volume"],
+        bluenoise::mask::VOLUME_ANNEALER_REVISION
+    );
+    assert_eq!(revisions["mask"], bluenoise::mask::ANNEALER_REVISION);
+    json["annealer_revisions"]["volume"] =
+        serde_json::json!(bluenoise::mask::VOLUME_ANNEALER_REVISION - 1);
+    std::fs::write(d.join("old.json"), json.to_string()).unwrap();
+    let o = bluenoise(d, &["generate", "--from", "old.json", "--out", "old.npy"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("annealer_revisions"), "{}", stderr(&o));
+    assert!(!d.join("old.npy").exists());
+    json.as_object_mut().unwrap().remove("annealer_revisions");
+    std::fs::write(d.join("no-revision.json"), json.to_string()).unwrap();
+    let o = bluenoise(
+        d,
+        &[
+            "generate",
+            "--from",
+            "no-revision.json",
+            "--out",
+            "unversioned.npy",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no annealer revisions"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read(d.join("p.npy")).unwrap(),
+        std::fs::read(d.join("unversioned.npy")).unwrap()
+    );
 }
 
 #[test]

@@ -267,9 +267,13 @@ pub fn spec_from(path: &std::path::Path) -> anyhow::Result<GenerateSpec> {
         read_sidecar(path)?
             .with_context(|| format!("{} has no sidecar beside it", path.display()))?
     };
-    sidecar
+    let spec = sidecar
         .spec()
-        .with_context(|| format!("{} cannot be made again", path.display()))
+        .with_context(|| format!("{} cannot be made again", path.display()))?;
+    if let Some(caution) = sidecar.revision_caution() {
+        eprintln!("note: {}: {caution}", path.display());
+    }
+    Ok(spec)
 }
 
 /// Runs `bluenoise generate`.

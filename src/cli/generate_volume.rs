@@ -184,6 +184,12 @@ fn volume_sidecar_at(path: &Path) -> anyhow::Result<Option<VolumeSidecar>> {
             json.display()
         );
     }
+    let caution = sidecar
+        .check_revisions()
+        .with_context(|| format!("{} cannot be made again", json.display()))?;
+    if let Some(caution) = caution {
+        eprintln!("note: {}: {caution}", json.display());
+    }
     Ok(Some(sidecar))
 }
 

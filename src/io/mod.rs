@@ -34,7 +34,8 @@ pub use run_sidecar::RunRecord;
 pub use sidecar::{read_sidecar, sidecar_path, Sidecar, VERSION};
 pub use volume::{encode_volume_npy, read_volume_npy, write_volume_npy};
 pub use volume_files::{
-    check_volume_destination, read_volume, slice_set, volume_paths, write_volume, VolumeSidecar,
+    check_volume_destination, read_volume, slice_set, volume_paths, write_volume,
+    AnnealerRevisions, VolumeSidecar,
 };
 
 use crate::error::{Error, Result};

@@ -7,10 +7,11 @@
 //! reads back): `method`, `seed`, `params`, `init` at the top level; `extra` holds `proposal`,
 //! `value_moves`, `schedule`, `tolerance`, `threads`, `budget` (`"schedule"`, `{"swaps": n}` or
 //! `{"seconds": s}`), `vac_sigma` (void-and-cluster), the run's `converged`, `drift` and
-//! `annealed_energy`, the `tool` that made it and, when the run was changed while it ran (the
-//! explorer's σ sliders, running on past the schedule, an export before the end), `edits`:
-//! what was done, in words. Such a run is not the description's, and [`Sidecar::spec`]
-//! refuses it.
+//! `annealed_energy`, the `annealer_revision` that made it ([`ANNEALER_REVISION`]; another
+//! revision's swaps differ, so [`Sidecar::spec`] refuses it), the `tool` that made it and,
+//! when the run was changed while it ran (the explorer's σ sliders, running on past the
+//! schedule, an export before the end), `edits`: what was done, in words. Such a run is not
+//! the description's, and [`Sidecar::spec`] refuses it.
 
 use serde::de::DeserializeOwned;
 
@@ -18,6 +19,7 @@ use crate::error::{Error, Result};
 use crate::io::Sidecar;
 use crate::mask::{
     energy_fast, Budget, GenerateSpec, Mask, Method, Proposal, Schedule, StepStats, ValueMoves,
+    ANNEALER_REVISION,
 };
 use crate::spectrum::SpectrumAnalyzer;
 
@@ -75,6 +77,7 @@ impl Sidecar {
                     "converged": s.converged,
                     "drift": s.drift,
                     "annealed_energy": s.energy,
+                    "annealer_revision": ANNEALER_REVISION,
                 });
                 if let serde_json::Value::Object(map) = fields {
                     extra.extend(map);
@@ -160,6 +163,17 @@ impl Sidecar {
                 spec.tolerance = self.field::<f64>("tolerance")?.unwrap_or(spec.tolerance);
                 spec.threads = self.field::<usize>("threads")?.unwrap_or(spec.threads);
                 spec.budget = self.budget()?;
+                if let Some(revision) = self.field::<u32>("annealer_revision")? {
+                    if revision != ANNEALER_REVISION {
+                        return refuse(
+                            "annealer_revision",
+                            &revision,
+                            &format!(
+                                "this build anneals with revision {ANNEALER_REVISION}, whose swaps differ, so it cannot make this mask again bit for bit"
+                            ),
+                        );
+                    }
+                }
                 if spec.budget.is_none() && self.field::<bool>("converged")? == Some(false) {
                     return refuse(
                         "converged",
@@ -174,6 +188,20 @@ impl Sidecar {
             Method::White => {}
         }
         Ok(spec)
+    }
+
+    /// A caution for `generate --from` when an anneal's sidecar records no annealer revision
+    /// (written before sidecars recorded it): the mask made again matches the file only if
+    /// this build's revision made it. `None` for other sidecars.
+    pub fn revision_caution(&self) -> Option<String> {
+        (self.method.as_deref() == Some("anneal") && !self.extra.contains_key("annealer_revision"))
+            .then(|| {
+                format!(
+                    "the sidecar records no annealer revision (sidecars before 25 December 2026): \
+                     this build's annealer is revision {ANNEALER_REVISION}, and the mask it makes \
+                     matches the file only if that revision made it"
+                )
+            })
     }
 
     /// `extra[name]` parsed as `T`, `None` when absent.
@@ -349,5 +377,58 @@ mod tests {
             .insert("schedule".into(), serde_json::json!("geometric cooling"));
         let e = bad.spec().unwrap_err().to_string();
         assert!(e.contains("schedule"), "{e}");
+    }
+
+    #[test]
+    fn an_anneal_records_its_revision_and_another_revisions_sidecar_is_refused() {
+        let mask = Mask::white(8, 8, 1, 1).unwrap();
+        let spec = GenerateSpec {
+            width: 8,
+            height: 8,
+            dim: 1,
+            ..GenerateSpec::default()
+        };
+        let finished = RunRecord {
+            stats: StepStats {
+                converged: true,
+                ..StepStats::default()
+            },
+            ..RunRecord::default()
+        };
+        let mut sidecar = Sidecar::for_run(&mask, &spec, &finished).unwrap();
+        assert_eq!(
+            sidecar.extra.get("annealer_revision"),
+            Some(&serde_json::json!(ANNEALER_REVISION))
+        );
+        assert_eq!(sidecar.spec().unwrap(), spec);
+        assert_eq!(sidecar.revision_caution(), None);
+        // Another revision's swaps: refused by name, both revisions said.
+        let older = ANNEALER_REVISION - 1;
+        sidecar
+            .extra
+            .insert("annealer_revision".into(), serde_json::json!(older));
+        let e = sidecar.spec().unwrap_err().to_string();
+        assert!(
+            e.contains("annealer_revision")
+                && e.contains(&older.to_string())
+                && e.contains(&format!("revision {ANNEALER_REVISION}")),
+            "{e}"
+        );
+        // None recorded (an older sidecar): read back, with a caution that names this build's.
+        sidecar.extra.remove("annealer_revision");
+        assert_eq!(sidecar.spec().unwrap(), spec);
+        let caution = sidecar.revision_caution().unwrap();
+        assert!(
+            caution.contains(&format!("revision {ANNEALER_REVISION}")),
+            "{caution}"
+        );
+        // Baselines have no annealer and no caution.
+        let white = GenerateSpec {
+            method: Method::White,
+            ..spec
+        };
+        let baseline = Sidecar::for_run(&mask, &white, &finished).unwrap();
+        assert!(!baseline.extra.contains_key("annealer_revision"));
+        assert_eq!(baseline.revision_caution(), None);
     }
 }

@@ -49,6 +49,31 @@ pub struct VolumeSidecar {
     /// The version of that annealer ([`crate::sampling::ERROR_VOLUME_VERSION`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error_volume_version: Option<u32>,
+    /// The revisions of the annealers that made a volume with a `spec`: the volume annealer's
+    /// ([`crate::mask::VOLUME_ANNEALER_REVISION`]) and the 2-D one's, which makes one-frame
+    /// volumes ([`crate::mask::ANNEALER_REVISION`]). `None` in sidecars written before they
+    /// were recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub annealer_revisions: Option<AnnealerRevisions>,
+}
+
+/// The annealer revisions a volume sidecar records (see [`VolumeSidecar::annealer_revisions`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AnnealerRevisions {
+    /// [`crate::mask::VOLUME_ANNEALER_REVISION`] of the build that made it.
+    pub volume: u32,
+    /// [`crate::mask::ANNEALER_REVISION`] of the build that made it.
+    pub mask: u32,
+}
+
+impl AnnealerRevisions {
+    /// This build's.
+    pub fn current() -> Self {
+        AnnealerRevisions {
+            volume: crate::mask::VOLUME_ANNEALER_REVISION,
+            mask: crate::mask::ANNEALER_REVISION,
+        }
+    }
 }
 
 impl VolumeSidecar {
@@ -75,6 +100,32 @@ impl VolumeSidecar {
             tool: tool.to_string(),
             error_volume: None,
             error_volume_version: None,
+            annealer_revisions: spec.map(|_| AnnealerRevisions::current()),
+        }
+    }
+
+    /// Whether this build's annealers make the volume of the sidecar's `spec` again: an error
+    /// naming both revisions when the sidecar records others, a caution (`Ok(Some)`) when it
+    /// records none (written before sidecars did), `Ok(None)` when they match.
+    pub fn check_revisions(&self) -> Result<Option<String>> {
+        let current = AnnealerRevisions::current();
+        match self.annealer_revisions {
+            Some(r) if r == current => Ok(None),
+            Some(r) => Err(Error::invalid(
+                "annealer_revisions",
+                format!("volume {}, mask {}", r.volume, r.mask),
+                format!(
+                    "this build anneals with volume revision {}, mask revision {}, whose swaps \
+                     differ, so it cannot make this volume again bit for bit",
+                    current.volume, current.mask
+                ),
+            )),
+            None => Ok(Some(format!(
+                "the sidecar records no annealer revisions (sidecars before 25 December 2026): \
+                 this build's are volume revision {}, mask revision {}, and the volume they make \
+                 matches the files only if those made them",
+                current.volume, current.mask
+            ))),
         }
     }
 

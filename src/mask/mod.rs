@@ -42,5 +42,5 @@ pub use volume_anneal::{
     check_sigma_time, generate_volume, generate_volume_with_progress, Combine, Filter,
     GeneratedVolume, VolumeAnnealer, VolumeEnergy, VolumeSpec, VolumeStart, VolumeStats,
     AUTOCORRELATION_TOLERANCE, DEFAULT_SIGMA_TIME, MAX_BINOMIAL_ORDER, MAX_FILTER_WIDTH,
-    MAX_SIGMA_TIME,
+    MAX_SIGMA_TIME, VOLUME_ANNEALER_REVISION,
 };

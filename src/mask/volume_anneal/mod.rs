@@ -18,6 +18,12 @@ mod temporal;
 #[cfg(test)]
 mod tests;
 
+/// Versions the swaps the volume annealer makes for a given seed and spec (recorded in volume
+/// sidecars beside [`crate::mask::ANNEALER_REVISION`], which makes one-frame volumes); bump it
+/// whenever a change alters them. 1: the first volumes (24 December 2026); 2: visits of 4
+/// attempts per pixel, a step of one phase, the temporal ΔE in SIMD lanes (25 December).
+pub const VOLUME_ANNEALER_REVISION: u32 = 2;
+
 pub use annealer::{
     generate_volume, generate_volume_with_progress, GeneratedVolume, VolumeAnnealer, VolumeStats,
 };
