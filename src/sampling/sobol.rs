@@ -64,14 +64,11 @@ fn directions() -> &'static [[u32; 32]; SOBOL_DIMS] {
 pub fn sobol(index: u32, dim: usize) -> u32 {
     let v = &directions()[dim];
     let mut x = 0;
+    // One step per set bit of the index (its lowest each time), not per bit.
     let mut i = index;
-    let mut k = 0;
     while i != 0 {
-        if i & 1 == 1 {
-            x ^= v[k];
-        }
-        i >>= 1;
-        k += 1;
+        x ^= v[i.trailing_zeros() as usize];
+        i &= i - 1;
     }
     x
 }
@@ -122,6 +119,23 @@ pub fn hash3(seed: u64, a: u64, b: u64) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The set-bit loop is the definition: the XOR of direction k over every bit k of the
+    /// index, bit by bit.
+    #[test]
+    fn points_are_the_xor_of_the_directions_of_the_index_bits() {
+        let mut rng = crate::rng::Rng::new(5);
+        let indices = (0..4096u32).chain((0..4096).map(|_| rng.next_u64() as u32));
+        for i in indices.chain([u32::MAX, 1 << 31]) {
+            for dim in [0, 1, 7, SOBOL_DIMS - 1] {
+                let v = &directions()[dim];
+                let expected = (0..32)
+                    .filter(|k| (i >> k) & 1 == 1)
+                    .fold(0, |x, k| x ^ v[k]);
+                assert_eq!(sobol(i, dim), expected, "index {i}, dimension {dim}");
+            }
+        }
+    }
 
     /// Every dimension's first 2^m points hold one value in each interval of width 2^-m.
     #[test]
