@@ -295,14 +295,7 @@ impl Frames {
             FramesCommand::Yield(yielding) => {
                 self.yielding = yielding;
                 if yielding && self.single.is_none() {
-                    self.single = rayon::ThreadPoolBuilder::new()
-                        .num_threads(1)
-                        .thread_name(|_| "frames-render".into())
-                        .start_handler(|_| {
-                            super::worker::lower_this_threads_priority();
-                        })
-                        .build()
-                        .ok();
+                    self.single = super::worker::yielding_pool("frames-render");
                 }
             }
         }

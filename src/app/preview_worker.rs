@@ -251,8 +251,8 @@ struct Preview {
     reference_rx: Option<ReferenceWorker>,
     /// Yielding to the annealer: passes on this one-thread pool, then a rest.
     single: Option<rayon::ThreadPool>,
-    yielding: bool,
-    /// The yield the explorer asks for (ahead of the [`PreviewCommand::Yield`] that follows).
+    /// Yielding to the annealer: the explorer sets it ahead of the [`PreviewCommand::Yield`]
+    /// that follows, and it alone says whether the preview yields ([`Self::yielding`]).
     yield_flag: Arc<AtomicBool>,
     rest_until: Option<Instant>,
 }
@@ -283,15 +283,19 @@ impl Preview {
             reference: None,
             reference_rx: None,
             single: None,
-            yielding: false,
             yield_flag,
             rest_until: None,
         }
     }
 
+    /// Whether the preview yields to the annealer (one thread, rests, fewer images).
+    fn yielding(&self) -> bool {
+        self.yield_flag.load(Ordering::Relaxed)
+    }
+
     /// How long the preview still rests after its last pass (yielding to the annealer).
     fn rest_left(&self) -> Option<Duration> {
-        let until = self.rest_until.filter(|_| self.yielding)?;
+        let until = self.rest_until.filter(|_| self.yielding())?;
         until.checked_duration_since(Instant::now())
     }
 
@@ -409,7 +413,7 @@ impl Preview {
             }
             PreviewCommand::Step => self.pass(),
             PreviewCommand::Yield(yielding) => {
-                self.yielding = yielding;
+                // The flag already says so; the command wakes the worker and the reference.
                 if let Some(reference) = &mut self.reference_rx {
                     reference.send(yielding);
                 }
@@ -424,16 +428,7 @@ impl Preview {
     /// they run on the global pool, both cores).
     fn build_single_pool(&mut self) {
         if self.single.is_none() {
-            self.single = rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
-                .thread_name(|_| "preview-pass".into())
-                // Used only while yielding: preempted whenever the annealer's threads (or the
-                // window's) want the core (measured in docs/notes/preview-and-explorer.md).
-                .start_handler(|_| {
-                    super::worker::lower_this_threads_priority();
-                })
-                .build()
-                .ok();
+            self.single = super::worker::yielding_pool("preview-pass");
         }
     }
 
@@ -461,7 +456,7 @@ impl Preview {
         );
         match spawned {
             Ok(mut worker) => {
-                worker.send(self.yielding);
+                worker.send(self.yielding());
                 Some(worker)
             }
             Err(e) => {
@@ -582,14 +577,12 @@ impl Preview {
             if self.modes[mode.index()].is_none() {
                 continue;
             }
-            if self.yield_flag.load(Ordering::Relaxed) {
+            // Read once per accumulation: a yield asked for mid-pass holds from here on.
+            let yielding = self.yielding();
+            if yielding {
                 self.build_single_pool();
             }
-            match self
-                .single
-                .take()
-                .filter(|_| self.yield_flag.load(Ordering::Relaxed))
-            {
+            match self.single.take().filter(|_| yielding) {
                 Some(pool) => {
                     pool.install(|| self.pass_mode(mode));
                     self.single = Some(pool);
@@ -638,7 +631,7 @@ impl Preview {
 
     /// Sends the images of every accumulation, at most [`FRAME_RATE_HZ`] times a second.
     fn send_due(&mut self) {
-        let rate = if self.yielding {
+        let rate = if self.yielding() {
             YIELDING_FRAME_RATE_HZ
         } else {
             FRAME_RATE_HZ
@@ -648,7 +641,7 @@ impl Preview {
             return;
         }
         // Tonemapping runs on rayon: while yielding, on the one-thread pool.
-        match self.single.take().filter(|_| self.yielding) {
+        match self.single.take().filter(|_| self.yielding()) {
             Some(pool) => {
                 pool.install(|| self.send_round());
                 self.single = Some(pool);

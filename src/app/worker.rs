@@ -37,6 +37,22 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
+/// A one-thread rayon pool named `name` whose thread runs at the lowest CPU priority
+/// ([`lower_this_threads_priority`]): where a worker's rayon work goes while it yields to the
+/// annealer, preempted whenever the annealer's threads (or the window's) want the core
+/// (measured in docs/notes/preview-and-explorer.md). `None` if the thread cannot start (the
+/// work then runs on the global pool).
+pub fn yielding_pool(name: &'static str) -> Option<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .thread_name(move |_| name.into())
+        .start_handler(|_| {
+            lower_this_threads_priority();
+        })
+        .build()
+        .ok()
+}
+
 /// Puts the calling thread at the lowest CPU priority: on Linux the `SCHED_IDLE` policy, under
 /// which the thread runs only on cycles that no thread of normal priority wants (and is
 /// preempted at once when one wakes), so it takes only what the annealer, the window and

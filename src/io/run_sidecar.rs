@@ -327,8 +327,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn edited_unfinished_timed_and_imported_runs_are_refused_by_name() {
+    /// An 8×8 d = 1 mask, the default anneal's description of it, and a run record of that
+    /// anneal ended at its schedule's end.
+    fn small_finished_run() -> (Mask, GenerateSpec, RunRecord) {
         let mask = Mask::white(8, 8, 1, 1).unwrap();
         let spec = GenerateSpec {
             width: 8,
@@ -343,6 +344,12 @@ mod tests {
             },
             ..RunRecord::default()
         };
+        (mask, spec, finished)
+    }
+
+    #[test]
+    fn edited_unfinished_timed_and_imported_runs_are_refused_by_name() {
+        let (mask, spec, finished) = small_finished_run();
         let edited = RunRecord {
             edits: vec!["sigma_i changed to 3 after 100 attempts".into()],
             ..finished.clone()
@@ -381,20 +388,7 @@ mod tests {
 
     #[test]
     fn an_anneal_records_its_revision_and_another_revisions_sidecar_is_refused() {
-        let mask = Mask::white(8, 8, 1, 1).unwrap();
-        let spec = GenerateSpec {
-            width: 8,
-            height: 8,
-            dim: 1,
-            ..GenerateSpec::default()
-        };
-        let finished = RunRecord {
-            stats: StepStats {
-                converged: true,
-                ..StepStats::default()
-            },
-            ..RunRecord::default()
-        };
+        let (mask, spec, finished) = small_finished_run();
         let mut sidecar = Sidecar::for_run(&mask, &spec, &finished).unwrap();
         assert_eq!(
             sidecar.extra.get("annealer_revision"),
