@@ -31,6 +31,7 @@ use crate::sampling::{frame_shifts, lattice_volume, time_lattice, SobolKeys};
 
 const ANNEAL_STREAM: u64 = 0x0AC1_E000;
 const VALUES_STREAM: u64 = 0x0AC1_E7A1;
+const ALIGN_STREAM: u64 = 0x0AC1_EA11;
 
 /// Settings of [`oracle_keys`].
 #[derive(Clone, Debug, PartialEq)]
@@ -225,10 +226,20 @@ pub struct VolumeOracleSpec {
     pub seed: u64,
     /// σ of the low-pass Gaussian, pixels.
     pub sigma: f64,
-    /// Swap attempts per pixel.
+    /// Swap attempts per pixel (of the tile, when tiled).
     pub attempts_per_pixel: f64,
     /// Partners within this many pixels along each axis.
     pub radius: usize,
+    /// The side of a square tile of base values repeated over the image (dividing both of its
+    /// sides), or `None` for base values of the image's own size. A tile arranged on the
+    /// scene's error bounds every a-priori tile of that size: a tile annealed on test
+    /// integrands can only come as low.
+    pub tile: Option<usize>,
+    /// With a tile: the alignments of the image to the tile it is arranged for, at once (their
+    /// errors summed): the first unshifted, the others drawn from the seed. One alignment gives
+    /// the best tile for that alignment; an a-priori tile meets the image at any, so several
+    /// approach the best tile for a random one.
+    pub alignments: usize,
 }
 
 impl VolumeOracleSpec {
@@ -253,6 +264,8 @@ impl VolumeOracleSpec {
             sigma: 1.0,
             attempts_per_pixel: 32.0,
             radius: 3,
+            tile: None,
+            alignments: 1,
         }
     }
 
@@ -268,8 +281,10 @@ impl VolumeOracleSpec {
 /// EMA's weights), with the base values (a stratified set) arranged over the image by swaps of
 /// neighbouring pixels to minimise the squared low-pass error of `scene`'s frames at 1 spp,
 /// accumulated by the EMA, at the frames of [`VolumeOracleSpec::measured`]: each attempt
-/// renders the two pixels' whole sequences with each other's values. It knows the image, so no
-/// renderer can use it; a tile annealed on test integrands can only come as low.
+/// renders the two pixels' whole sequences with each other's values (with a
+/// [`VolumeOracleSpec::tile`], every copy of the two tile pixels'). It knows the image, so no
+/// renderer can use it; a tile annealed on test integrands can only come as low. The volume is
+/// the tile's size (the image's without one).
 pub fn oracle_volume(
     scene: &Scene,
     reference: &LinearImage,
@@ -290,15 +305,51 @@ pub fn oracle_volume(
             ),
         ));
     }
+    let tile = match spec.tile {
+        None => Tiling::whole(width, height),
+        Some(side) => {
+            Tiling::new(width, height, side, spec.radius, spec.sigma)?.with_layers(spec.alignments)
+        }
+    };
+    if spec.alignments == 0 || spec.alignments > 64 || (spec.tile.is_none() && spec.alignments > 1)
+    {
+        return Err(Error::invalid(
+            "oracle alignments",
+            spec.alignments,
+            "must be 1 without a tile, 1 to 64 with one",
+        ));
+    }
+    // Layer k is the image read shifted by the alignment: its pixel v is the image's v − s_k.
+    let mut rng = Rng::new(derive_seed(spec.seed, ALIGN_STREAM));
+    let alignments: Vec<(usize, usize)> = (0..tile.layers)
+        .map(|k| {
+            if k == 0 {
+                (0, 0)
+            } else {
+                (rng.index(tile.width), rng.index(tile.height))
+            }
+        })
+        .collect();
+    let pixel_of = |v: usize| -> usize {
+        let (sx, sy) = alignments[v / (width * height)];
+        let (x, y) = (v % width, v % (width * height) / width);
+        ((y + height - sy) % height) * width + (x + width - sx) % width
+    };
     let dim = scene.dim();
     let t = spec.frames;
-    let values = Mask::stratified(width, height, dim, derive_seed(spec.seed, VALUES_STREAM))?;
+    let values = Mask::stratified(
+        tile.width,
+        tile.height,
+        dim,
+        derive_seed(spec.seed, VALUES_STREAM),
+    )?;
     let z = time_lattice(t, dim, 1, &Filter::Ema { alpha: spec.alpha }.wrapped(t));
     let shifts = frame_shifts(t, &z);
     let (prepared, cache) = prepare(scene, width, height);
     let measured = spec.measured();
     let alpha = spec.alpha as f32;
-    let error = |p: usize, item: u32| -> [f64; 3 * VOLUME_ORACLE_FRAMES] {
+    let error = |v: usize, item: u32| -> [f64; 3 * VOLUME_ORACLE_FRAMES] {
+        let p = pixel_of(v);
         let (x, y) = (p % width, p / width);
         let v = values.pixel(item as usize);
         let hit = cache.as_ref().map(|c| &c[p]);
@@ -327,13 +378,76 @@ pub fn oracle_volume(
         }
         out
     };
-    let start: Vec<u32> = (0..(width * height) as u32).collect();
-    let (perm, _, _) = anneal_items(width, height, start, spec.swaps(), error);
+    let start: Vec<u32> = (0..(tile.width * tile.height) as u32).collect();
+    let (perm, ..) = anneal_items(width, height, tile, start, spec.swaps(), error);
     let base: Vec<f32> = perm
         .iter()
         .flat_map(|&item| values.pixel(item as usize).iter().copied())
         .collect();
-    Ok(lattice_volume(&Mask::new(width, height, dim, base)?, t, &z))
+    Ok(lattice_volume(
+        &Mask::new(tile.width, tile.height, dim, base)?,
+        t,
+        &z,
+    ))
+}
+
+/// How an oracle's items cover the image: a `width × height` tile repeated over it (the
+/// image's own size when it is not tiled), in each of `layers` copies of the image (the image
+/// at other alignments to the tile, stacked: pixel p of layer k is pixel k·W·H + p; windows and
+/// partners wrap within a layer).
+#[derive(Clone, Copy, Debug)]
+struct Tiling {
+    width: usize,
+    height: usize,
+    layers: usize,
+}
+
+impl Tiling {
+    /// One tile the size of the image.
+    fn whole(width: usize, height: usize) -> Self {
+        Tiling {
+            width,
+            height,
+            layers: 1,
+        }
+    }
+
+    /// A `side²` tile repeated over a `width × height` image: `side` must divide both sides and
+    /// keep the copies of a pixel out of each other's low-pass reach (so that a swap's ΔE sums
+    /// over its copies), with room for the partner radius.
+    fn new(width: usize, height: usize, side: usize, radius: usize, sigma: f64) -> Result<Self> {
+        let reach = autocorrelation(sigma).len() / 2;
+        if side == 0 || !width.is_multiple_of(side) || !height.is_multiple_of(side) {
+            return Err(Error::invalid(
+                "oracle tile",
+                side,
+                format!("must divide the {width}x{height} image"),
+            ));
+        }
+        if side < reach + radius + 1 || 2 * radius + 1 > side {
+            return Err(Error::invalid(
+                "oracle tile",
+                side,
+                format!(
+                    "must be at least {} pixels: the low-pass reach {reach} and the partner radius {radius}",
+                    reach + radius + 1
+                ),
+            ));
+        }
+        Ok(Tiling {
+            width: side,
+            height: side,
+            layers: 1,
+        })
+    }
+
+    /// The same tiling over `layers` copies of the image.
+    fn with_layers(self, layers: usize) -> Self {
+        Tiling {
+            layers: layers.max(1),
+            ..self
+        }
+    }
 }
 
 /// The swaps of an oracle's anneal: how many per pixel, how far, the low-pass σ and the seed.
@@ -349,30 +463,42 @@ struct Swaps {
 #[allow(clippy::type_complexity)]
 fn anneal(img: &Image, spec: &OracleSpec) -> (Vec<u32>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let swaps = spec.swaps();
-    anneal_items(
+    let (perm, err, field, _) = anneal_items(
         img.width,
         img.height,
+        Tiling::whole(img.width, img.height),
         img.keys.keys().to_vec(),
         swaps,
         |p, key| img.error(p, key),
-    )
+    );
+    (perm, err, field)
 }
 
-/// Swaps of neighbouring pixels' items (keys, mask values) minimising Σ_p Σ_q A(p − q)
-/// ⟨e(p), e(q)⟩ over error vectors of N values, `error(p, item)` pixel p's error with `item`:
-/// the final items, each pixel's error with its item and F = A ∗ e.
+/// Swaps of neighbouring items (keys, mask values) of a tile repeated over the image (over each
+/// of the tiling's layers of `width × height` pixels), minimising Σ_p Σ_q A(p − q) ⟨e(p), e(q)⟩
+/// over error vectors of N values, `error(p, item)` pixel p's error with `item` (p counts on
+/// through the layers): the final items (one per tile pixel, `perm` their
+/// start), each image pixel's error with its item, F = A ∗ e and the sum of the accepted
+/// swaps' ΔE (the energy's change, for tests). A swap of tile pixels a and b
+/// changes every copy of both; the copies of a tile pixel are out of each other's reach
+/// ([`Tiling::new`]), so its ΔE is the two-pixel formula summed over the copies, each copy of
+/// a with the copy of b beside it.
 #[allow(clippy::type_complexity)]
 fn anneal_items<const N: usize>(
     width: usize,
     height: usize,
+    tile: Tiling,
     mut perm: Vec<u32>,
     spec: Swaps,
     error: impl Fn(usize, u32) -> [f64; N] + Sync,
-) -> (Vec<u32>, Vec<[f64; N]>, Vec<[f64; N]>) {
-    let pixels = width * height;
+) -> (Vec<u32>, Vec<[f64; N]>, Vec<[f64; N]>, f64) {
+    let layer = width * height;
+    let pixels = layer * tile.layers;
+    let (tw, th) = (tile.width, tile.height);
+    let item_of = |p: usize| (p % layer / width % th) * tw + p % width % tw;
     let mut err: Vec<[f64; N]> = (0..pixels)
         .into_par_iter()
-        .map(|p| error(p, perm[p]))
+        .map(|p| error(p, perm[item_of(p)]))
         .collect();
     // A(dx, dy) = a(dx) a(dy); a window of offsets −R..=R per axis, wrapped.
     let a = autocorrelation(spec.sigma);
@@ -385,12 +511,13 @@ fn anneal_items<const N: usize>(
         }
     };
     let wrap = |v: isize, n: usize| v.rem_euclid(n as isize) as usize;
-    // The pixels of the window around p with their weights A(q − p).
+    // The pixels of the window around p (in p's layer) with their weights A(q − p).
     let window = |p: usize| {
-        let (x, y) = ((p % width) as isize, (p / width) as isize);
+        let base = p - p % layer;
+        let (x, y) = ((p % width) as isize, (p % layer / width) as isize);
         (-reach..=reach).flat_map(move |dy| {
             (-reach..=reach).map(move |dx| {
-                let q = wrap(y + dy, height) * width + wrap(x + dx, width);
+                let q = base + wrap(y + dy, height) * width + wrap(x + dx, width);
                 (q, at(dx) * at(dy))
             })
         })
@@ -404,59 +531,82 @@ fn anneal_items<const N: usize>(
         }
     });
     let a0 = at(0) * at(0);
+    // The first pixel of each layer and the top-left pixels of the tile's copies in it.
+    let copies: Vec<(usize, usize, usize)> = (0..tile.layers)
+        .flat_map(|k| {
+            (0..height / th)
+                .flat_map(move |j| (0..width / tw).map(move |i| (k * layer, i * tw, j * th)))
+        })
+        .collect();
     let mut rng = Rng::new(derive_seed(spec.seed, ANNEAL_STREAM));
     let r = spec.radius as isize;
-    let partner = |rng: &mut Rng, p: usize| -> (usize, isize, isize) {
+    // A partner of tile pixel a within the radius, wrapped in the tile, and its offset.
+    let partner = |rng: &mut Rng, a: usize| -> (usize, isize, isize) {
         loop {
             let dx = rng.index(2 * spec.radius + 1) as isize - r;
             let dy = rng.index(2 * spec.radius + 1) as isize - r;
             if dx != 0 || dy != 0 {
-                let (x, y) = ((p % width) as isize, (p / width) as isize);
-                return (wrap(y + dy, height) * width + wrap(x + dx, width), dx, dy);
+                let (x, y) = ((a % tw) as isize, (a / tw) as isize);
+                return (wrap(y + dy, th) * tw + wrap(x + dx, tw), dx, dy);
             }
         }
     };
-    let delta = |p: usize,
-                 q: usize,
+    // Each copy's two changed pixels, their new errors and the changes.
+    type Change<const N: usize> = (usize, [f64; N], [f64; N]);
+    let delta = |a: usize,
+                 b: usize,
                  dx: isize,
                  dy: isize,
                  perm: &[u32],
                  err: &[[f64; N]],
-                 field: &[[f64; N]]| {
-        let ep = error(p, perm[q]);
-        let eq = error(q, perm[p]);
-        let dp: [f64; N] = std::array::from_fn(|c| ep[c] - err[p][c]);
-        let dq: [f64; N] = std::array::from_fn(|c| eq[c] - err[q][c]);
-        let de = 2.0 * dot(&dp, &field[p])
-            + 2.0 * dot(&dq, &field[q])
-            + a0 * (dot(&dp, &dp) + dot(&dq, &dq))
-            + 2.0 * at(dx) * at(dy) * dot(&dp, &dq);
-        (de, ep, eq, dp, dq)
+                 field: &[[f64; N]]|
+     -> (f64, Vec<[Change<N>; 2]>) {
+        let per_copy: Vec<(f64, [Change<N>; 2])> = copies
+            .par_iter()
+            .map(|&(base, ox, oy)| {
+                let (x, y) = (a % tw + ox, a / tw + oy);
+                let p = base + y * width + x;
+                let q = base + wrap(y as isize + dy, height) * width + wrap(x as isize + dx, width);
+                let ep = error(p, perm[b]);
+                let eq = error(q, perm[a]);
+                let dp: [f64; N] = std::array::from_fn(|c| ep[c] - err[p][c]);
+                let dq: [f64; N] = std::array::from_fn(|c| eq[c] - err[q][c]);
+                let de = 2.0 * dot(&dp, &field[p])
+                    + 2.0 * dot(&dq, &field[q])
+                    + a0 * (dot(&dp, &dp) + dot(&dq, &dq))
+                    + 2.0 * at(dx) * at(dy) * dot(&dp, &dq);
+                (de, [(p, ep, dp), (q, eq, dq)])
+            })
+            .collect();
+        let de = per_copy.iter().map(|c| c.0).sum();
+        (de, per_copy.into_iter().map(|c| c.1).collect())
     };
+    let items = tw * th;
     // Start temperature: the median uphill ΔE of random swaps (about half accepted at first).
     let mut uphill: Vec<f64> = (0..256)
         .filter_map(|_| {
-            let p = rng.index(pixels);
-            let (q, dx, dy) = partner(&mut rng, p);
-            let de = delta(p, q, dx, dy, &perm, &err, &field).0;
+            let a = rng.index(items);
+            let (b, dx, dy) = partner(&mut rng, a);
+            let de = delta(a, b, dx, dy, &perm, &err, &field).0;
             (de > 0.0).then_some(de)
         })
         .collect();
     uphill.sort_by(f64::total_cmp);
     let t0 = uphill.get(uphill.len() / 2).copied().unwrap_or(0.0) * 0.1;
-    let total = (spec.attempts_per_pixel * pixels as f64).round() as u64;
+    let total = (spec.attempts_per_pixel * items as f64).round() as u64;
+    let mut change = 0.0;
     for i in 0..total {
         let t = crate::metropolis::geometric_temperature(i, total, t0, 1e-3);
-        let p = rng.index(pixels);
-        let (q, dx, dy) = partner(&mut rng, p);
-        let (de, ep, eq, dp, dq) = delta(p, q, dx, dy, &perm, &err, &field);
+        let a = rng.index(items);
+        let (b, dx, dy) = partner(&mut rng, a);
+        let (de, changes) = delta(a, b, dx, dy, &perm, &err, &field);
         if !crate::metropolis::accepts(&mut rng, de, t) {
             continue;
         }
-        perm.swap(p, q);
-        err[p] = ep;
-        err[q] = eq;
-        for (s, d) in [(p, dp), (q, dq)] {
+        perm.swap(a, b);
+        change += de;
+        for (s, e, d) in changes.into_iter().flatten() {
+            err[s] = e;
             for (t, w) in window(s) {
                 for c in 0..N {
                     field[t][c] += w * d[c];
@@ -464,7 +614,7 @@ fn anneal_items<const N: usize>(
             }
         }
     }
-    (perm, err, field)
+    (perm, err, field, change)
 }
 
 #[cfg(test)]
@@ -482,6 +632,97 @@ mod tests {
         for i in 0..a.len() {
             assert!((a[i] - a[a.len() - 1 - i]).abs() < 1e-15);
         }
+    }
+
+    /// Over a tile repeated over the image (in one layer or three), as over one tile the
+    /// image's size, the anneal's state is what a recompute from its items gives (each pixel's
+    /// error that of its tile pixel's item, F = A ∗ e), and the energy changed by the sum of
+    /// the accepted swaps' ΔE: the sum over a swap's copies is its whole ΔE.
+    #[test]
+    fn a_tiled_anneal_keeps_its_state_and_its_energy_change_exact() {
+        let (w, h) = (32, 32);
+        // An error that depends on the pixel and the item, smooth in the pixel (so that
+        // arrangements matter) and not separable.
+        let error = |p: usize, item: u32| -> [f64; 2] {
+            let (x, y) = ((p % w) as f64, (p / w) as f64);
+            let v = f64::from(item) * 0.618_034;
+            [
+                (v + 0.1 * x).sin() * (0.2 * y).cos(),
+                (1.7 * v - 0.05 * y).cos() - 0.3 * (0.3 * x).sin(),
+            ]
+        };
+        let a = autocorrelation(1.0);
+        let reach = (a.len() / 2) as isize;
+        // Over every layer of w × h pixels, wrapped within it.
+        let energy_of = |err: &[[f64; 2]]| -> (f64, Vec<[f64; 2]>) {
+            let mut energy = 0.0;
+            let mut fields = Vec::new();
+            for p in 0..err.len() {
+                let base = p - p % (w * h);
+                let (x, y) = ((p % w) as isize, (p % (w * h) / w) as isize);
+                let mut f = [0.0f64; 2];
+                for dy in -reach..=reach {
+                    for dx in -reach..=reach {
+                        let wt = a[(dx + reach) as usize] * a[(dy + reach) as usize];
+                        let q = base
+                            + (y + dy).rem_euclid(h as isize) as usize * w
+                            + (x + dx).rem_euclid(w as isize) as usize;
+                        for c in 0..2 {
+                            f[c] += wt * err[q][c];
+                        }
+                    }
+                }
+                energy += dot(&err[p], &f);
+                fields.push(f);
+            }
+            (energy, fields)
+        };
+        let swaps = Swaps {
+            sigma: 1.0,
+            attempts_per_pixel: 24.0,
+            radius: 3,
+            seed: 5,
+        };
+        let tiled = Tiling::new(w, h, 16, 3, 1.0).unwrap();
+        for tiling in [tiled, tiled.with_layers(3), Tiling::whole(w, h)] {
+            let items = tiling.width * tiling.height;
+            let n = w * h * tiling.layers;
+            let item_of = |p: usize, perm: &[u32]| {
+                perm[(p % (w * h) / w % tiling.height) * tiling.width + p % w % tiling.width]
+            };
+            let start: Vec<u32> = (0..items as u32).collect();
+            let before: Vec<[f64; 2]> = (0..n).map(|p| error(p, item_of(p, &start))).collect();
+            let (perm, err, field, change) = anneal_items(w, h, tiling, start, swaps, error);
+            let mut sorted = perm.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..items as u32).collect::<Vec<_>>(), "{tiling:?}");
+            assert_eq!(err.len(), n);
+            for (p, e) in err.iter().enumerate() {
+                assert_eq!(*e, error(p, item_of(p, &perm)), "{tiling:?}, pixel {p}");
+            }
+            let (e0, _) = energy_of(&before);
+            let (e1, f1) = energy_of(&err);
+            for (p, (f, g)) in f1.iter().zip(&field).enumerate() {
+                for c in 0..2 {
+                    assert!((f[c] - g[c]).abs() < 1e-9, "{tiling:?}: F({p})");
+                }
+            }
+            assert!(
+                change < 0.0,
+                "{tiling:?}: the anneal lowers the energy ({change})"
+            );
+            assert!(
+                (e1 - e0 - change).abs() < 1e-9 * e0.abs(),
+                "{tiling:?}: {e1} − {e0} vs {change}"
+            );
+        }
+        let e = Tiling::new(w, h, 12, 3, 1.0).unwrap_err().to_string();
+        assert!(e.starts_with("oracle tile") && e.contains("divide"), "{e}");
+        let e = Tiling::new(w, h, 8, 3, 1.0).unwrap_err().to_string();
+        assert!(
+            e.starts_with("oracle tile") && e.contains("at least 12"),
+            "{e}"
+        );
     }
 
     /// After the anneal each pixel's error is that of the key it holds, F equals A ∗ e
