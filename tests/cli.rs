@@ -719,8 +719,9 @@ fn generate_from_a_sidecar_makes_the_same_mask_bit_for_bit() {
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(e.contains("timed.json") && e.contains("time budget"), "{e}");
-    assert!(!dir.path().join("timed2.npy").exists()); // Another annealer revision's sidecar: refused by name, nothing written; one that records
-                                                      // none (written before sidecars did) is made again with a note that says so.
+    assert!(!dir.path().join("timed2.npy").exists());
+    // Another annealer revision's sidecar: refused by name, nothing written; one that records
+    // none (written before sidecars did) is made again with a note that says so.
     let text = std::fs::read_to_string(dir.path().join("first0.json")).unwrap();
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let revision = bluenoise::mask::ANNEALER_REVISION;

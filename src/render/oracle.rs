@@ -232,8 +232,8 @@ pub struct VolumeOracleSpec {
     pub radius: usize,
     /// The side of a square tile of base values repeated over the image (dividing both of its
     /// sides), or `None` for base values of the image's own size. A tile arranged on the
-    /// scene's error bounds every a-priori tile of that size: a tile annealed on test
-    /// integrands can only come as low.
+    /// scene's error bounds every a-priori tile of that size at the alignments it was arranged
+    /// for (see `alignments`), not at others.
     pub tile: Option<usize>,
     /// With a tile: the alignments of the image to the tile it is arranged for, at once (their
     /// errors summed): the first unshifted, the others drawn from the seed. One alignment gives
@@ -305,12 +305,6 @@ pub fn oracle_volume(
             ),
         ));
     }
-    let tile = match spec.tile {
-        None => Tiling::whole(width, height),
-        Some(side) => {
-            Tiling::new(width, height, side, spec.radius, spec.sigma)?.with_layers(spec.alignments)
-        }
-    };
     if spec.alignments == 0 || spec.alignments > 64 || (spec.tile.is_none() && spec.alignments > 1)
     {
         return Err(Error::invalid(
@@ -319,6 +313,12 @@ pub fn oracle_volume(
             "must be 1 without a tile, 1 to 64 with one",
         ));
     }
+    let tile = match spec.tile {
+        None => Tiling::whole(width, height),
+        Some(side) => {
+            Tiling::new(width, height, side, spec.radius, spec.sigma)?.with_layers(spec.alignments)
+        }
+    };
     // Layer k is the image read shifted by the alignment: its pixel v is the image's v − s_k.
     let mut rng = Rng::new(derive_seed(spec.seed, ALIGN_STREAM));
     let alignments: Vec<(usize, usize)> = (0..tile.layers)
@@ -441,12 +441,10 @@ impl Tiling {
         })
     }
 
-    /// The same tiling over `layers` copies of the image.
+    /// The same tiling over `layers` (at least 1) copies of the image.
     fn with_layers(self, layers: usize) -> Self {
-        Tiling {
-            layers: layers.max(1),
-            ..self
-        }
+        debug_assert!(layers >= 1);
+        Tiling { layers, ..self }
     }
 }
 
@@ -841,11 +839,28 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("alpha"), "{e}");
-        let bad = VolumeOracleSpec { last: 8, ..spec };
+        let bad = VolumeOracleSpec {
+            last: 8,
+            ..spec.clone()
+        };
         let e = oracle_volume(&scene, &reference, &bad)
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("oracle frames"), "{e}");
+        for (tile, alignments) in [(None, 2), (Some(16), 0), (Some(16), 65)] {
+            let bad = VolumeOracleSpec {
+                tile,
+                alignments,
+                ..spec.clone()
+            };
+            let e = oracle_volume(&scene, &reference, &bad)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.starts_with("oracle alignments"),
+                "{tile:?}, {alignments}: {e}"
+            );
+        }
     }
 
     /// On a small soft-shadow image the oracle's keys render with a lower low-pass error than
